@@ -1,14 +1,24 @@
 //! rfx: rubber friction on rough roads, by the multiscale finite-element method of
 //! Wagner, Wriggers et al. (Tribology International 111, 2017).
 //!
-//! Data flows one way: `surface` -> `scene` -> `solver` -> `multiscale` -> `results` -> `app` | `cli`.
+//! Data flows one way:
+//!
+//! ```text
+//! surface (profile: load, clean, PSD, split)  material (Prony, WLF, presets)
+//!        \                                        /
+//!         scene (TOML, validated once)
+//!           -> solver (one scale: mesh, element, contact, Newton, time steps, homogenisation)
+//!           -> multiscale (scale chain: tables handed to the next scale)
+//!           -> sweep (velocity points, adhesion, result files)
+//!           -> app (egui views) | cli (headless)
+//! ```
+//! `theory` holds the analytic references (exact sinusoid, Westergaard, Persson).
 
+pub mod cli;
 pub mod material;
+pub mod multiscale;
+pub mod results;
+pub mod scene;
 pub mod solver;
 pub mod surface;
-
-pub mod cli {
-    pub fn main() -> i32 {
-        0
-    }
-}
+pub mod sweep;

@@ -1,0 +1,226 @@
+//! The headless command line (CONTRACT.md). Exit status: 0 success, 2 bad input (one line on
+//! stderr naming the file, key or line), 1 solver failure (with the reason).
+
+use std::path::{Path, PathBuf};
+use std::sync::atomic::AtomicBool;
+
+use clap::{Parser, Subcommand};
+
+use crate::scene::Scene;
+
+#[derive(Parser, Debug)]
+#[command(name = "rfx", version, about = "Rubber friction on rough roads: multiscale FE explorer")]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Open the explorer, optionally on a scene file.
+    Gui { scene: Option<PathBuf> },
+    /// Run a scene headless; progress on stderr, results into DIR.
+    Run {
+        scene: PathBuf,
+        #[arg(long)]
+        out: PathBuf,
+        /// No progress output.
+        #[arg(long)]
+        quiet: bool,
+        /// Compute only shard K of N of the velocity sweep (1-based), e.g. `--shard 2/8`.
+        #[arg(long, value_name = "K/N")]
+        shard: Option<String>,
+    },
+    /// Join the result folders of a sharded run into one.
+    Merge {
+        /// Shard result folders.
+        #[arg(required = true)]
+        dirs: Vec<PathBuf>,
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// Profile statistics as JSON on stdout.
+    Surface {
+        profile: PathBuf,
+        /// Cut-off wavelength (m); repeat for several, largest first.
+        #[arg(long = "cutoff", value_name = "M")]
+        cutoffs: Vec<f64>,
+        /// Shortest wavelength kept (m); default: a few sampling steps.
+        #[arg(long, value_name = "M")]
+        shortest_wavelength: Option<f64>,
+        /// Write the PSD C1(q) to this CSV file.
+        #[arg(long, value_name = "FILE.csv")]
+        psd: Option<PathBuf>,
+        /// Length unit of a plain two-column file: m, mm or um.
+        #[arg(long)]
+        units: Option<String>,
+        /// Negate heights.
+        #[arg(long)]
+        invert: bool,
+    },
+    /// Analytic and semi-analytic curves (Persson, exact sinusoid) for the scene.
+    Theory {
+        scene: PathBuf,
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// The scene at rising resolution: error against run time.
+    Convergence {
+        scene: PathBuf,
+        #[arg(long)]
+        out: PathBuf,
+        #[arg(long)]
+        quiet: bool,
+    },
+}
+
+/// What went wrong, and so which exit status.
+#[derive(Debug, thiserror::Error)]
+pub enum CliError {
+    /// Bad input: exit status 2.
+    #[error("{0}")]
+    Input(String),
+    /// The solver failed: exit status 1.
+    #[error("{0}")]
+    Solver(String),
+}
+
+impl CliError {
+    fn code(&self) -> i32 {
+        match self {
+            CliError::Input(_) => 2,
+            CliError::Solver(_) => 1,
+        }
+    }
+}
+
+fn input(e: impl std::fmt::Display) -> CliError {
+    CliError::Input(e.to_string())
+}
+
+/// Entry point of the `rfx` binary; returns the exit status.
+pub fn main() -> i32 {
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) => {
+            let code = if e.use_stderr() { 2 } else { 0 };
+            let _ = e.print();
+            return code;
+        }
+    };
+    match dispatch(cli.command) {
+        Ok(()) => 0,
+        Err(e) => {
+            eprintln!("rfx: {e}");
+            e.code()
+        }
+    }
+}
+
+fn dispatch(cmd: Option<Command>) -> Result<(), CliError> {
+    match cmd {
+        None => open_gui(None),
+        Some(Command::Gui { scene }) => open_gui(scene),
+        Some(Command::Run {
+            scene,
+            out,
+            quiet,
+            shard,
+        }) => run(&scene, &out, quiet, shard.as_deref()),
+        Some(Command::Merge { dirs, out }) => crate::sweep::merge_dirs(&dirs, &out).map_err(input),
+        Some(Command::Surface {
+            profile,
+            cutoffs,
+            shortest_wavelength,
+            psd,
+            units,
+            invert,
+        }) => surface(&profile, &cutoffs, shortest_wavelength, psd.as_deref(), units, invert),
+        Some(Command::Theory { scene, out }) => theory(&scene, &out),
+        Some(Command::Convergence { scene, out, quiet }) => convergence(&scene, &out, quiet),
+    }
+}
+
+#[cfg(feature = "gui")]
+fn open_gui(scene: Option<PathBuf>) -> Result<(), CliError> {
+    if let Some(s) = &scene {
+        Scene::load(s).map_err(input)?;
+    }
+    crate::app::run_app(scene).map_err(CliError::Solver)
+}
+
+#[cfg(not(feature = "gui"))]
+fn open_gui(_scene: Option<PathBuf>) -> Result<(), CliError> {
+    Err(CliError::Input(
+        "this rfx was built without the `gui` feature: use `rfx run`, or rebuild with default features".into(),
+    ))
+}
+
+fn run(scene: &Path, out: &Path, quiet: bool, shard: Option<&str>) -> Result<(), CliError> {
+    let scene = Scene::load(scene).map_err(input)?;
+    let shard = match shard {
+        Some(s) => Some(crate::sweep::Shard::parse(s).map_err(|m| CliError::Input(format!("--shard: {m}")))?),
+        None => None,
+    };
+    let cancel = AtomicBool::new(false);
+    let report = crate::sweep::StderrProgress::new(quiet);
+    let outcome = crate::sweep::run_scene(&scene, shard, &|e| report.event(e), &cancel)
+        .map_err(|e| CliError::Solver(e.to_string()))?;
+    crate::sweep::write_run(&scene, &outcome, out).map_err(|e| {
+        CliError::Solver(format!("{}: cannot write results: {e}", out.display()))
+    })?;
+    report.done(out);
+    Ok(())
+}
+
+fn surface(
+    path: &Path,
+    cutoffs: &[f64],
+    shortest: Option<f64>,
+    psd: Option<&Path>,
+    units: Option<String>,
+    invert: bool,
+) -> Result<(), CliError> {
+    use crate::surface::{LoadOptions, Units};
+    let units = match units {
+        Some(u) => Some(
+            Units::parse(&u).ok_or_else(|| CliError::Input(format!("--units: unknown unit \"{u}\": use m, mm or um")))?,
+        ),
+        None => None,
+    };
+    for (i, c) in cutoffs.iter().enumerate() {
+        if !(c.is_finite() && *c > 0.0) {
+            return Err(CliError::Input(format!("--cutoff #{}: must be a positive length in m, got {c}", i + 1)));
+        }
+    }
+    let opts = LoadOptions {
+        units,
+        invert,
+        ..Default::default()
+    };
+    let profile = crate::surface::load_profile(path, &opts).map_err(input)?;
+    let report = crate::surface::surface_report(&profile, cutoffs, shortest).map_err(input)?;
+    if let Some(psd_path) = psd {
+        let spectrum = crate::surface::psd(&profile);
+        crate::surface::write_psd_csv(&spectrum, psd_path)
+            .map_err(|e| CliError::Input(format!("{}: cannot write: {e}", psd_path.display())))?;
+    }
+    let text = serde_json::to_string_pretty(&report).map_err(|e| CliError::Solver(e.to_string()))?;
+    println!("{text}");
+    Ok(())
+}
+
+fn theory(scene: &Path, out: &Path) -> Result<(), CliError> {
+    let scene = Scene::load(scene).map_err(input)?;
+    crate::sweep::write_theory(&scene, out)
+        .map_err(|e| CliError::Solver(format!("{}: cannot write: {e}", out.display())))
+}
+
+fn convergence(scene: &Path, out: &Path, quiet: bool) -> Result<(), CliError> {
+    let scene = Scene::load(scene).map_err(input)?;
+    let cancel = AtomicBool::new(false);
+    crate::convergence::run_and_write(&scene, out, quiet, &cancel).map_err(|e| match e {
+        crate::convergence::ConvergenceError::Io(m) => CliError::Solver(m),
+        crate::convergence::ConvergenceError::Solver(m) => CliError::Solver(m),
+    })
+}

@@ -1,0 +1,131 @@
+//! The scene file as written: every table and key of CONTRACT.md, unknown keys refused.
+
+use serde::{Deserialize, Serialize};
+
+use crate::material::{Branch, Wlf};
+use crate::solver::Numerics;
+
+/// The whole file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SceneFile {
+    pub surface: SurfaceFile,
+    #[serde(default)]
+    pub scales: ScalesFile,
+    pub material: MaterialFile,
+    pub conditions: ConditionsFile,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub adhesion: Option<AdhesionFile>,
+    #[serde(default)]
+    pub numerics: Numerics,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SurfaceKind {
+    Sinusoid,
+    File,
+    SelfAffine,
+}
+
+/// `[surface]`. Which keys apply depends on `kind`; keys of another kind are refused.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SurfaceFile {
+    pub kind: SurfaceKind,
+    // sinusoid
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub amplitude: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub wavelength: Option<f64>,
+    // file
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub path: Option<String>,
+    /// `[x_start, length]` (m).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub window: Option<Vec<f64>>,
+    /// Length unit of both columns of a plain profile file: "m", "mm" or "um".
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub units: Option<String>,
+    /// Negate heights (for files that give depth).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub invert: Option<bool>,
+    // self_affine
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub hurst: Option<f64>,
+    /// rms height (m).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rms: Option<f64>,
+    /// Window length (m).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub length: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub points: Option<usize>,
+    /// Roll-off wavelength (m): the PSD is flat above it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub roll_off: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub seed: Option<u64>,
+}
+
+/// `[scales]`.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ScalesFile {
+    /// Cut-off wavelengths (m), largest first; empty = one scale.
+    #[serde(default)]
+    pub cutoffs: Vec<f64>,
+    /// lambda_min (m) kept on the finest scale.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub shortest_wavelength: Option<f64>,
+}
+
+/// `[material]`: a preset name, or the inline Prony form.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MaterialFile {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub preset: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub shear_modulus: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bulk_modulus: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub branches: Option<Vec<Branch>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub wlf: Option<Wlf>,
+}
+
+/// `[conditions]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ConditionsFile {
+    /// Nominal pressure p0 (Pa).
+    pub pressure: f64,
+    /// Sliding velocities (m/s).
+    pub velocities: Vec<f64>,
+    /// Temperature (degrees C).
+    pub temperature: f64,
+    /// Wet road: no adhesion.
+    #[serde(default)]
+    pub wet: bool,
+}
+
+/// `[adhesion]`: overrides the preset's law key by key.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AdhesionFile {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tau0: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub v0: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub c: Option<f64>,
+}
+
+impl SceneFile {
+    /// The file as TOML text (what the GUI saves; `rfx run` reads it back unchanged).
+    pub fn to_toml(&self) -> String {
+        toml::to_string_pretty(self).unwrap_or_else(|e| format!("# could not serialise: {e}\n"))
+    }
+}

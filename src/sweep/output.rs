@@ -1,0 +1,182 @@
+//! The files of CONTRACT.md: `summary.json`, `mu_v.csv`, `timeseries_<i>.csv`,
+//! `pressure_<i>.csv` (`<i>` is the velocity's index in the scene), and `theory.csv`.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use serde_json::{Value, json};
+
+use super::{RunOutcome, VelocityResult};
+use crate::results::{Staging, csv_text};
+use crate::scene::Scene;
+
+/// Columns of `mu_v.csv`, in order; each is also a key of a `summary.json` result.
+pub const MU_V_COLUMNS: [&str; 9] = [
+    "velocity",
+    "pressure",
+    "mu_hys",
+    "mu_adh",
+    "mu_total",
+    "contact_area_ratio",
+    "mu_energy",
+    "adhesion_shear_stress",
+    "wall_seconds",
+];
+
+fn mu_v_csv(results: &[Value]) -> String {
+    csv_text(
+        &MU_V_COLUMNS,
+        results
+            .iter()
+            .map(|r| MU_V_COLUMNS.iter().map(|k| r[*k].as_f64()).collect()),
+    )
+}
+
+fn timeseries_csv(r: &VelocityResult) -> String {
+    csv_text(
+        &["time", "sliding_distance", "fx", "fz", "mu", "contact_area_ratio"],
+        r.timeseries.iter().map(|s| {
+            vec![
+                Some(s.time),
+                Some(s.sliding_distance),
+                Some(s.fx),
+                Some(s.fz),
+                Some(s.mu),
+                Some(s.area),
+            ]
+        }),
+    )
+}
+
+fn pressure_csv(r: &VelocityResult) -> String {
+    csv_text(
+        &["x", "pressure"],
+        r.pressure_field.iter().map(|(x, p)| vec![Some(*x), Some(*p)]),
+    )
+}
+
+fn summary(scene_echo: Value, results: Vec<Value>, extra: Option<(&str, Value)>) -> Value {
+    let mut s = json!({
+        "rfx_version": env!("CARGO_PKG_VERSION"),
+        "scene": scene_echo,
+        "results": results,
+    });
+    if let Some((k, v)) = extra {
+        s[k] = v;
+    }
+    s
+}
+
+/// Write the results of `rfx run` into `dir`, atomically as a set (summary.json last).
+pub fn write_run(scene: &Scene, outcome: &RunOutcome, dir: &Path) -> std::io::Result<()> {
+    let mut st = Staging::new(dir)?;
+    let results: Vec<Value> = outcome
+        .results
+        .iter()
+        .map(|r| serde_json::to_value(r).unwrap_or(Value::Null))
+        .collect();
+    for r in &outcome.results {
+        st.write(&format!("timeseries_{}.csv", r.index), timeseries_csv(r).as_bytes())?;
+        st.write(&format!("pressure_{}.csv", r.index), pressure_csv(r).as_bytes())?;
+    }
+    st.write("mu_v.csv", mu_v_csv(&results).as_bytes())?;
+    let echo = serde_json::to_value(&scene.file).unwrap_or(Value::Null);
+    let shard = outcome
+        .shard
+        .map(|s| ("shard", json!({ "index": s.index, "count": s.count, "velocities": scene.conditions.velocities.len() })));
+    let text = serde_json::to_string_pretty(&summary(echo, results, shard)).unwrap_or_default();
+    st.write("summary.json", text.as_bytes())?;
+    st.commit()
+}
+
+/// Why a merge was refused.
+#[derive(Debug, thiserror::Error)]
+pub enum MergeError {
+    #[error("{0}: {1}")]
+    Read(PathBuf, String),
+    #[error("{0}: comes from a different scene than {1}")]
+    SceneMismatch(PathBuf, PathBuf),
+    #[error("the shards are incomplete: velocity indices {0:?} are missing")]
+    Missing(Vec<usize>),
+    #[error("{0}: cannot write: {1}")]
+    Write(PathBuf, String),
+}
+
+/// `rfx merge`: join shard folders into one complete result folder.
+pub fn merge_dirs(dirs: &[PathBuf], out: &Path) -> Result<(), MergeError> {
+    let mut echo: Option<(Value, PathBuf)> = None;
+    let mut total = 0usize;
+    let mut by_index: BTreeMap<usize, (Value, PathBuf)> = BTreeMap::new();
+    for d in dirs {
+        let f = d.join("summary.json");
+        let text = std::fs::read_to_string(&f).map_err(|e| MergeError::Read(f.clone(), e.to_string()))?;
+        let v: Value =
+            serde_json::from_str(&text).map_err(|e| MergeError::Read(f.clone(), format!("not valid JSON: {e}")))?;
+        let scene = v["scene"].clone();
+        match &echo {
+            None => echo = Some((scene, f.clone())),
+            Some((s, first)) if *s != scene => return Err(MergeError::SceneMismatch(f, first.clone())),
+            _ => {}
+        }
+        let n = v["scene"]["conditions"]["velocities"].as_array().map_or(0, |a| a.len());
+        total = total.max(n);
+        let results = v["results"]
+            .as_array()
+            .ok_or_else(|| MergeError::Read(f.clone(), "has no `results` list".into()))?;
+        for r in results {
+            let i = r["index"]
+                .as_u64()
+                .ok_or_else(|| MergeError::Read(f.clone(), "a result has no `index`".into()))?
+                as usize;
+            by_index.insert(i, (r.clone(), d.clone()));
+        }
+    }
+    let missing: Vec<usize> = (0..total).filter(|i| !by_index.contains_key(i)).collect();
+    if !missing.is_empty() {
+        return Err(MergeError::Missing(missing));
+    }
+    let werr = |e: std::io::Error| MergeError::Write(out.to_path_buf(), e.to_string());
+    let mut st = Staging::new(out).map_err(werr)?;
+    for (i, (_, d)) in &by_index {
+        for name in [format!("timeseries_{i}.csv"), format!("pressure_{i}.csv")] {
+            let bytes = std::fs::read(d.join(&name)).map_err(|e| MergeError::Read(d.join(&name), e.to_string()))?;
+            st.write(&name, &bytes).map_err(werr)?;
+        }
+    }
+    let results: Vec<Value> = by_index.into_values().map(|(r, _)| r).collect();
+    st.write("mu_v.csv", mu_v_csv(&results).as_bytes()).map_err(werr)?;
+    let echo = echo.map(|e| e.0).unwrap_or(Value::Null);
+    let text = serde_json::to_string_pretty(&summary(echo, results, None)).unwrap_or_default();
+    st.write("summary.json", text.as_bytes()).map_err(werr)?;
+    st.commit().map_err(werr)
+}
+
+/// `rfx theory`: `theory.csv` with Persson's 1D and 2D curves and the exact sinusoid result.
+pub fn write_theory(scene: &Scene, dir: &Path) -> std::io::Result<()> {
+    let points = crate::theory::for_scene(scene);
+    let text = csv_text(
+        &[
+            "velocity",
+            "mu_persson_1d",
+            "area_persson_1d",
+            "mu_persson_2d",
+            "area_persson_2d",
+            "mu_exact",
+            "area_exact",
+        ],
+        points.iter().map(|p| {
+            vec![
+                Some(p.velocity),
+                Some(p.mu_persson_1d),
+                Some(p.area_persson_1d),
+                Some(p.mu_persson_2d),
+                Some(p.area_persson_2d),
+                p.mu_exact,
+                p.area_exact,
+            ]
+        }),
+    );
+    let mut st = Staging::new(dir)?;
+    st.write("theory.csv", text.as_bytes())?;
+    st.commit()
+}

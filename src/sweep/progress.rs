@@ -1,0 +1,73 @@
+//! Progress lines on stderr for `rfx run`.
+
+use std::path::Path;
+use std::sync::Mutex;
+use std::time::Instant;
+
+use super::SweepEvent;
+
+/// Prints a line per finished point, and at most one progress line per second.
+pub struct StderrProgress {
+    quiet: bool,
+    start: Instant,
+    last: Mutex<(f64, usize, usize)>,
+}
+
+impl StderrProgress {
+    pub fn new(quiet: bool) -> Self {
+        StderrProgress {
+            quiet,
+            start: Instant::now(),
+            last: Mutex::new((-1.0, 0, 0)),
+        }
+    }
+
+    pub fn event(&self, e: &SweepEvent) {
+        if self.quiet {
+            return;
+        }
+        let t = self.start.elapsed().as_secs_f64();
+        let Ok(mut last) = self.last.lock() else {
+            return;
+        };
+        match e {
+            SweepEvent::Started { points } => {
+                last.2 = *points;
+                eprintln!("rfx: {points} velocity point(s)");
+            }
+            SweepEvent::Progress {
+                velocity,
+                scale,
+                progress,
+                ..
+            } => {
+                if t - last.0 >= 1.0 {
+                    last.0 = t;
+                    eprintln!(
+                        "rfx: [{t:7.1} s] v = {velocity:.3e} m/s, scale {}: {} {:.0} %",
+                        scale + 1,
+                        progress.phase,
+                        100.0 * progress.fraction
+                    );
+                }
+            }
+            SweepEvent::PointDone(r) => {
+                last.1 += 1;
+                eprintln!(
+                    "rfx: [{t:7.1} s] point {}/{} v = {:.3e} m/s: mu_hys = {:.4}, mu_adh = {:.4}, mu_total = {:.4}, A/A0 = {:.4} ({:.1} s)",
+                    last.1, last.2, r.velocity, r.mu_hys, r.mu_adh, r.mu_total, r.contact_area_ratio, r.wall_seconds
+                );
+            }
+        }
+    }
+
+    pub fn done(&self, out: &Path) {
+        if !self.quiet {
+            eprintln!(
+                "rfx: done in {:.1} s, results in {}",
+                self.start.elapsed().as_secs_f64(),
+                out.display()
+            );
+        }
+    }
+}

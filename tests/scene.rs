@@ -1,0 +1,104 @@
+//! Scene files: valid scenes load, and every kind of bad scene is refused with the key named.
+
+use std::path::Path;
+
+use rfx::scene::{Scene, SceneError, SurfaceSpec};
+
+const GOOD: &str = r#"
+[surface]
+kind = "sinusoid"
+amplitude = 5.0e-6
+wavelength = 1.0e-3
+
+[material]
+preset = "filled_sbr"
+
+[conditions]
+pressure = 2.0e5
+velocities = [1.0e-4, 1.0e-3, 1.0e-2]
+temperature = 20.0
+"#;
+
+fn parse(text: &str) -> Result<Scene, SceneError> {
+    Scene::from_toml(text, Path::new("test_scene.toml"))
+}
+
+fn error_of(text: &str) -> String {
+    match parse(text) {
+        Ok(_) => panic!("scene should have been refused:\n{text}"),
+        Err(e) => e.to_string(),
+    }
+}
+
+#[test]
+fn contract_example_scene_loads() {
+    let s = parse(GOOD).expect("valid scene");
+    assert_eq!(s.conditions.velocities.len(), 3);
+    assert!(matches!(s.surface, SurfaceSpec::Sinusoid { .. }));
+    assert!((s.profile.len() - 1.0e-3).abs() < 1e-15, "a sinusoid's window is one wavelength");
+    assert!(s.adhesion.is_some(), "dry scene takes the preset's adhesion law");
+    assert_eq!(s.material.name, "filled_sbr");
+}
+
+#[test]
+fn wet_scene_has_no_adhesion() {
+    let s = parse(&GOOD.replace("temperature = 20.0", "temperature = 20.0\nwet = true")).unwrap();
+    assert!(s.adhesion.is_none());
+}
+
+#[test]
+fn adhesion_table_overrides_key_by_key() {
+    let s = parse(&format!("{GOOD}\n[adhesion]\ntau0 = 1.0e6\n")).unwrap();
+    let law = s.adhesion.unwrap();
+    assert_eq!(law.tau0, 1.0e6);
+    let preset = rfx::material::preset("filled_sbr").unwrap().adhesion.unwrap();
+    assert_eq!(law.v0, preset.v0);
+}
+
+#[test]
+fn saved_scene_reads_back_the_same() {
+    let s = parse(GOOD).unwrap();
+    let again = parse(&s.file.to_toml()).unwrap();
+    assert_eq!(s.file, again.file);
+}
+
+#[test]
+fn bad_scenes_name_the_key() {
+    let cases: Vec<(String, &str)> = vec![
+        (GOOD.replace("amplitude", "amplitud"), "amplitud"),
+        (GOOD.replace("pressure = 2.0e5", "pressure = -1.0"), "conditions.pressure"),
+        (GOOD.replace("pressure = 2.0e5", "pressure = \"high\""), "pressure"),
+        (GOOD.replace("[1.0e-4, 1.0e-3, 1.0e-2]", "[]"), "conditions.velocities"),
+        (GOOD.replace("[1.0e-4, 1.0e-3, 1.0e-2]", "[1.0e-4, -1.0]"), "conditions.velocities[1]"),
+        (GOOD.replace("temperature = 20.0", "temperature = -90.0"), "conditions.temperature"),
+        (GOOD.replace("filled_sbr", "unobtainium"), "material.preset"),
+        (GOOD.replace("wavelength = 1.0e-3", ""), "surface.wavelength"),
+        (GOOD.replace("kind = \"sinusoid\"", "kind = \"sinusoid\"\npath = \"x.csv\""), "surface.path"),
+        (GOOD.replace("kind = \"sinusoid\"", "kind = \"fractal\""), "kind"),
+        (GOOD.replace("[conditions]", "[conditions]\nspeed = 3.0"), "speed"),
+        (
+            GOOD.replace("preset = \"filled_sbr\"", "shear_modulus = 1.0e6\nbulk_modulus = 2.0e9"),
+            "adhesion",
+        ),
+        (
+            GOOD.replace(
+                "preset = \"filled_sbr\"",
+                "shear_modulus = 1.0e6\nbulk_modulus = 2.0e9\nbranches = [{ shear_modulus = 1.0e6, relaxation_time = -1.0 }]",
+            ),
+            "material.branches[0].relaxation_time",
+        ),
+        (format!("{GOOD}\n[scales]\ncutoffs = [1.0e-4, 2.0e-4]\n"), "scales.cutoffs[1]"),
+        (format!("{GOOD}\n[numerics]\nmodel = \"magic\"\n"), "model"),
+        (GOOD.replace("[material]\npreset = \"filled_sbr\"\n", ""), "material"),
+        (
+            GOOD.replace("kind = \"sinusoid\"\namplitude = 5.0e-6\nwavelength = 1.0e-3", "kind = \"file\"\npath = \"no_such_profile.csv\""),
+            "no_such_profile.csv",
+        ),
+    ];
+    for (text, key) in cases {
+        let msg = error_of(&text);
+        assert!(msg.contains("test_scene.toml"), "message must name the file: {msg}");
+        assert!(msg.contains(key), "message must name `{key}`: {msg}");
+        assert!(!msg.contains('\n'), "one line: {msg}");
+    }
+}
