@@ -8,8 +8,48 @@
 //!
 //! The plane-strain contact modulus is `E*(w) = 4 G (3K + G) / (3K + 4G)` with the complex `G`.
 
+//! Submodules: [`havriliak_negami`] (the analytic master curves of the presets), [`nnls`]
+//! (Lawson-Hanson non-negative least squares), [`fit`] (Prony fit to DMA master curves and the
+//! CSV loader) and [`presets`] (the shipped compounds, `assets/materials/*.toml`).
+
+pub mod fit;
+pub mod havriliak_negami;
+pub mod nnls;
+pub mod presets;
+
+pub use fit::{
+    FitError, MasterCurve, MasterCurveError, MasterCurvePoint, ModulusUnit, PronyFit,
+    PronyFitOptions, fit_prony, load_master_curve,
+};
+pub use havriliak_negami::HavriliakNegami;
+pub use presets::{PRESET_NAMES, preset};
+
 use num_complex::Complex64;
 use serde::{Deserialize, Serialize};
+use std::f64::consts::PI;
+
+/// A material parameter that is out of range. `field` is the key path as in the TOML form, e.g.
+/// `branches[2].relaxation_time` or `wlf.c2`.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum MaterialError {
+    #[error("material `{material}`: `{field}` {problem}")]
+    Invalid {
+        material: String,
+        field: String,
+        problem: String,
+    },
+    #[error(
+        "material `{material}`: temperature {temperature} C is outside the WLF range: \
+         `wlf.c2` + T - `wlf.reference_temperature` = {denominator} must be > 0 \
+         (T > {limit} C)"
+    )]
+    Temperature {
+        material: String,
+        temperature: f64,
+        denominator: f64,
+        limit: f64,
+    },
+}
 
 /// One Maxwell branch: a spring of shear modulus `shear_modulus` (Pa) in series with a dashpot,
 /// relaxation time `relaxation_time` (s) at the reference temperature.
@@ -133,5 +173,115 @@ impl Material {
         let g = self.complex_shear_modulus(omega, t);
         let k = self.bulk_modulus;
         4.0 * g * (3.0 * k + g) / (3.0 * k + 4.0 * g)
+    }
+
+    /// Complex Young's modulus at frequency `frequency` (Hz, `w = 2 pi f`), temperature `t` (C):
+    /// the quantity a DMA in tension reports as `E' + i E''` (Pa).
+    pub fn youngs_modulus_at_frequency(&self, frequency: f64, t: f64) -> Complex64 {
+        self.complex_youngs_modulus(2.0 * PI * frequency, t)
+    }
+
+    /// Storage modulus `E'(f, T) = Re E*(2 pi f)` (Pa) of the Young's modulus
+    /// `E* = 9 K G* / (3 K + G*)`; `frequency` in Hz, `t` in C.
+    pub fn storage_modulus(&self, frequency: f64, t: f64) -> f64 {
+        self.youngs_modulus_at_frequency(frequency, t).re
+    }
+
+    /// Loss modulus `E''(f, T) = Im E*(2 pi f)` (Pa); `frequency` in Hz, `t` in C.
+    pub fn loss_modulus(&self, frequency: f64, t: f64) -> f64 {
+        self.youngs_modulus_at_frequency(frequency, t).im
+    }
+
+    /// Loss factor `tan delta = E'' / E'` of the Young's modulus (dimensionless). With a finite
+    /// `K` it differs slightly from the shear `G'' / G'` (by the `G/K` terms of `E*`).
+    pub fn tan_delta(&self, frequency: f64, t: f64) -> f64 {
+        let e = self.youngs_modulus_at_frequency(frequency, t);
+        e.im / e.re
+    }
+
+    /// Shear relaxation modulus `G(t) = G_eq + sum_i G_i exp(-t / tau_i(T))` (Pa) at time `time`
+    /// (s, `>= 0`) after a step strain, temperature `t` (C). `G(0) = G_eq + sum G_i` (glassy),
+    /// `G(inf) = G_eq` (relaxed).
+    pub fn relaxation_modulus(&self, time: f64, t: f64) -> f64 {
+        let a = self.shift_factor(t);
+        self.shear_modulus
+            + self
+                .branches
+                .iter()
+                .map(|b| b.shear_modulus * (-time / (b.relaxation_time * a)).exp())
+                .sum::<f64>()
+    }
+
+    /// Checks every parameter once, naming the offending field:
+    /// `shear_modulus` (`G_eq`) and `bulk_modulus` (`K`) positive and finite; each
+    /// `branches[i].shear_modulus` finite and `>= 0` (a zero branch is allowed and inert),
+    /// `branches[i].relaxation_time` positive and finite; `wlf.c1`, `wlf.c2`,
+    /// `wlf.reference_temperature` finite with `wlf.c2 > 0` (so that `T = T_ref` is in range);
+    /// `adhesion.tau0 >= 0`, `adhesion.v0 > 0`, `adhesion.c >= 0`, all finite. The WLF range at
+    /// a particular temperature is checked by [`Material::validate_temperature`].
+    pub fn validate(&self) -> Result<(), MaterialError> {
+        let bad = |field: String, problem: String| MaterialError::Invalid {
+            material: self.name.clone(),
+            field,
+            problem,
+        };
+        let positive = |field: &str, x: f64| {
+            if x.is_finite() && x > 0.0 {
+                Ok(())
+            } else {
+                Err(bad(
+                    field.to_string(),
+                    format!("must be positive and finite, got {x}"),
+                ))
+            }
+        };
+        let non_negative = |field: &str, x: f64| {
+            if x.is_finite() && x >= 0.0 {
+                Ok(())
+            } else {
+                Err(bad(
+                    field.to_string(),
+                    format!("must be finite and >= 0, got {x}"),
+                ))
+            }
+        };
+        let finite = |field: &str, x: f64| {
+            if x.is_finite() {
+                Ok(())
+            } else {
+                Err(bad(field.to_string(), format!("must be finite, got {x}")))
+            }
+        };
+        positive("shear_modulus", self.shear_modulus)?;
+        positive("bulk_modulus", self.bulk_modulus)?;
+        for (i, b) in self.branches.iter().enumerate() {
+            non_negative(&format!("branches[{i}].shear_modulus"), b.shear_modulus)?;
+            positive(&format!("branches[{i}].relaxation_time"), b.relaxation_time)?;
+        }
+        finite("wlf.c1", self.wlf.c1)?;
+        positive("wlf.c2", self.wlf.c2)?;
+        finite("wlf.reference_temperature", self.wlf.reference_temperature)?;
+        if let Some(a) = &self.adhesion {
+            non_negative("adhesion.tau0", a.tau0)?;
+            positive("adhesion.v0", a.v0)?;
+            non_negative("adhesion.c", a.c)?;
+        }
+        Ok(())
+    }
+
+    /// Checks that temperature `t` (C) is finite and inside the WLF range,
+    /// `c2 + t - T_ref > 0`, where `log10 a_T` is finite and the shift is monotone.
+    pub fn validate_temperature(&self, t: f64) -> Result<(), MaterialError> {
+        let denominator = self.wlf.c2 + t - self.wlf.reference_temperature;
+        if t.is_finite() && denominator > 0.0 {
+            Ok(())
+        } else {
+            Err(MaterialError::Temperature {
+                material: self.name.clone(),
+                temperature: t,
+                denominator,
+                limit: self.wlf.reference_temperature - self.wlf.c2,
+            })
+        }
     }
 }
