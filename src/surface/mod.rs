@@ -4,6 +4,29 @@
 
 use serde::Serialize;
 
+pub mod clean;
+mod error;
+pub mod generate;
+pub mod load;
+pub mod psd;
+pub mod report;
+pub mod split;
+pub mod stats;
+
+pub use clean::PlateCut;
+pub use error::SurfaceError;
+pub use generate::{SelfAffine, self_affine};
+pub use load::{
+    FileFormat, LengthUnit, LoadOptions, LoadReport, PlateMode, Units, load_profile,
+    load_profile_with_report, read_profile,
+};
+pub use psd::{PowerLawFit, psd};
+pub use report::{ScaleInfo, SurfaceReport, surface_report, write_psd_csv};
+pub use split::{band_window, default_shortest_wavelength, split_scales};
+pub use stats::{
+    HeightDifferenceCorrelation, SurfaceStats, height_difference_correlation, surface_stats,
+};
+
 /// A uniformly sampled line profile `z(x_i)`, `x_i = x0 + i dx`, heights in m.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Profile {

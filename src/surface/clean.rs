@@ -1,0 +1,587 @@
+//! Cleaning a measured profile: reference plates, window, drop-outs, resampling, spikes, sign
+//! and trend. [`prepare`] runs the whole chain for the loader, in this order:
+//!
+//! 1. sort by `x` if the file was not ascending (duplicate `x` is an error);
+//! 2. cut reference plates ([`detect_plates`]) when asked ([`PlateMode`]);
+//! 3. keep the window `x_start <= x < x_start + length` if one is given;
+//! 4. drop missing heights at the two ends of the kept range (they cannot be interpolated);
+//! 5. refuse the window if more than `max_missing_fraction` (default 20 %) of its heights are
+//!    missing, or if one run of missing heights spans more than `max_gap` (default
+//!    [`default_max_gap`]: `min(10 mm, 5 % of the record)`) between its valid neighbours;
+//! 6. fill the remaining drop-outs by linear interpolation in `x` ([`fill_gaps`]), counted in
+//!    [`Profile::dropouts`];
+//! 7. if the abscissa is uniform to within 10 % of the mean step (files print `x` rounded, e.g.
+//!    CAPTIF's 37.5 um step written as 0.037/0.038 mm) keep the samples and take the mean step;
+//!    otherwise resample by linear interpolation onto a uniform grid whose step is the median
+//!    spacing ([`resample_linear`]);
+//! 8. optional spike filter ([`remove_spikes`]);
+//! 9. height = -depth for depth columns, then the optional `invert`;
+//! 10. remove the least-squares mean and linear trend ([`remove_linear_trend`]) unless
+//!     `detrend = false`.
+//!
+//! Thresholds and why: a linear bridge over a gap of span `g` replaces all texture of wavelength
+//! below about `2 g` in that stretch by a straight line, so `g` must stay well below the
+//! wavelengths that matter for hysteresis friction (macro-texture, ISO 13473-1: 0.5 mm to 50 mm);
+//! 10 mm keeps the bridge inside the lower part of the macro range, and the 5 % bound keeps short
+//! (micro-texture) records honest. More than a fifth of the heights invented by interpolation
+//! makes the statistics those of the interpolant, hence 20 %. CAPTIF texture records have about
+//! 5 % to 7 % drop-outs in gaps of up to about 6 mm and pass with the defaults.
+
+use serde::Serialize;
+
+use super::load::{FileFormat, LoadOptions, LoadReport, MIN_POINTS, PlateMode, RawData};
+use super::{Profile, SurfaceError};
+
+/// Default largest fraction of missing heights in a window.
+pub const DEFAULT_MAX_MISSING_FRACTION: f64 = 0.2;
+/// Upper bound of the default longest bridged gap (m).
+pub const DEFAULT_MAX_GAP: f64 = 10e-3;
+/// The default longest bridged gap as a fraction of the record length.
+pub const DEFAULT_MAX_GAP_FRACTION: f64 = 0.05;
+/// The abscissa counts as uniform when every `x_i` is within this fraction of the mean step of
+/// `x_0 + i dx`.
+pub const UNIFORM_TOLERANCE: f64 = 0.1;
+
+/// Plate detector: a sample is off the texture level when `|z - median| > PLATE_SIGMAS sigma`,
+/// `sigma = 1.4826 MAD` of the central half of the record.
+pub const PLATE_SIGMAS: f64 = 8.0;
+/// Plates are looked for in this fraction of the record at each end.
+pub const PLATE_ZONE: f64 = 0.25;
+/// A plate is a run of off-level or missing samples spanning at least this fraction of the record.
+pub const PLATE_MIN_SPAN_FRACTION: f64 = 0.005;
+/// ... and holding at least this many off-level (finite) samples.
+pub const PLATE_MIN_SAMPLES: usize = 10;
+/// Margin cut beyond the plate edge (m), for the edge ramp (2 mm, as CAPTIF's own processing).
+pub const PLATE_BUFFER: f64 = 2e-3;
+
+/// Default longest bridged gap for a record of length `record` (m): `min(10 mm, 5 % record)`.
+pub fn default_max_gap(record: f64) -> f64 {
+    DEFAULT_MAX_GAP.min(DEFAULT_MAX_GAP_FRACTION * record)
+}
+
+/// Where the texture lies between reference plates (file abscissa, m). `None`: no plate found at
+/// that end.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct PlateCut {
+    /// First abscissa of the texture (after the start plate and its buffer).
+    pub start: Option<f64>,
+    /// Last abscissa of the texture (before the end plate and its buffer).
+    pub end: Option<f64>,
+}
+
+/// Median of a slice (reorders it); `None` if empty.
+fn median_in_place(v: &mut [f64]) -> Option<f64> {
+    if v.is_empty() {
+        return None;
+    }
+    let m = v.len() / 2;
+    let (_, mid, _) = v.select_nth_unstable_by(m, f64::total_cmp);
+    Some(*mid)
+}
+
+/// Detects reference plates at the two ends of a scan; `x` ascending, `z` with NaN for missing.
+///
+/// The CAPTIF profiler scans from a reference plate over the road to a second plate. On the
+/// plates the reading leaves the texture's height band altogether (about 45 mm away from the
+/// texture's median in the CAPTIF files, about 20 robust standard deviations, while the texture
+/// itself stays within 3) or drops out (the plate region holds runs of ~1000 NaN). The detector:
+///
+/// 1. texture level and spread from the central half of the record, which holds no plate: the
+///    median `m` and `sigma = 1.4826 MAD` (robust to the plates and to spikes);
+/// 2. a sample is *off-level* if `|z - m| > 8 sigma`;
+/// 3. a *plate* is a maximal run of consecutive samples that are off-level or missing, that
+///    spans at least 0.5 % of the record and holds at least 10 off-level samples (so a spike or
+///    a plain drop-out gap is never a plate);
+/// 4. start plates are those lying in the first quarter of the record, end plates in the last
+///    quarter; the texture starts 2 mm after the end of the innermost start plate and ends 2 mm
+///    before the start of the innermost end plate (the margin covers the edge ramp).
+///
+/// On the three CAPTIF station files the plates are found as runs of about 40 mm at both ends
+/// (e.g. station 0: start plate 19.1-60.3 mm, end plate from 1872.4 mm), and the cut points lie
+/// within 0.1 mm of those of CAPTIF's own processing (62.32 mm and 1870.35 mm for station 0).
+pub fn detect_plates(x: &[f64], z: &[f64]) -> PlateCut {
+    let none = PlateCut {
+        start: None,
+        end: None,
+    };
+    let n = x.len().min(z.len());
+    if n < 8 {
+        return none;
+    }
+    let mut mid: Vec<f64> = z[n / 4..3 * n / 4]
+        .iter()
+        .copied()
+        .filter(|v| v.is_finite())
+        .collect();
+    let Some(m) = median_in_place(&mut mid) else {
+        return none;
+    };
+    for v in mid.iter_mut() {
+        *v = (*v - m).abs();
+    }
+    let Some(mad) = median_in_place(&mut mid) else {
+        return none;
+    };
+    let sigma = 1.4826 * mad;
+    if sigma <= 0.0 || !sigma.is_finite() {
+        return none;
+    }
+    let limit = PLATE_SIGMAS * sigma;
+    let (x_first, x_last) = (x[0], x[n - 1]);
+    let record = x_last - x_first;
+    let min_span = PLATE_MIN_SPAN_FRACTION * record;
+    let zone = PLATE_ZONE * record;
+    let mut start: Option<f64> = None;
+    let mut end: Option<f64> = None;
+    let mut i = 0;
+    while i < n {
+        let off = |k: usize| z[k].is_finite() && (z[k] - m).abs() > limit;
+        if !(z[i].is_nan() || off(i)) {
+            i += 1;
+            continue;
+        }
+        let mut j = i;
+        let mut offs = 0;
+        while j < n && (z[j].is_nan() || off(j)) {
+            offs += usize::from(off(j));
+            j += 1;
+        }
+        let (xa, xb) = (x[i], x[j - 1]);
+        if offs >= PLATE_MIN_SAMPLES && xb - xa >= min_span {
+            let centre = 0.5 * (xa + xb);
+            if centre <= x_first + zone {
+                start = Some(start.map_or(xb, |s: f64| s.max(xb)));
+            } else if centre >= x_last - zone && end.is_none() {
+                end = Some(xa);
+            }
+        }
+        i = j;
+    }
+    PlateCut {
+        start: start.map(|s| s + PLATE_BUFFER),
+        end: end.map(|e| e - PLATE_BUFFER),
+    }
+}
+
+/// Fills runs of NaN in `z` by linear interpolation in `x` between the valid neighbours and
+/// returns how many were filled. NaN at the two ends are left as they are.
+pub fn fill_gaps(x: &[f64], z: &mut [f64]) -> usize {
+    let n = z.len().min(x.len());
+    let mut filled = 0;
+    let mut i = 0;
+    while i < n {
+        if !z[i].is_nan() {
+            i += 1;
+            continue;
+        }
+        let mut j = i;
+        while j < n && z[j].is_nan() {
+            j += 1;
+        }
+        if i > 0 && j < n {
+            let (xa, za, xb, zb) = (x[i - 1], z[i - 1], x[j], z[j]);
+            for k in i..j {
+                z[k] = za + (zb - za) * (x[k] - xa) / (xb - xa);
+            }
+            filled += j - i;
+        }
+        i = j;
+    }
+    filled
+}
+
+/// Removes the least-squares line `a + b (i - (n-1)/2)` from uniformly sampled `z` and returns
+/// `[a, b]` (mean, slope per sample). After it, `sum z = 0` and `sum i z = 0`.
+pub fn remove_linear_trend(z: &mut [f64]) -> [f64; 2] {
+    let n = z.len();
+    if n == 0 {
+        return [0.0, 0.0];
+    }
+    let c = 0.5 * (n as f64 - 1.0);
+    let mean = z.iter().sum::<f64>() / n as f64;
+    let (mut stz, mut stt) = (0.0, 0.0);
+    for (i, &v) in z.iter().enumerate() {
+        let t = i as f64 - c;
+        stz += t * (v - mean);
+        stt += t * t;
+    }
+    let slope = if stt > 0.0 { stz / stt } else { 0.0 };
+    for (i, v) in z.iter_mut().enumerate() {
+        *v -= mean + slope * (i as f64 - c);
+    }
+    [mean, slope]
+}
+
+/// Spike filter in the spirit of ISO 13473-1 (which flags height jumps between neighbours
+/// steeper than a slope threshold): a sample is a spike when it jumps away from *both*
+/// neighbours in the same direction by more than `slope * dx` each; it is replaced by the mean of
+/// its neighbours. Returns the number replaced. Flags are found on the input before any
+/// replacement. Off by default because real aggregate edges on finely sampled scans are steeper
+/// than the standard's threshold of 3 (defined for 0.5 mm sampling).
+pub fn remove_spikes(z: &mut [f64], dx: f64, slope: f64) -> usize {
+    let n = z.len();
+    if n < 3 {
+        return 0;
+    }
+    let t = slope * dx;
+    let flags: Vec<usize> = (1..n - 1)
+        .filter(|&i| {
+            let (d1, d2) = (z[i] - z[i - 1], z[i] - z[i + 1]);
+            d1.abs() > t && d2.abs() > t && d1.signum() == d2.signum()
+        })
+        .collect();
+    let mut count = 0;
+    for &i in &flags {
+        // Neighbours that are themselves flagged keep their original values: isolated spikes only.
+        if flags.binary_search(&(i - 1)).is_err() && flags.binary_search(&(i + 1)).is_err() {
+            z[i] = 0.5 * (z[i - 1] + z[i + 1]);
+            count += 1;
+        }
+    }
+    count
+}
+
+/// Linear interpolation of `(x, z)` (ascending `x`, finite `z`) at `x0 + i dx`, `i < n`.
+/// Points beyond the data take the end values.
+pub fn resample_linear(x: &[f64], z: &[f64], x0: f64, dx: f64, n: usize) -> Vec<f64> {
+    let m = x.len().min(z.len());
+    let mut out = Vec::with_capacity(n);
+    if m == 0 {
+        return out;
+    }
+    let mut k = 0;
+    for i in 0..n {
+        let xi = x0 + i as f64 * dx;
+        while k + 1 < m && x[k + 1] < xi {
+            k += 1;
+        }
+        let v = if xi <= x[0] {
+            z[0]
+        } else if k + 1 >= m {
+            z[m - 1]
+        } else {
+            let f = (xi - x[k]) / (x[k + 1] - x[k]);
+            z[k] + f * (z[k + 1] - z[k])
+        };
+        out.push(v);
+    }
+    out
+}
+
+/// The samples of `p` with `x_start <= x0 + i dx < x_start + length` as a new profile (no
+/// detrending). Errors if fewer than 4 samples fall inside.
+pub fn window(p: &Profile, x_start: f64, length: f64) -> Result<Profile, SurfaceError> {
+    if !(x_start.is_finite() && length.is_finite() && length > 0.0) {
+        return Err(SurfaceError::parameter(
+            "window",
+            format!("[{x_start}, {length}]"),
+            "x_start and length (m) must be finite and length > 0",
+        ));
+    }
+    let n = p.z.len();
+    let eps = 1e-9;
+    let ia = ((x_start - p.x0) / p.dx - eps).ceil().clamp(0.0, n as f64) as usize;
+    let ib = ((x_start + length - p.x0) / p.dx - eps)
+        .ceil()
+        .clamp(0.0, n as f64) as usize;
+    if ib <= ia || ib - ia < MIN_POINTS {
+        return Err(SurfaceError::parameter(
+            "window",
+            format!("[{x_start}, {length}]"),
+            format!(
+                "holds {} sample(s); the profile spans x = {} m to {} m with step {} m",
+                ib.saturating_sub(ia),
+                p.x0,
+                p.x0 + (n.max(1) - 1) as f64 * p.dx,
+                p.dx
+            ),
+        ));
+    }
+    Ok(Profile {
+        dx: p.dx,
+        z: p.z[ia..ib].to_vec(),
+        x0: p.x0 + ia as f64 * p.dx,
+        dropouts: p.dropouts,
+        source: format!("{} [window {x_start} m + {length} m]", p.source),
+    })
+}
+
+fn check_options(opts: &LoadOptions) -> Result<(), SurfaceError> {
+    let f = opts.max_missing_fraction;
+    if !(0.0..=1.0).contains(&f) {
+        return Err(SurfaceError::parameter(
+            "max_missing_fraction",
+            f,
+            "must lie in [0, 1]",
+        ));
+    }
+    if let Some(g) = opts.max_gap
+        && !(g.is_finite() && g >= 0.0)
+    {
+        return Err(SurfaceError::parameter(
+            "max_gap",
+            g,
+            "must be a finite length >= 0 (m)",
+        ));
+    }
+    if let Some([a, l]) = opts.window
+        && !(a.is_finite() && l.is_finite() && l > 0.0)
+    {
+        return Err(SurfaceError::parameter(
+            "window",
+            format!("[{a}, {l}]"),
+            "x_start and length (m) must be finite and length > 0",
+        ));
+    }
+    if let Some(s) = opts.spike_slope
+        && !(s.is_finite() && s > 0.0)
+    {
+        return Err(SurfaceError::parameter(
+            "spike_slope",
+            s,
+            "must be a finite slope > 0",
+        ));
+    }
+    Ok(())
+}
+
+fn mm(v: f64) -> String {
+    format!("{:.3} mm", v * 1e3)
+}
+
+/// The cleaning chain of the loader (see the module doc).
+pub(crate) fn prepare(
+    raw: RawData,
+    name: &str,
+    opts: &LoadOptions,
+) -> Result<(Profile, LoadReport), SurfaceError> {
+    check_options(opts)?;
+    let RawData {
+        mut x,
+        mut z,
+        mut line,
+        format,
+        units,
+        depth,
+        ascending,
+    } = raw;
+    let data_lines = x.len();
+    let line_at =
+        |line: &[u32], i: usize| line.get(i).or(line.last()).copied().unwrap_or(0) as usize;
+
+    // 1. Sort.
+    if !ascending {
+        let mut idx: Vec<usize> = (0..x.len()).collect();
+        idx.sort_by(|&a, &b| x[a].total_cmp(&x[b]));
+        x = idx.iter().map(|&i| x[i]).collect();
+        z = idx.iter().map(|&i| z[i]).collect();
+        line = idx.iter().map(|&i| line[i]).collect();
+        if let Some(i) = (1..x.len()).find(|&i| x[i] == x[i - 1]) {
+            return Err(SurfaceError::parse(
+                name,
+                line[i] as usize,
+                format!("duplicate x = {} m (also on line {})", x[i], line[i - 1]),
+            ));
+        }
+    }
+
+    // 2. Plates.
+    let plates = match (opts.plates, format) {
+        (PlateMode::Keep, _) | (PlateMode::Auto, FileFormat::Columns) => None,
+        _ => Some(detect_plates(&x, &z)),
+    };
+    let n = x.len();
+    let (mut a, mut b) = (0usize, n);
+    if let Some(pc) = plates {
+        if let Some(s) = pc.start {
+            a = x.partition_point(|&v| v < s);
+        }
+        if let Some(e) = pc.end {
+            b = x.partition_point(|&v| v <= e);
+        }
+    }
+
+    // 3. Window.
+    if let Some([xs, len]) = opts.window {
+        a = a.max(x.partition_point(|&v| v < xs));
+        b = b.min(x.partition_point(|&v| v < xs + len));
+    }
+    let describe_range = |a: usize, b: usize| {
+        let plate_note = match plates {
+            Some(PlateCut { start, end }) if start.is_some() || end.is_some() => format!(
+                " (reference plates cut: texture from {} to {})",
+                start.map_or("the start".into(), mm),
+                end.map_or("the end".into(), mm)
+            ),
+            _ => String::new(),
+        };
+        format!(
+            "the kept range holds {} point(s); the file spans x = {} m to {} m{plate_note}",
+            b.saturating_sub(a),
+            x[0],
+            x[n - 1]
+        )
+    };
+    if b <= a || b - a < MIN_POINTS {
+        let what = match opts.window {
+            Some([xs, len]) => format!("window [{xs}, {len}] m: "),
+            None => String::new(),
+        };
+        return Err(SurfaceError::parse(
+            name,
+            line_at(&line, a.min(n - 1)),
+            format!("{what}{}", describe_range(a, b)),
+        ));
+    }
+
+    // 4. Missing values at the ends.
+    let (a0, b0) = (a, b);
+    while a < b && z[a].is_nan() {
+        a += 1;
+    }
+    while b > a && z[b - 1].is_nan() {
+        b -= 1;
+    }
+    let trimmed_missing = (a - a0) + (b0 - b);
+    if b - a < MIN_POINTS {
+        return Err(SurfaceError::parse(
+            name,
+            line_at(&line, a0),
+            format!(
+                "lines {}-{}: the heights are (nearly) all missing: fewer than {MIN_POINTS} \
+                 valid points",
+                line_at(&line, a0),
+                line_at(&line, b0 - 1)
+            ),
+        ));
+    }
+
+    // 5. Refuse mostly-missing windows and over-long gaps.
+    let missing = z[a..b].iter().filter(|v| v.is_nan()).count();
+    if missing as f64 > opts.max_missing_fraction * (b - a) as f64 {
+        return Err(SurfaceError::parse(
+            name,
+            line_at(&line, a),
+            format!(
+                "lines {}-{}: {missing} of {} heights ({:.1} %) are missing, more than \
+                 max_missing_fraction = {} %",
+                line_at(&line, a),
+                line_at(&line, b - 1),
+                b - a,
+                100.0 * missing as f64 / (b - a) as f64,
+                100.0 * opts.max_missing_fraction
+            ),
+        ));
+    }
+    let record = x[b - 1] - x[a];
+    let max_gap = opts.max_gap.unwrap_or_else(|| default_max_gap(record));
+    let mut longest_gap: f64 = 0.0;
+    let mut i = a;
+    while i < b {
+        if !z[i].is_nan() {
+            i += 1;
+            continue;
+        }
+        let mut j = i;
+        while j < b && z[j].is_nan() {
+            j += 1;
+        }
+        let span = x[j] - x[i - 1];
+        if span > max_gap {
+            return Err(SurfaceError::parse(
+                name,
+                line_at(&line, i),
+                format!(
+                    "lines {}-{}: {} missing heights in a row, a gap of {} between x = {} m and \
+                     {} m, longer than max_gap = {} (the longest gap bridged by linear \
+                     interpolation); choose a window without it or raise max_gap",
+                    line_at(&line, i),
+                    line_at(&line, j - 1),
+                    j - i,
+                    mm(span),
+                    x[i - 1],
+                    x[j],
+                    mm(max_gap)
+                ),
+            ));
+        }
+        longest_gap = longest_gap.max(span);
+        i = j;
+    }
+    let first_line = line_at(&line, a);
+    drop(line);
+    x.truncate(b);
+    x.drain(..a);
+    z.truncate(b);
+    z.drain(..a);
+
+    // 6. Fill drop-outs.
+    let dropouts = fill_gaps(&x, &mut z);
+
+    // 7. Uniform grid.
+    let m = x.len();
+    let dx_mean = (x[m - 1] - x[0]) / (m - 1) as f64;
+    let uniform = x
+        .iter()
+        .enumerate()
+        .all(|(i, &xi)| (xi - (x[0] + i as f64 * dx_mean)).abs() <= UNIFORM_TOLERANCE * dx_mean);
+    let (dx, mut z) = if uniform {
+        (dx_mean, z)
+    } else {
+        let mut steps: Vec<f64> = x.windows(2).map(|w| w[1] - w[0]).collect();
+        let h = median_in_place(&mut steps).unwrap_or(dx_mean);
+        let count = ((x[m - 1] - x[0]) / h + 1e-9).floor() as usize + 1;
+        if count < MIN_POINTS {
+            return Err(SurfaceError::parse(
+                name,
+                first_line,
+                format!("resampling onto the median step {h} m leaves {count} points"),
+            ));
+        }
+        (h, resample_linear(&x, &z, x[0], h, count))
+    };
+    let x_range = [x[0], x[m - 1]];
+    drop(x);
+
+    // 8. Spikes.
+    let spikes = opts.spike_slope.map_or(0, |s| remove_spikes(&mut z, dx, s));
+
+    // 9. Sign.
+    let sign = if depth != opts.invert { -1.0 } else { 1.0 };
+    if sign < 0.0 {
+        z.iter_mut().for_each(|v| *v = -*v);
+    }
+
+    // 10. Trend.
+    let removed_trend = if opts.detrend {
+        let [mean, slope] = remove_linear_trend(&mut z);
+        [mean, slope / dx]
+    } else {
+        [0.0, 0.0]
+    };
+
+    let report = LoadReport {
+        format,
+        data_lines,
+        units,
+        depth_column: depth,
+        sorted: !ascending,
+        plates,
+        trimmed_missing,
+        dropouts,
+        longest_gap,
+        spikes,
+        resampled: !uniform,
+        spacing: dx,
+        x_range,
+        removed_trend,
+    };
+    let profile = Profile {
+        dx,
+        z,
+        x0: x_range[0],
+        dropouts,
+        source: name.to_string(),
+    };
+    Ok((profile, report))
+}
