@@ -22,6 +22,11 @@
 //! modulus together: `tan delta`, which drives hysteresis friction, is fitted as well as `|E*|`.
 //! The weighted system is solved by Lawson-Hanson NNLS ([`super::nnls`]); branches whose modulus
 //! comes out zero are dropped.
+//!
+//! The fixed grid suits the smooth, broad spectra of filled rubbers (the presets reach 0.4 % in
+//! `|E*|`). A spectrum of a few isolated Debye lines that the grid misses is fitted poorly (the
+//! relative weighting of the small `E''` between the lines amplifies the mismatch); give such
+//! data its own `relaxation_times`.
 
 use super::nnls::{NnlsError, nnls};
 use super::{AdhesionLaw, Branch, Material, Wlf};
