@@ -6,6 +6,7 @@
 pub mod material;
 pub mod solver;
 pub mod surface;
+pub mod theory;
 
 pub mod cli {
     pub fn main() -> i32 {
