@@ -15,6 +15,7 @@
 //! `theory` holds the analytic references (exact sinusoid, Westergaard, Persson).
 
 pub mod cli;
+pub mod convergence;
 pub mod material;
 pub mod multiscale;
 pub mod results;
@@ -22,3 +23,4 @@ pub mod scene;
 pub mod solver;
 pub mod surface;
 pub mod sweep;
+pub mod theory;

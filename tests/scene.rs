@@ -35,8 +35,14 @@ fn contract_example_scene_loads() {
     let s = parse(GOOD).expect("valid scene");
     assert_eq!(s.conditions.velocities.len(), 3);
     assert!(matches!(s.surface, SurfaceSpec::Sinusoid { .. }));
-    assert!((s.profile.len() - 1.0e-3).abs() < 1e-15, "a sinusoid's window is one wavelength");
-    assert!(s.adhesion.is_some(), "dry scene takes the preset's adhesion law");
+    assert!(
+        (s.profile.len() - 1.0e-3).abs() < 1e-15,
+        "a sinusoid's window is one wavelength"
+    );
+    assert!(
+        s.adhesion.is_some(),
+        "dry scene takes the preset's adhesion law"
+    );
     assert_eq!(s.material.name, "filled_sbr");
 }
 
@@ -51,7 +57,10 @@ fn adhesion_table_overrides_key_by_key() {
     let s = parse(&format!("{GOOD}\n[adhesion]\ntau0 = 1.0e6\n")).unwrap();
     let law = s.adhesion.unwrap();
     assert_eq!(law.tau0, 1.0e6);
-    let preset = rfx::material::preset("filled_sbr").unwrap().adhesion.unwrap();
+    let preset = rfx::material::preset("filled_sbr")
+        .unwrap()
+        .adhesion
+        .unwrap();
     assert_eq!(law.v0, preset.v0);
 }
 
@@ -97,7 +106,10 @@ fn bad_scenes_name_the_key() {
     ];
     for (text, key) in cases {
         let msg = error_of(&text);
-        assert!(msg.contains("test_scene.toml"), "message must name the file: {msg}");
+        assert!(
+            msg.contains("test_scene.toml"),
+            "message must name the file: {msg}"
+        );
         assert!(msg.contains(key), "message must name `{key}`: {msg}");
         assert!(!msg.contains('\n'), "one line: {msg}");
     }

@@ -9,7 +9,11 @@ use clap::{Parser, Subcommand};
 use crate::scene::Scene;
 
 #[derive(Parser, Debug)]
-#[command(name = "rfx", version, about = "Rubber friction on rough roads: multiscale FE explorer")]
+#[command(
+    name = "rfx",
+    version,
+    about = "Rubber friction on rough roads: multiscale FE explorer"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Option<Command>,
@@ -51,7 +55,7 @@ enum Command {
         /// Write the PSD C1(q) to this CSV file.
         #[arg(long, value_name = "FILE.csv")]
         psd: Option<PathBuf>,
-        /// Length unit of a plain two-column file: m, mm or um.
+        /// Length unit of both columns of a plain two-column file: m, mm, um, nm or in.
         #[arg(long)]
         units: Option<String>,
         /// Negate heights.
@@ -135,7 +139,14 @@ fn dispatch(cmd: Option<Command>) -> Result<(), CliError> {
             psd,
             units,
             invert,
-        }) => surface(&profile, &cutoffs, shortest_wavelength, psd.as_deref(), units, invert),
+        }) => surface(
+            &profile,
+            &cutoffs,
+            shortest_wavelength,
+            psd.as_deref(),
+            units,
+            invert,
+        ),
         Some(Command::Theory { scene, out }) => theory(&scene, &out),
         Some(Command::Convergence { scene, out, quiet }) => convergence(&scene, &out, quiet),
     }
@@ -159,16 +170,17 @@ fn open_gui(_scene: Option<PathBuf>) -> Result<(), CliError> {
 fn run(scene: &Path, out: &Path, quiet: bool, shard: Option<&str>) -> Result<(), CliError> {
     let scene = Scene::load(scene).map_err(input)?;
     let shard = match shard {
-        Some(s) => Some(crate::sweep::Shard::parse(s).map_err(|m| CliError::Input(format!("--shard: {m}")))?),
+        Some(s) => Some(
+            crate::sweep::Shard::parse(s).map_err(|m| CliError::Input(format!("--shard: {m}")))?,
+        ),
         None => None,
     };
     let cancel = AtomicBool::new(false);
     let report = crate::sweep::StderrProgress::new(quiet);
     let outcome = crate::sweep::run_scene(&scene, shard, &|e| report.event(e), &cancel)
         .map_err(|e| CliError::Solver(e.to_string()))?;
-    crate::sweep::write_run(&scene, &outcome, out).map_err(|e| {
-        CliError::Solver(format!("{}: cannot write results: {e}", out.display()))
-    })?;
+    crate::sweep::write_run(&scene, &outcome, out)
+        .map_err(|e| CliError::Solver(format!("{}: cannot write results: {e}", out.display())))?;
     report.done(out);
     Ok(())
 }
@@ -181,16 +193,21 @@ fn surface(
     units: Option<String>,
     invert: bool,
 ) -> Result<(), CliError> {
-    use crate::surface::{LoadOptions, Units};
+    use crate::surface::{LengthUnit, LoadOptions, Units};
     let units = match units {
-        Some(u) => Some(
-            Units::parse(&u).ok_or_else(|| CliError::Input(format!("--units: unknown unit \"{u}\": use m, mm or um")))?,
-        ),
+        Some(u) => Some(Units::both(LengthUnit::parse(&u).ok_or_else(|| {
+            CliError::Input(format!(
+                "--units: unknown unit \"{u}\": use m, mm, um, nm or in"
+            ))
+        })?)),
         None => None,
     };
     for (i, c) in cutoffs.iter().enumerate() {
         if !(c.is_finite() && *c > 0.0) {
-            return Err(CliError::Input(format!("--cutoff #{}: must be a positive length in m, got {c}", i + 1)));
+            return Err(CliError::Input(format!(
+                "--cutoff #{}: must be a positive length in m, got {c}",
+                i + 1
+            )));
         }
     }
     let opts = LoadOptions {
@@ -205,15 +222,15 @@ fn surface(
         crate::surface::write_psd_csv(&spectrum, psd_path)
             .map_err(|e| CliError::Input(format!("{}: cannot write: {e}", psd_path.display())))?;
     }
-    let text = serde_json::to_string_pretty(&report).map_err(|e| CliError::Solver(e.to_string()))?;
+    let text =
+        serde_json::to_string_pretty(&report).map_err(|e| CliError::Solver(e.to_string()))?;
     println!("{text}");
     Ok(())
 }
 
 fn theory(scene: &Path, out: &Path) -> Result<(), CliError> {
     let scene = Scene::load(scene).map_err(input)?;
-    crate::sweep::write_theory(&scene, out)
-        .map_err(|e| CliError::Solver(format!("{}: cannot write: {e}", out.display())))
+    crate::sweep::write_theory(&scene, out).map_err(CliError::Solver)
 }
 
 fn convergence(scene: &Path, out: &Path, quiet: bool) -> Result<(), CliError> {

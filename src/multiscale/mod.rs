@@ -84,7 +84,9 @@ pub const MAX_WAVELENGTHS_PER_WINDOW: f64 = 256.0;
 impl<'a> Chain<'a> {
     pub fn new(scene: &'a Scene) -> Result<Chain<'a>, String> {
         if !scene.scales.cutoffs.is_empty() {
-            return Err("multi-scale scenes (scales.cutoffs not empty) are not available yet".into());
+            return Err(
+                "multi-scale scenes (scales.cutoffs not empty) are not available yet".into(),
+            );
         }
         let window = match &scene.surface {
             SurfaceSpec::Sinusoid { wavelength, .. } => ScaleWindow {

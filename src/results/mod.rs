@@ -16,7 +16,9 @@ impl Staging {
     /// Create `dir` (and parents) and a staging folder inside it.
     pub fn new(dir: &Path) -> std::io::Result<Staging> {
         std::fs::create_dir_all(dir)?;
-        let tmp = tempfile::Builder::new().prefix(".rfx-partial-").tempdir_in(dir)?;
+        let tmp = tempfile::Builder::new()
+            .prefix(".rfx-partial-")
+            .tempdir_in(dir)?;
         Ok(Staging {
             dir: dir.to_path_buf(),
             tmp,

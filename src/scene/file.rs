@@ -44,9 +44,10 @@ pub struct SurfaceFile {
     /// `[x_start, length]` (m).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub window: Option<Vec<f64>>,
-    /// Length unit of both columns of a plain profile file: "m", "mm" or "um".
+    /// Column units of a plain profile file: `"mm"` (both), `["mm", "um"]` (x, z) or
+    /// `{ x = "mm", z = "um" }`; units m, mm, um, nm, in. CAPTIF files read theirs from the header.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub units: Option<String>,
+    pub units: Option<crate::surface::Units>,
     /// Negate heights (for files that give depth).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub invert: Option<bool>,

@@ -2,8 +2,8 @@
 
 use std::path::{Path, PathBuf};
 
-use super::file::{SceneFile, SurfaceKind};
 use super::SceneError;
+use super::file::{SceneFile, SurfaceKind};
 use crate::material::{self, AdhesionLaw, Material, Wlf};
 use crate::solver::Numerics;
 use crate::surface::Profile;
@@ -22,7 +22,7 @@ pub enum SurfaceSpec {
     File {
         path: PathBuf,
         window: Option<[f64; 2]>,
-        units: Option<String>,
+        units: Option<crate::surface::Units>,
         invert: bool,
     },
     SelfAffine {
@@ -90,7 +90,10 @@ impl Ctx<'_> {
         if v.is_finite() && v > 0.0 {
             Ok(v)
         } else {
-            Err(self.err(key, format!("must be a positive finite number ({unit}), got {v}")))
+            Err(self.err(
+                key,
+                format!("must be a positive finite number ({unit}), got {v}"),
+            ))
         }
     }
 
@@ -98,7 +101,10 @@ impl Ctx<'_> {
         if v.is_finite() && v >= 0.0 {
             Ok(v)
         } else {
-            Err(self.err(key, format!("must be a finite number >= 0 ({unit}), got {v}")))
+            Err(self.err(
+                key,
+                format!("must be a finite number >= 0 ({unit}), got {v}"),
+            ))
         }
     }
 
@@ -129,9 +135,7 @@ pub(super) fn validate(raw: SceneFile, origin: &Path) -> Result<Scene, SceneErro
     let material = validate_material(&cx, &raw)?;
     let conditions = validate_conditions(&cx, &raw, &material)?;
     let adhesion = validate_adhesion(&cx, &raw, &material, conditions.wet)?;
-    raw.numerics
-        .validate()
-        .map_err(|m| cx.err("numerics", m))?;
+    raw.numerics.validate().map_err(|m| cx.err("numerics", m))?;
     let profile = build_profile(&cx, &surface)?;
     let scales = validate_scales(&cx, &raw, &profile)?;
     Ok(Scene {
@@ -225,18 +229,10 @@ fn validate_surface(cx: &Ctx, raw: &SceneFile) -> Result<SurfaceSpec, SceneError
                     ));
                 }
             };
-            if let Some(u) = &s.units {
-                if crate::surface::Units::parse(u).is_none() {
-                    return Err(cx.err(
-                        "surface.units",
-                        format!("unknown unit \"{u}\": use \"m\", \"mm\" or \"um\""),
-                    ));
-                }
-            }
             Ok(SurfaceSpec::File {
                 path,
                 window,
-                units: s.units.clone(),
+                units: s.units,
                 invert: s.invert.unwrap_or(false),
             })
         }
@@ -252,16 +248,32 @@ fn validate_surface(cx: &Ctx, raw: &SceneFile) -> Result<SurfaceSpec, SceneError
             ] {
                 cx.absent(key, &present.then_some(()), k)?;
             }
-            let hurst = cx.range("surface.hurst", cx.required("surface.hurst", s.hurst, k)?, 0.0, 1.0, "")?;
+            let hurst = cx.range(
+                "surface.hurst",
+                cx.required("surface.hurst", s.hurst, k)?,
+                0.0,
+                1.0,
+                "",
+            )?;
             let rms = cx.positive("surface.rms", cx.required("surface.rms", s.rms, k)?, "m")?;
-            let length =
-                cx.range("surface.length", cx.required("surface.length", s.length, k)?, 1e-9, 10.0, "m")?;
+            let length = cx.range(
+                "surface.length",
+                cx.required("surface.length", s.length, k)?,
+                1e-9,
+                10.0,
+                "m",
+            )?;
             let points = s.points.unwrap_or(4096);
             if !(16..=1 << 22).contains(&points) {
-                return Err(cx.err("surface.points", format!("must lie in [16, 4194304], got {points}")));
+                return Err(cx.err(
+                    "surface.points",
+                    format!("must lie in [16, 4194304], got {points}"),
+                ));
             }
             let roll_off = match s.roll_off {
-                Some(r) => Some(cx.range("surface.roll_off", r, length / points as f64, length, "m")?),
+                Some(r) => {
+                    Some(cx.range("surface.roll_off", r, length / points as f64, length, "m")?)
+                }
                 None => None,
             };
             Ok(SurfaceSpec::SelfAffine {
@@ -290,7 +302,10 @@ fn validate_material(cx: &Ctx, raw: &SceneFile) -> Result<Material, SceneError> 
             let mut mat = material::preset(name).ok_or_else(|| {
                 cx.err(
                     "material.preset",
-                    format!("unknown preset \"{name}\": choose one of {}", material::PRESET_NAMES.join(", ")),
+                    format!(
+                        "unknown preset \"{name}\": choose one of {}",
+                        material::PRESET_NAMES.join(", ")
+                    ),
                 )
             })?;
             if let Some(w) = m.wlf {
@@ -300,12 +315,18 @@ fn validate_material(cx: &Ctx, raw: &SceneFile) -> Result<Material, SceneError> 
         }
         (None, true) => Material {
             name: "custom".into(),
-            shear_modulus: m
-                .shear_modulus
-                .ok_or_else(|| cx.err("material.shear_modulus", "is required for an inline material"))?,
-            bulk_modulus: m
-                .bulk_modulus
-                .ok_or_else(|| cx.err("material.bulk_modulus", "is required for an inline material"))?,
+            shear_modulus: m.shear_modulus.ok_or_else(|| {
+                cx.err(
+                    "material.shear_modulus",
+                    "is required for an inline material",
+                )
+            })?,
+            bulk_modulus: m.bulk_modulus.ok_or_else(|| {
+                cx.err(
+                    "material.bulk_modulus",
+                    "is required for an inline material",
+                )
+            })?,
             branches: m.branches.clone().unwrap_or_default(),
             wlf: m.wlf.unwrap_or_default(),
             adhesion: None,
@@ -313,7 +334,10 @@ fn validate_material(cx: &Ctx, raw: &SceneFile) -> Result<Material, SceneError> 
         (None, false) => {
             return Err(cx.err(
                 "material",
-                format!("needs `preset` (one of {}) or `shear_modulus` and `bulk_modulus`", material::PRESET_NAMES.join(", ")),
+                format!(
+                    "needs `preset` (one of {}) or `shear_modulus` and `bulk_modulus`",
+                    material::PRESET_NAMES.join(", ")
+                ),
             ));
         }
     };
@@ -329,7 +353,11 @@ fn validate_material(cx: &Ctx, raw: &SceneFile) -> Result<Material, SceneError> 
         ));
     }
     for (i, b) in material.branches.iter().enumerate() {
-        cx.non_negative(&format!("material.branches[{i}].shear_modulus"), b.shear_modulus, "Pa")?;
+        cx.non_negative(
+            &format!("material.branches[{i}].shear_modulus"),
+            b.shear_modulus,
+            "Pa",
+        )?;
         cx.range(
             &format!("material.branches[{i}].relaxation_time"),
             b.relaxation_time,
@@ -345,18 +373,34 @@ fn validate_material(cx: &Ctx, raw: &SceneFile) -> Result<Material, SceneError> 
 fn validate_wlf(cx: &Ctx, w: &Wlf) -> Result<(), SceneError> {
     cx.non_negative("material.wlf.c1", w.c1, "")?;
     cx.positive("material.wlf.c2", w.c2, "K")?;
-    cx.range("material.wlf.reference_temperature", w.reference_temperature, -150.0, 300.0, "C")?;
+    cx.range(
+        "material.wlf.reference_temperature",
+        w.reference_temperature,
+        -150.0,
+        300.0,
+        "C",
+    )?;
     Ok(())
 }
 
-fn validate_conditions(cx: &Ctx, raw: &SceneFile, material: &Material) -> Result<Conditions, SceneError> {
+fn validate_conditions(
+    cx: &Ctx,
+    raw: &SceneFile,
+    material: &Material,
+) -> Result<Conditions, SceneError> {
     let c = &raw.conditions;
     let pressure = cx.range("conditions.pressure", c.pressure, 1e-3, 1e9, "Pa")?;
     if c.velocities.is_empty() {
-        return Err(cx.err("conditions.velocities", "is empty: give at least one velocity (m/s)"));
+        return Err(cx.err(
+            "conditions.velocities",
+            "is empty: give at least one velocity (m/s)",
+        ));
     }
     if c.velocities.len() > 1000 {
-        return Err(cx.err("conditions.velocities", format!("has {} entries: at most 1000", c.velocities.len())));
+        return Err(cx.err(
+            "conditions.velocities",
+            format!("has {} entries: at most 1000", c.velocities.len()),
+        ));
     }
     for (i, &v) in c.velocities.iter().enumerate() {
         cx.range(&format!("conditions.velocities[{i}]"), v, 1e-12, 1e3, "m/s")?;
@@ -375,7 +419,10 @@ fn validate_conditions(cx: &Ctx, raw: &SceneFile, material: &Material) -> Result
     }
     let a_t = material.shift_factor(temperature);
     if !(a_t.is_finite() && a_t > 0.0) {
-        return Err(cx.err("conditions.temperature", format!("WLF shift factor at {temperature} C is not finite")));
+        return Err(cx.err(
+            "conditions.temperature",
+            format!("WLF shift factor at {temperature} C is not finite"),
+        ));
     }
     Ok(Conditions {
         pressure,
@@ -441,12 +488,13 @@ fn build_profile(cx: &Ctx, s: &SurfaceSpec) -> Result<Profile, SceneError> {
             invert,
         } => {
             let opts = crate::surface::LoadOptions {
-                units: units.as_deref().and_then(crate::surface::Units::parse),
+                units: *units,
                 invert: *invert,
                 window: *window,
                 ..Default::default()
             };
-            crate::surface::load_profile(path, &opts).map_err(|e| cx.err("surface.path", e.to_string()))
+            crate::surface::load_profile(path, &opts)
+                .map_err(|e| cx.err("surface.path", e.to_string()))
         }
         SurfaceSpec::SelfAffine {
             hurst,
@@ -455,8 +503,17 @@ fn build_profile(cx: &Ctx, s: &SurfaceSpec) -> Result<Profile, SceneError> {
             points,
             roll_off,
             seed,
-        } => crate::surface::generate_for_scene(*hurst, *rms, *length, *points, *roll_off, *seed)
-            .map_err(|e| cx.err("surface", e.to_string())),
+        } => crate::surface::self_affine(&crate::surface::SelfAffine {
+            hurst: *hurst,
+            rms_height: *rms,
+            length: *length,
+            points: *points,
+            long_cutoff: *length,
+            rolloff: roll_off.unwrap_or(*length),
+            short_cutoff: 2.0 * length / *points as f64,
+            seed: *seed,
+        })
+        .map_err(|e| cx.err("surface", e.to_string())),
     }
 }
 
@@ -484,13 +541,22 @@ fn validate_scales(cx: &Ctx, raw: &SceneFile, profile: &Profile) -> Result<Scale
         let key = format!("scales.cutoffs[{i}]");
         cx.positive(&key, c, "m")?;
         if c >= prev {
-            return Err(cx.err(&key, format!("{c} m: cut-offs must be strictly decreasing (largest first)")));
+            return Err(cx.err(
+                &key,
+                format!("{c} m: cut-offs must be strictly decreasing (largest first)"),
+            ));
         }
         if c <= floor {
-            return Err(cx.err(&key, format!("{c} m is not above the shortest wavelength {floor} m")));
+            return Err(cx.err(
+                &key,
+                format!("{c} m is not above the shortest wavelength {floor} m"),
+            ));
         }
         if c >= profile.len() {
-            return Err(cx.err(&key, format!("{c} m is not below the profile length {} m", profile.len())));
+            return Err(cx.err(
+                &key,
+                format!("{c} m is not below the profile length {} m", profile.len()),
+            ));
         }
         prev = c;
     }

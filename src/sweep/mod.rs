@@ -8,7 +8,7 @@ mod output;
 mod progress;
 mod shard;
 
-pub use output::{merge_dirs, write_run, write_theory};
+pub use output::{merge_dirs, theory_points, write_run, write_theory};
 pub use progress::StderrProgress;
 pub use shard::Shard;
 
@@ -131,7 +131,9 @@ pub fn run_scene(
                 .solve_velocity(velocity, &mut on_progress, cancel)
                 .map_err(|e| match e {
                     multiscale::ChainError::Cancelled => SweepError::Cancelled,
-                    multiscale::ChainError::Solver(reason) => SweepError::Solver { velocity, reason },
+                    multiscale::ChainError::Solver(reason) => {
+                        SweepError::Solver { velocity, reason }
+                    }
                 })?;
             let (mu_adh, tau) = adhesive_friction(scene, velocity, point.contact_area_ratio);
             let r = VelocityResult {

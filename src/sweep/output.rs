@@ -8,7 +8,10 @@ use serde_json::{Value, json};
 
 use super::{RunOutcome, VelocityResult};
 use crate::results::{Staging, csv_text};
-use crate::scene::Scene;
+use crate::scene::{Scene, SurfaceSpec};
+use crate::surface::Psd;
+use crate::theory::persson::{PerssonOptions, sinusoid_psd};
+use crate::theory::{Sinusoid, TheoryPoint, theory_curve};
 
 /// Columns of `mu_v.csv`, in order; each is also a key of a `summary.json` result.
 pub const MU_V_COLUMNS: [&str; 9] = [
@@ -34,7 +37,14 @@ fn mu_v_csv(results: &[Value]) -> String {
 
 fn timeseries_csv(r: &VelocityResult) -> String {
     csv_text(
-        &["time", "sliding_distance", "fx", "fz", "mu", "contact_area_ratio"],
+        &[
+            "time",
+            "sliding_distance",
+            "fx",
+            "fz",
+            "mu",
+            "contact_area_ratio",
+        ],
         r.timeseries.iter().map(|s| {
             vec![
                 Some(s.time),
@@ -51,7 +61,9 @@ fn timeseries_csv(r: &VelocityResult) -> String {
 fn pressure_csv(r: &VelocityResult) -> String {
     csv_text(
         &["x", "pressure"],
-        r.pressure_field.iter().map(|(x, p)| vec![Some(*x), Some(*p)]),
+        r.pressure_field
+            .iter()
+            .map(|(x, p)| vec![Some(*x), Some(*p)]),
     )
 }
 
@@ -76,8 +88,14 @@ pub fn write_run(scene: &Scene, outcome: &RunOutcome, dir: &Path) -> std::io::Re
         .map(|r| serde_json::to_value(r).unwrap_or(Value::Null))
         .collect();
     for r in &outcome.results {
-        st.write(&format!("timeseries_{}.csv", r.index), timeseries_csv(r).as_bytes())?;
-        st.write(&format!("pressure_{}.csv", r.index), pressure_csv(r).as_bytes())?;
+        st.write(
+            &format!("timeseries_{}.csv", r.index),
+            timeseries_csv(r).as_bytes(),
+        )?;
+        st.write(
+            &format!("pressure_{}.csv", r.index),
+            pressure_csv(r).as_bytes(),
+        )?;
     }
     st.write("mu_v.csv", mu_v_csv(&results).as_bytes())?;
     let echo = serde_json::to_value(&scene.file).unwrap_or(Value::Null);
@@ -109,16 +127,21 @@ pub fn merge_dirs(dirs: &[PathBuf], out: &Path) -> Result<(), MergeError> {
     let mut by_index: BTreeMap<usize, (Value, PathBuf)> = BTreeMap::new();
     for d in dirs {
         let f = d.join("summary.json");
-        let text = std::fs::read_to_string(&f).map_err(|e| MergeError::Read(f.clone(), e.to_string()))?;
-        let v: Value =
-            serde_json::from_str(&text).map_err(|e| MergeError::Read(f.clone(), format!("not valid JSON: {e}")))?;
+        let text =
+            std::fs::read_to_string(&f).map_err(|e| MergeError::Read(f.clone(), e.to_string()))?;
+        let v: Value = serde_json::from_str(&text)
+            .map_err(|e| MergeError::Read(f.clone(), format!("not valid JSON: {e}")))?;
         let scene = v["scene"].clone();
         match &echo {
             None => echo = Some((scene, f.clone())),
-            Some((s, first)) if *s != scene => return Err(MergeError::SceneMismatch(f, first.clone())),
+            Some((s, first)) if *s != scene => {
+                return Err(MergeError::SceneMismatch(f, first.clone()));
+            }
             _ => {}
         }
-        let n = v["scene"]["conditions"]["velocities"].as_array().map_or(0, |a| a.len());
+        let n = v["scene"]["conditions"]["velocities"]
+            .as_array()
+            .map_or(0, |a| a.len());
         total = total.max(n);
         let results = v["results"]
             .as_array()
@@ -139,12 +162,14 @@ pub fn merge_dirs(dirs: &[PathBuf], out: &Path) -> Result<(), MergeError> {
     let mut st = Staging::new(out).map_err(werr)?;
     for (i, (_, d)) in &by_index {
         for name in [format!("timeseries_{i}.csv"), format!("pressure_{i}.csv")] {
-            let bytes = std::fs::read(d.join(&name)).map_err(|e| MergeError::Read(d.join(&name), e.to_string()))?;
+            let bytes = std::fs::read(d.join(&name))
+                .map_err(|e| MergeError::Read(d.join(&name), e.to_string()))?;
             st.write(&name, &bytes).map_err(werr)?;
         }
     }
     let results: Vec<Value> = by_index.into_values().map(|(r, _)| r).collect();
-    st.write("mu_v.csv", mu_v_csv(&results).as_bytes()).map_err(werr)?;
+    st.write("mu_v.csv", mu_v_csv(&results).as_bytes())
+        .map_err(werr)?;
     let echo = echo.map(|e| e.0).unwrap_or(Value::Null);
     let text = serde_json::to_string_pretty(&summary(echo, results, None)).unwrap_or_default();
     st.write("summary.json", text.as_bytes()).map_err(werr)?;
@@ -152,8 +177,8 @@ pub fn merge_dirs(dirs: &[PathBuf], out: &Path) -> Result<(), MergeError> {
 }
 
 /// `rfx theory`: `theory.csv` with Persson's 1D and 2D curves and the exact sinusoid result.
-pub fn write_theory(scene: &Scene, dir: &Path) -> std::io::Result<()> {
-    let points = crate::theory::for_scene(scene);
+pub fn write_theory(scene: &Scene, dir: &Path) -> Result<(), String> {
+    let points = theory_points(scene)?;
     let text = csv_text(
         &[
             "velocity",
@@ -162,7 +187,6 @@ pub fn write_theory(scene: &Scene, dir: &Path) -> std::io::Result<()> {
             "mu_persson_2d",
             "area_persson_2d",
             "mu_exact",
-            "area_exact",
         ],
         points.iter().map(|p| {
             vec![
@@ -172,11 +196,55 @@ pub fn write_theory(scene: &Scene, dir: &Path) -> std::io::Result<()> {
                 Some(p.mu_persson_2d),
                 Some(p.area_persson_2d),
                 p.mu_exact,
-                p.area_exact,
             ]
         }),
     );
-    let mut st = Staging::new(dir)?;
-    st.write("theory.csv", text.as_bytes())?;
-    st.commit()
+    let io = |e: std::io::Error| format!("{}: cannot write: {e}", dir.display());
+    let mut st = Staging::new(dir).map_err(io)?;
+    st.write("theory.csv", text.as_bytes()).map_err(io)?;
+    st.commit().map_err(io)
+}
+
+/// The analytic curves for a scene's velocities: Persson 1D and 2D on the scene's PSD (the
+/// wavelengths the FE resolves: down to the shortest wavelength), and for a sinusoid the exact
+/// full-contact result where it applies.
+pub fn theory_points(scene: &Scene) -> Result<Vec<TheoryPoint>, String> {
+    let (psd, sinusoid) = match &scene.surface {
+        SurfaceSpec::Sinusoid {
+            amplitude,
+            wavelength,
+        } => (
+            sinusoid_psd(*amplitude, *wavelength),
+            Some(Sinusoid {
+                amplitude: *amplitude,
+                wavelength: *wavelength,
+            }),
+        ),
+        _ => {
+            let lmin = scene
+                .scales
+                .shortest_wavelength
+                .unwrap_or_else(|| crate::surface::default_shortest_wavelength(scene.profile.dx));
+            let full = crate::surface::psd(&scene.profile);
+            let qmax = 2.0 * std::f64::consts::PI / lmin * (1.0 + 1e-9);
+            let (q, c1) = full
+                .q
+                .iter()
+                .zip(&full.c1)
+                .filter(|(q, _)| **q <= qmax)
+                .map(|(q, c)| (*q, *c))
+                .unzip();
+            (Psd { q, c1 }, None)
+        }
+    };
+    theory_curve(
+        &psd,
+        &scene.material,
+        scene.conditions.pressure,
+        scene.conditions.temperature,
+        &scene.conditions.velocities,
+        sinusoid,
+        &PerssonOptions::default(),
+    )
+    .map_err(|e| format!("{}: theory: {e}", scene.origin.display()))
 }

@@ -55,7 +55,14 @@ impl StderrProgress {
                 last.1 += 1;
                 eprintln!(
                     "rfx: [{t:7.1} s] point {}/{} v = {:.3e} m/s: mu_hys = {:.4}, mu_adh = {:.4}, mu_total = {:.4}, A/A0 = {:.4} ({:.1} s)",
-                    last.1, last.2, r.velocity, r.mu_hys, r.mu_adh, r.mu_total, r.contact_area_ratio, r.wall_seconds
+                    last.1,
+                    last.2,
+                    r.velocity,
+                    r.mu_hys,
+                    r.mu_adh,
+                    r.mu_total,
+                    r.contact_area_ratio,
+                    r.wall_seconds
                 );
             }
         }

@@ -16,8 +16,14 @@ impl Shard {
         let (k, n) = s
             .split_once('/')
             .ok_or_else(|| format!("\"{s}\" is not of the form K/N, e.g. 2/8"))?;
-        let k: usize = k.trim().parse().map_err(|_| format!("\"{k}\" is not a whole number"))?;
-        let n: usize = n.trim().parse().map_err(|_| format!("\"{n}\" is not a whole number"))?;
+        let k: usize = k
+            .trim()
+            .parse()
+            .map_err(|_| format!("\"{k}\" is not a whole number"))?;
+        let n: usize = n
+            .trim()
+            .parse()
+            .map_err(|_| format!("\"{n}\" is not a whole number"))?;
         if n == 0 || k == 0 || k > n {
             return Err(format!("{k}/{n}: need 1 <= K <= N"));
         }
