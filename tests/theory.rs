@@ -4,8 +4,8 @@ use rfx::material::{Branch, Material, Wlf, preset};
 use rfx::surface::Psd;
 use rfx::theory::{
     PerssonOptions, Sinusoid, TheoryError, angular_integrals, c2_factor, estimate_hurst,
-    exact_sinusoid_mu, full_contact_pressure, persson_1d, persson_2d, quadrature_weights,
-    sinusoid_psd, theory_curve, westergaard_area,
+    exact_full_contact_mu, exact_sinusoid_mu, full_contact_pressure, persson_1d, persson_2d,
+    quadrature_weights, sinusoid_psd, theory_curve, westergaard_area,
 };
 use std::f64::consts::PI;
 
@@ -146,6 +146,18 @@ fn persson_1d_sums_sinusoids_term_by_term_in_full_contact() {
             .sum();
         let r = persson_1d(&psd, &m, p0, v, 20.0).unwrap();
         assert!(rel(r.mu, sum) < 1e-9, "v = {v}: {} vs {sum}", r.mu);
+        let exact = exact_full_contact_mu(&psd, &m, p0, v, 20.0).unwrap();
+        assert!(rel(exact, sum) < 1e-12);
+        // The sufficient full-contact pressure: the sum of the modes' pressure amplitudes.
+        let p_full: f64 = modes
+            .iter()
+            .map(|&(k, h)| {
+                let q = k as f64 * dq;
+                0.5 * q * h * m.plane_strain_modulus(q * v, 20.0).norm()
+            })
+            .sum();
+        assert!(exact_full_contact_mu(&psd, &m, 1.0001 * p_full, v, 20.0).is_some());
+        assert!(exact_full_contact_mu(&psd, &m, 0.9999 * p_full, v, 20.0).is_none());
     }
 }
 

@@ -9,6 +9,7 @@
 //! the angular frequency `w = q v` (rad/s).
 //!
 //! * [`exact_sinusoid_mu`]: `z = h0 cos(k x)` in full contact, `mu = k^2 h0^2 Im E*(k v)/(4 p0)`.
+//! * [`exact_full_contact_mu`]: a sum of sinusoids (a PSD) in full contact, term by term.
 //! * [`westergaard_area`]: the elastic sinusoid, `A/A0 = (2/pi) arcsin(sqrt(p0/p*))`.
 //! * [`persson`]: Persson's theory, line (1D) and isotropic (2D) forms.
 
@@ -97,6 +98,42 @@ pub fn exact_sinusoid_mu(
         return None;
     }
     Some(k * k * amplitude * amplitude * e.im / (4.0 * pressure))
+}
+
+/// The exact full-contact friction of a sum of sinusoids given by its line PSD: each mode `k`
+/// (amplitude `h_k = 2 sqrt(C1_k w_k)`, `w_k` the cell width of [`quadrature_weights`]) is an exact
+/// sinusoid, and in full contact the small-strain problem is linear, so
+/// `mu = sum_k q_k^2 h_k^2 Im E*(q_k v) / (4 p0) = sum_k w_k q_k^2 C1_k Im E*(q_k v) / p0`.
+///
+/// The PSD carries no phases, so full contact is only certain when the pressure can nowhere drop
+/// below zero for any phases: `p0 >= sum_k (q_k h_k / 2) |E*(q_k v)|` (sufficient, conservative).
+/// `None` otherwise, or for invalid input.
+pub fn exact_full_contact_mu(
+    psd: &Psd,
+    material: &Material,
+    pressure: f64,
+    velocity: f64,
+    temperature: f64,
+) -> Option<f64> {
+    if psd.q.is_empty()
+        || psd.q.len() != psd.c1.len()
+        || !(pressure.is_finite() && pressure > 0.0)
+        || !(velocity.is_finite() && velocity >= 0.0)
+    {
+        return None;
+    }
+    let w = quadrature_weights(&psd.q);
+    let (mut mu, mut amplitude_sum) = (0.0, 0.0);
+    for ((&q, &c), &wk) in psd.q.iter().zip(&psd.c1).zip(&w) {
+        if !(q.is_finite() && q > 0.0 && c.is_finite() && c >= 0.0) {
+            return None;
+        }
+        let e = material.plane_strain_modulus(q * velocity, temperature);
+        let h = 2.0 * (c * wk).sqrt();
+        amplitude_sum += 0.5 * q * h * e.norm();
+        mu += wk * q * q * c * e.im / pressure;
+    }
+    (amplitude_sum <= pressure && mu.is_finite()).then_some(mu)
 }
 
 /// A sinusoidal roughness `z = amplitude cos(2 pi x / wavelength)` (m), for the exact result.
