@@ -158,6 +158,10 @@ pub struct TheoryPoint {
     pub area_persson_2d: f64,
     /// Exact full-contact sinusoid result, where the scene is a sinusoid in full contact.
     pub mu_exact: Option<f64>,
+    /// Exact `A/A0` of a sinusoid scene where there is one: 1 in full contact (when `mu_exact` is
+    /// given); Westergaard's elastic result with the relaxed plane-strain modulus `E*(0)` at
+    /// `v = 0` or for an elastic material; `None` for viscoelastic partial contact.
+    pub area_exact: Option<f64>,
 }
 
 /// Persson's 1D and 2D curves (and the exact sinusoid value when `sinusoid` is given) for each
@@ -195,7 +199,88 @@ pub fn theory_curve(
                         temperature,
                     )
                 }),
+                area_exact: sinusoid
+                    .and_then(|s| exact_sinusoid_area(material, s, pressure, v, temperature)),
             })
         })
         .collect()
+}
+
+/// The exact contact area of a sinusoid where one is known (see [`TheoryPoint::area_exact`]).
+fn exact_sinusoid_area(
+    material: &Material,
+    s: Sinusoid,
+    pressure: f64,
+    velocity: f64,
+    temperature: f64,
+) -> Option<f64> {
+    if exact_sinusoid_mu(
+        material,
+        s.amplitude,
+        s.wavelength,
+        pressure,
+        velocity,
+        temperature,
+    )
+    .is_some()
+    {
+        return Some(1.0);
+    }
+    if velocity == 0.0 || material.is_elastic() {
+        let e = material.plane_strain_modulus(0.0, temperature).re;
+        return Some(westergaard_area(e, s.amplitude, s.wavelength, pressure));
+    }
+    None
+}
+
+/// The part of a PSD with `q_min <= q <= q_max` (rad/m; bounds widened by 1e-12 relative so a
+/// grid point on the bound stays).
+pub fn band(psd: &Psd, q_min: f64, q_max: f64) -> Psd {
+    let (lo, hi) = (q_min * (1.0 - 1e-12), q_max * (1.0 + 1e-12));
+    let (q, c1) = psd
+        .q
+        .iter()
+        .zip(&psd.c1)
+        .filter(|(q, _)| **q >= lo && **q <= hi)
+        .map(|(q, c)| (*q, *c))
+        .unzip();
+    Psd { q, c1 }
+}
+
+/// The theory curves of a scene's surface: the PSD of `profile` ([`crate::surface::psd::psd`],
+/// or exactly [`sinusoid_psd`] when `sinusoid` is given), cut at `q1 = 2 pi / shortest_wavelength`
+/// when one is given (pass the `lambda_min` the FE model uses; `None` keeps the PSD up to the
+/// Nyquist wavenumber), then [`theory_curve`] with default [`PerssonOptions`] (`H` estimated).
+pub fn theory_for_profile(
+    profile: &crate::surface::Profile,
+    sinusoid: Option<Sinusoid>,
+    shortest_wavelength: Option<f64>,
+    material: &Material,
+    pressure: f64,
+    temperature: f64,
+    velocities: &[f64],
+) -> Result<Vec<TheoryPoint>, TheoryError> {
+    let full = match sinusoid {
+        Some(s) => sinusoid_psd(s.amplitude, s.wavelength),
+        None => crate::surface::psd::psd(profile),
+    };
+    let psd = match shortest_wavelength {
+        Some(l) if l > 0.0 => band(&full, 0.0, 2.0 * PI / l),
+        _ => full,
+    };
+    if psd.q.is_empty() {
+        return Err(TheoryError::Psd(format!(
+            "has no wavenumber below q1 = 2 pi / {} m",
+            shortest_wavelength.unwrap_or(f64::NAN)
+        )));
+    }
+    theory_curve(
+        &psd,
+        material,
+        pressure,
+        temperature,
+        velocities,
+        sinusoid,
+        &PerssonOptions::default(),
+    )
 }
