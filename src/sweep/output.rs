@@ -9,9 +9,7 @@ use serde_json::{Value, json};
 use super::{RunOutcome, VelocityResult};
 use crate::results::{Staging, csv_text};
 use crate::scene::{Scene, SurfaceSpec};
-use crate::surface::Psd;
-use crate::theory::persson::{PerssonOptions, sinusoid_psd};
-use crate::theory::{Sinusoid, TheoryPoint, theory_curve};
+use crate::theory::{Sinusoid, TheoryPoint, theory_for_profile};
 
 /// Columns of `mu_v.csv`, in order; each is also a key of a `summary.json` result.
 pub const MU_V_COLUMNS: [&str; 9] = [
@@ -187,6 +185,7 @@ pub fn write_theory(scene: &Scene, dir: &Path) -> Result<(), String> {
             "mu_persson_2d",
             "area_persson_2d",
             "mu_exact",
+            "area_exact",
         ],
         points.iter().map(|p| {
             vec![
@@ -196,6 +195,7 @@ pub fn write_theory(scene: &Scene, dir: &Path) -> Result<(), String> {
                 Some(p.mu_persson_2d),
                 Some(p.area_persson_2d),
                 p.mu_exact,
+                p.area_exact,
             ]
         }),
     );
@@ -209,42 +209,33 @@ pub fn write_theory(scene: &Scene, dir: &Path) -> Result<(), String> {
 /// wavelengths the FE resolves: down to the shortest wavelength), and for a sinusoid the exact
 /// full-contact result where it applies.
 pub fn theory_points(scene: &Scene) -> Result<Vec<TheoryPoint>, String> {
-    let (psd, sinusoid) = match &scene.surface {
-        SurfaceSpec::Sinusoid {
-            amplitude,
-            wavelength,
-        } => (
-            sinusoid_psd(*amplitude, *wavelength),
-            Some(Sinusoid {
-                amplitude: *amplitude,
-                wavelength: *wavelength,
-            }),
-        ),
-        _ => {
-            let lmin = scene
-                .scales
-                .shortest_wavelength
-                .unwrap_or_else(|| crate::surface::default_shortest_wavelength(scene.profile.dx));
-            let full = crate::surface::psd(&scene.profile);
-            let qmax = 2.0 * std::f64::consts::PI / lmin * (1.0 + 1e-9);
-            let (q, c1) = full
-                .q
-                .iter()
-                .zip(&full.c1)
-                .filter(|(q, _)| **q <= qmax)
-                .map(|(q, c)| (*q, *c))
-                .unzip();
-            (Psd { q, c1 }, None)
-        }
-    };
-    theory_curve(
-        &psd,
+    let (sinusoid, shortest) =
+        match &scene.surface {
+            SurfaceSpec::Sinusoid {
+                amplitude,
+                wavelength,
+            } => (
+                Some(Sinusoid {
+                    amplitude: *amplitude,
+                    wavelength: *wavelength,
+                }),
+                None,
+            ),
+            _ => (
+                None,
+                Some(scene.scales.shortest_wavelength.unwrap_or_else(|| {
+                    crate::surface::default_shortest_wavelength(scene.profile.dx)
+                })),
+            ),
+        };
+    theory_for_profile(
+        &scene.profile,
+        sinusoid,
+        shortest,
         &scene.material,
         scene.conditions.pressure,
         scene.conditions.temperature,
         &scene.conditions.velocities,
-        sinusoid,
-        &PerssonOptions::default(),
     )
     .map_err(|e| format!("{}: theory: {e}", scene.origin.display()))
 }
