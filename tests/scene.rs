@@ -34,7 +34,7 @@ fn error_of(text: &str) -> String {
 fn contract_example_scene_loads() {
     let s = parse(GOOD).expect("valid scene");
     assert_eq!(s.conditions.velocities.len(), 3);
-    assert!(matches!(s.surface, SurfaceSpec::Sinusoid { .. }));
+    assert!(matches!(&s.surface, SurfaceSpec::Sinusoid { terms } if terms.len() == 1));
     assert!(
         (s.profile.len() - 1.0e-3).abs() < 1e-15,
         "a sinusoid's window is one wavelength"

@@ -89,10 +89,10 @@ impl<'a> Chain<'a> {
             );
         }
         let window = match &scene.surface {
-            SurfaceSpec::Sinusoid { wavelength, .. } => ScaleWindow {
+            SurfaceSpec::Sinusoid { terms } => ScaleWindow {
                 profile: scene.profile.clone(),
-                longest_wavelength: *wavelength,
-                shortest_wavelength: *wavelength,
+                longest_wavelength: terms[0].1,
+                shortest_wavelength: terms.iter().map(|t| t.1).fold(f64::INFINITY, f64::min),
             },
             _ => {
                 let p = &scene.profile;

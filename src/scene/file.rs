@@ -33,11 +33,13 @@ pub enum SurfaceKind {
 #[serde(deny_unknown_fields)]
 pub struct SurfaceFile {
     pub kind: SurfaceKind,
-    // sinusoid
+    // sinusoid: `z = sum_i amplitude_i cos(2 pi x / wavelength_i)`; one number each for a single
+    // sinusoid, or equally long lists (the window is the longest wavelength, which every other
+    // wavelength must divide).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub amplitude: Option<f64>,
+    pub amplitude: Option<Numbers>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub wavelength: Option<f64>,
+    pub wavelength: Option<Numbers>,
     // file
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub path: Option<String>,
@@ -67,6 +69,23 @@ pub struct SurfaceFile {
     pub roll_off: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub seed: Option<u64>,
+}
+
+/// One number or a list of numbers.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum Numbers {
+    One(f64),
+    Many(Vec<f64>),
+}
+
+impl Numbers {
+    pub fn to_vec(&self) -> Vec<f64> {
+        match self {
+            Numbers::One(x) => vec![*x],
+            Numbers::Many(v) => v.clone(),
+        }
+    }
 }
 
 /// `[scales]`.

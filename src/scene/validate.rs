@@ -15,10 +15,9 @@ pub const SINUSOID_POINTS: usize = 1024;
 /// Where the surface comes from, validated.
 #[derive(Debug, Clone, PartialEq)]
 pub enum SurfaceSpec {
-    Sinusoid {
-        amplitude: f64,
-        wavelength: f64,
-    },
+    /// `z = sum_i a_i cos(2 pi x / lambda_i)`, terms `(a_i, lambda_i)` longest wavelength first;
+    /// the window is the longest wavelength.
+    Sinusoid { terms: Vec<(f64, f64)> },
     File {
         path: PathBuf,
         window: Option<[f64; 2]>,
@@ -170,23 +169,63 @@ fn validate_surface(cx: &Ctx, raw: &SceneFile) -> Result<SurfaceSpec, SceneError
             ] {
                 cx.absent(key, &present.then_some(()), k)?;
             }
-            let amplitude = cx.required("surface.amplitude", s.amplitude, k)?;
-            let wavelength = cx.required("surface.wavelength", s.wavelength, k)?;
-            let amplitude = cx.positive("surface.amplitude", amplitude, "m")?;
-            let wavelength = cx.range("surface.wavelength", wavelength, 1e-9, 10.0, "m")?;
-            if amplitude > wavelength {
+            let amplitudes = s
+                .amplitude
+                .as_ref()
+                .ok_or_else(|| cx.err("surface.amplitude", "is required for kind = \"sinusoid\""))?
+                .to_vec();
+            let wavelengths = s
+                .wavelength
+                .as_ref()
+                .ok_or_else(|| cx.err("surface.wavelength", "is required for kind = \"sinusoid\""))?
+                .to_vec();
+            if amplitudes.len() != wavelengths.len() || amplitudes.is_empty() {
                 return Err(cx.err(
                     "surface.amplitude",
                     format!(
-                        "{amplitude} m exceeds the wavelength {wavelength} m (slope > 2 pi): \
-                         not a road profile"
+                        "{} amplitude(s) but {} wavelength(s): give one of each per sinusoid",
+                        amplitudes.len(),
+                        wavelengths.len()
                     ),
                 ));
             }
-            Ok(SurfaceSpec::Sinusoid {
-                amplitude,
-                wavelength,
-            })
+            let multi = amplitudes.len() > 1;
+            let key = |name: &str, i: usize| {
+                if multi {
+                    format!("surface.{name}[{i}]")
+                } else {
+                    format!("surface.{name}")
+                }
+            };
+            let mut terms = Vec::new();
+            for (i, (&a, &l)) in amplitudes.iter().zip(&wavelengths).enumerate() {
+                let a = cx.positive(&key("amplitude", i), a, "m")?;
+                let l = cx.range(&key("wavelength", i), l, 1e-9, 10.0, "m")?;
+                if a > l {
+                    return Err(cx.err(
+                        &key("amplitude", i),
+                        format!(
+                            "{a} m exceeds the wavelength {l} m (slope > 2 pi): not a road profile"
+                        ),
+                    ));
+                }
+                terms.push((a, l));
+            }
+            terms.sort_by(|x, y| y.1.total_cmp(&x.1));
+            let window = terms[0].1;
+            for (i, &(_, l)) in terms.iter().enumerate().skip(1) {
+                let ratio = window / l;
+                if (ratio - ratio.round()).abs() > 1e-6 * ratio || ratio.round() < 2.0 {
+                    return Err(cx.err(
+                        "surface.wavelength",
+                        format!(
+                            "wavelength {l} m (term {i}) does not divide the longest one {window} m a whole \
+                             number of times (at least 2): the window must be periodic"
+                        ),
+                    ));
+                }
+            }
+            Ok(SurfaceSpec::Sinusoid { terms })
         }
         SurfaceKind::File => {
             let k = "file";
@@ -477,10 +516,7 @@ fn validate_adhesion(
 
 fn build_profile(cx: &Ctx, s: &SurfaceSpec) -> Result<Profile, SceneError> {
     match s {
-        SurfaceSpec::Sinusoid {
-            amplitude,
-            wavelength,
-        } => Ok(Profile::sinusoid(*amplitude, *wavelength, SINUSOID_POINTS)),
+        SurfaceSpec::Sinusoid { terms } => Ok(sinusoid_profile(terms)),
         SurfaceSpec::File {
             path,
             window,
@@ -515,6 +551,25 @@ fn build_profile(cx: &Ctx, s: &SurfaceSpec) -> Result<Profile, SceneError> {
         })
         .map_err(|e| cx.err("surface", e.to_string())),
     }
+}
+
+/// The sampled sum of sinusoids over the longest wavelength, [`SINUSOID_POINTS`] samples per
+/// shortest wavelength.
+pub fn sinusoid_profile(terms: &[(f64, f64)]) -> Profile {
+    let window = terms[0].1;
+    let shortest = terms.iter().map(|t| t.1).fold(f64::INFINITY, f64::min);
+    let n = ((window / shortest).round() as usize).max(1) * SINUSOID_POINTS;
+    let mut p = Profile::sinusoid(terms[0].0, window, n);
+    for &(a, l) in &terms[1..] {
+        let periods = (window / l).round();
+        for (i, z) in p.z.iter_mut().enumerate() {
+            *z += a * (2.0 * std::f64::consts::PI * periods * i as f64 / n as f64).cos();
+        }
+    }
+    if terms.len() > 1 {
+        p.source = format!("{} sinusoids over {window} m", terms.len());
+    }
+    p
 }
 
 fn validate_scales(cx: &Ctx, raw: &SceneFile, profile: &Profile) -> Result<Scales, SceneError> {

@@ -228,7 +228,7 @@ pub fn theory_points(scene: &Scene) -> Result<Vec<TheoryPoint>, String> {
                 })),
             ),
         };
-    theory_for_profile(
+    let mut points = theory_for_profile(
         &scene.profile,
         sinusoid,
         shortest,
@@ -237,5 +237,33 @@ pub fn theory_points(scene: &Scene) -> Result<Vec<TheoryPoint>, String> {
         scene.conditions.temperature,
         &scene.conditions.velocities,
     )
-    .map_err(|e| format!("{}: theory: {e}", scene.origin.display()))
+    .map_err(|e| format!("{}: theory: {e}", scene.origin.display()))?;
+    if let SurfaceSpec::Sinusoid { terms } = &scene.surface {
+        if terms.len() > 1 {
+            for p in &mut points {
+                p.mu_exact = exact_sum_of_sinusoids(scene, terms, p.velocity);
+            }
+        }
+    }
+    Ok(points)
+}
+
+/// The exact full-contact friction of a sum of sinusoids: in full contact the small-strain
+/// problem is linear and the terms add (PHYSICS.md section 7). Full contact is certain when
+/// `p0 >= sum_i (k_i h_i / 2) |E*(k_i v)|` (the pressure can nowhere drop below zero).
+pub fn exact_sum_of_sinusoids(scene: &Scene, terms: &[(f64, f64)], velocity: f64) -> Option<f64> {
+    let (m, p0, t) = (
+        &scene.material,
+        scene.conditions.pressure,
+        scene.conditions.temperature,
+    );
+    let mut amplitude_sum = 0.0;
+    let mut mu = 0.0;
+    for &(a, l) in terms {
+        let k = 2.0 * std::f64::consts::PI / l;
+        let e = m.plane_strain_modulus(k * velocity, t);
+        amplitude_sum += 0.5 * k * a * e.norm();
+        mu += k * k * a * a * e.im / (4.0 * p0);
+    }
+    (amplitude_sum <= p0).then_some(mu)
 }
