@@ -702,15 +702,8 @@ fn make_layout(
 ) -> Result<(Layout, bool, Units), SurfaceError> {
     let trailing_delim = matches!(delim, Delim::Byte(d) if text.last() == Some(&d));
     let ncols = if trailing_delim { count - 1 } else { count };
-    let decimal_comma = !matches!(delim, Delim::Byte(b',')) && {
-        let mut any = false;
-        delim.for_each(text, |_, f| {
-            if f.contains(&b',') && !f.contains(&b'.') {
-                any = true;
-            }
-        });
-        any
-    };
+    // With a separator other than the comma, a comma inside a number is a decimal comma.
+    let decimal_comma = !matches!(delim, Delim::Byte(b','));
 
     // Header lines split like the data; a units line has only unit names.
     let mut unit_line: Option<Vec<LengthUnit>> = None;

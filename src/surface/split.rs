@@ -17,7 +17,6 @@
 
 use num_complex::Complex;
 
-use super::clean::remove_linear_trend;
 use super::psd::{inverse_spectrum, spectrum};
 use super::{Profile, SurfaceError};
 
@@ -150,11 +149,17 @@ pub fn split_scales(
 }
 
 /// A periodic finite-element window for one scale: the samples of `p` from `x_start` (m, in
-/// `p`'s abscissa, wrapping periodically) over `length` (m, at most the period), their own
-/// least-squares linear trend removed, keeping only the Fourier modes of the sub-window with
+/// `p`'s abscissa, wrapping periodically) over `length` (m, at most the period), their linear
+/// trend removed by end matching, keeping only the Fourier modes of the sub-window with
 /// `short <= lambda < long` (`long = None`: no upper bound; the mean is dropped), resampled
 /// spectrally (trigonometric interpolation, exact for the kept band) to `points` samples of step
 /// `length_w / points`, where `length_w = round(length / dx) dx` is the window actually taken.
+///
+/// The trend removed is the chord from the window's first sample to the sample just after its
+/// end (the periodic continuation's next sample), not a least-squares line: a least-squares fit
+/// leaves a jump between the window's ends, whose periodic sawtooth leaks into every band with
+/// Fourier coefficients `~ 1/k`; end matching leaves only a kink (`~ 1/k^2`) and leaves a window
+/// that already holds whole periods of its modes untouched. A ramp is removed exactly.
 ///
 /// Errors when `points` cannot represent the band's shortest mode (it needs
 /// `points > 2 length_w / lambda`), when the window has fewer than 4 samples, or on bad values.
@@ -215,7 +220,13 @@ pub fn band_window(
     }
     let i0 = ((x_start - p.x0) / p.dx).round().rem_euclid(n as f64) as usize % n;
     let mut sub: Vec<f64> = (0..m).map(|j| p.z[(i0 + j) % n]).collect();
-    remove_linear_trend(&mut sub);
+    // End matching: remove the chord from the first sample to the sample that follows the
+    // window, so that the periodic continuation of the window has no jump.
+    let next = p.z[(i0 + m) % n];
+    let (z0, slope) = (sub[0], (next - sub[0]) / m as f64);
+    for (j, v) in sub.iter_mut().enumerate() {
+        *v -= z0 + slope * j as f64;
+    }
     let spec = spectrum(&sub);
     let lw = m as f64 * p.dx;
     let mut out = vec![Complex::new(0.0, 0.0); points / 2 + 1];
