@@ -1,6 +1,26 @@
 //! The micro-scale finite-element solver (PHYSICS.md section 4): a viscoelastic block in plane
 //! strain sliding over a rigid periodic profile.
+//!
+//! Reads like the method: [`mesh`] (graded periodic block, dof map) -> [`element`] (Q1/P0 with
+//! [`constitutive`] update, tangent by [`dual`] numbers) -> [`contact`] (normal gap to the
+//! [`road`], Lagrange multipliers, semi-smooth Newton) -> [`linsolve`] (faer sparse LU, symbolic
+//! analysis once) -> [`micro`] (loading, time stepping, Newton, homogenisation).
+//!
+//! Entry point: [`solve`] on a [`MicroProblem`].
 
+pub mod constitutive;
+pub mod contact;
+pub mod dual;
+pub mod element;
+mod linsolve;
+pub mod mesh;
+pub mod micro;
 pub mod numerics;
+mod road;
 
+pub use constitutive::MaterialPoint;
+pub use element::element_force_tangent;
+pub use micro::{
+    DeformedMesh, MicroProblem, MicroResult, Phase, Progress, Sample, SolverError, Stats, solve,
+};
 pub use numerics::{Model, Numerics, Quality};

@@ -1,5 +1,11 @@
 //! Numerical settings of a scene's `[numerics]` table. Every key is optional; the defaults
 //! (quality `standard`) must already be accurate.
+//!
+//! Each optional key has a resolved accessor (`elements_per_wavelength()`, ...) that applies the
+//! quality preset when the key is absent. The defaults were chosen by the convergence study in
+//! `tests/solver_convergence.rs` (mesh and time step) and by the exact references in
+//! `tests/solver_reference.rs`: at `standard`, the elastic Westergaard area and the full-contact
+//! viscoelastic friction of a sinusoid are within 1 % of their closed forms.
 
 use serde::{Deserialize, Serialize};
 
@@ -30,4 +36,158 @@ pub enum Quality {
 pub struct Numerics {
     pub model: Model,
     pub quality: Quality,
+    /// Surface elements per shortest wavelength (horizontal element size `lambda_min / n`).
+    /// Default: draft 32, standard 64, fine 128.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub elements_per_wavelength: Option<usize>,
+    /// Time steps per shortest wavelength of sliding (`dt = lambda_min / (n v)`).
+    /// Default: draft 16, standard 32, fine 64.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub steps_per_wavelength: Option<usize>,
+    /// Block depth as a multiple of the window length, `H = depth_factor * L` (>= 1).
+    /// Default 1: the deformation of a wavelength `lambda <= L` decays like `exp(-2 pi y / lambda)`,
+    /// so at `y = L` it is below 0.2 % of its surface value.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub depth_factor: Option<f64>,
+    /// Geometric growth ratio of the element heights from the contact face to the top (>= 1).
+    /// Default 1.15.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub grading: Option<f64>,
+    /// Load steps of the compression ramp. Default 10.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub ramp_steps: Option<usize>,
+    /// Duration of the compression ramp (s). Default: `ramp_steps` sliding time steps.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub ramp_time: Option<f64>,
+    /// Hold time at full load before sliding starts (s). Default: 5 times the longest relaxation
+    /// time at the scene temperature (every branch relaxed to below 1 %), taken with geometrically
+    /// growing steps so that a long hold costs only a few dozen steps. 0 for an elastic material.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub hold_time: Option<f64>,
+    /// Most sliding periods (whole windows) to run. Default: draft 8, standard 20, fine 40.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub sliding_periods: Option<usize>,
+    /// Sliding stops once the estimated remaining change of the per-period friction is below this
+    /// fraction of it (geometric (Aitken) estimate from three successive periods). Default: draft
+    /// 3e-3, standard 1e-3, fine 2e-4.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub periodic_tolerance: Option<f64>,
+    /// Newton tolerance on the residual, relative to the nodal contact force `p0 h`. Default 1e-9.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub newton_tolerance: Option<f64>,
+    /// Newton iterations before a step is cut back. Default 25.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub max_newton_iterations: Option<usize>,
+    /// Successive halvings of a step before the solver gives up. Default 6.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub max_cutbacks: Option<usize>,
+}
+
+impl Numerics {
+    /// Surface elements per shortest wavelength.
+    pub fn elements_per_wavelength(&self) -> usize {
+        self.elements_per_wavelength.unwrap_or(match self.quality {
+            Quality::Draft => 32,
+            Quality::Standard => 64,
+            Quality::Fine => 128,
+        })
+    }
+
+    /// Time steps per shortest wavelength of sliding.
+    pub fn steps_per_wavelength(&self) -> usize {
+        self.steps_per_wavelength.unwrap_or(match self.quality {
+            Quality::Draft => 16,
+            Quality::Standard => 32,
+            Quality::Fine => 64,
+        })
+    }
+
+    /// `H / L`.
+    pub fn depth_factor(&self) -> f64 {
+        self.depth_factor.unwrap_or(1.0)
+    }
+
+    /// Growth ratio of the element heights.
+    pub fn grading(&self) -> f64 {
+        self.grading.unwrap_or(1.15)
+    }
+
+    /// Load steps of the ramp.
+    pub fn ramp_steps(&self) -> usize {
+        self.ramp_steps.unwrap_or(10)
+    }
+
+    /// Most sliding periods.
+    pub fn sliding_periods(&self) -> usize {
+        self.sliding_periods.unwrap_or(match self.quality {
+            Quality::Draft => 8,
+            Quality::Standard => 20,
+            Quality::Fine => 40,
+        })
+    }
+
+    /// Relative tolerance of the periodic steady state.
+    pub fn periodic_tolerance(&self) -> f64 {
+        self.periodic_tolerance.unwrap_or(match self.quality {
+            Quality::Draft => 3e-3,
+            Quality::Standard => 1e-3,
+            Quality::Fine => 2e-4,
+        })
+    }
+
+    /// Relative Newton tolerance.
+    pub fn newton_tolerance(&self) -> f64 {
+        self.newton_tolerance.unwrap_or(1e-9)
+    }
+
+    /// Newton iteration cap.
+    pub fn max_newton_iterations(&self) -> usize {
+        self.max_newton_iterations.unwrap_or(25)
+    }
+
+    /// Cut-back cap.
+    pub fn max_cutbacks(&self) -> usize {
+        self.max_cutbacks.unwrap_or(6)
+    }
+
+    /// Checks every explicitly set key; the error names the key (`numerics.<key>`) and the problem.
+    pub fn validate(&self) -> Result<(), String> {
+        fn int_range(key: &str, v: Option<usize>, lo: usize, hi: usize) -> Result<(), String> {
+            match v {
+                Some(n) if n < lo || n > hi => Err(format!(
+                    "numerics.{key} = {n} is out of range (expected {lo} ..= {hi})"
+                )),
+                _ => Ok(()),
+            }
+        }
+        fn real_range(key: &str, v: Option<f64>, lo: f64, hi: f64) -> Result<(), String> {
+            match v {
+                Some(x) if !x.is_finite() || x < lo || x > hi => Err(format!(
+                    "numerics.{key} = {x} is out of range (expected {lo} ..= {hi})"
+                )),
+                _ => Ok(()),
+            }
+        }
+        int_range(
+            "elements_per_wavelength",
+            self.elements_per_wavelength,
+            4,
+            1024,
+        )?;
+        int_range("steps_per_wavelength", self.steps_per_wavelength, 4, 4096)?;
+        real_range("depth_factor", self.depth_factor, 1.0, 20.0)?;
+        real_range("grading", self.grading, 1.0, 2.0)?;
+        int_range("ramp_steps", self.ramp_steps, 1, 10_000)?;
+        real_range("ramp_time", self.ramp_time, 0.0, f64::MAX)?;
+        if self.ramp_time == Some(0.0) {
+            return Err("numerics.ramp_time must be positive".into());
+        }
+        real_range("hold_time", self.hold_time, 0.0, f64::MAX)?;
+        int_range("sliding_periods", self.sliding_periods, 1, 10_000)?;
+        real_range("periodic_tolerance", self.periodic_tolerance, 1e-12, 0.5)?;
+        real_range("newton_tolerance", self.newton_tolerance, 1e-14, 1e-2)?;
+        int_range("max_newton_iterations", self.max_newton_iterations, 2, 1000)?;
+        int_range("max_cutbacks", self.max_cutbacks, 0, 30)?;
+        Ok(())
+    }
 }

@@ -1,0 +1,880 @@
+//! The micro problem (PHYSICS.md section 4): loading, time stepping, Newton, homogenisation.
+//!
+//! Loading, in three phases:
+//! 1. compression ramp: the block starts with its flat bottom touching the highest road point at
+//!    a node (so the block never floats: one active contact node and the rigid plate with
+//!    `u_x = 0` on top make the system non-singular), the plate force rises linearly from 0 to
+//!    `F_z = p0 L` in `ramp_steps` steps over `ramp_time`;
+//! 2. hold at `p0` for `hold_time` (viscoelastic materials only), with time steps doubling from
+//!    the sliding step, so the relaxation of slow branches costs a few dozen steps;
+//! 3. sliding (viscoelastic only): the road moves by `s(t) = v t` in equal steps,
+//!    `steps_per_wavelength` per shortest wavelength, over whole windows (periods). After each
+//!    period `k` the period means `mu_k = int F_x dt / int F_z dt` are compared; sliding stops
+//!    when the geometric (Aitken) estimate of the remaining change,
+//!    `|mu_k - mu_(k-1)| / (1 - r)`, `r = |mu_k - mu_(k-1)| / |mu_(k-1) - mu_(k-2)|`, is below
+//!    `periodic_tolerance |mu_k|`, or after `sliding_periods` periods.
+//!
+//! Homogenisation over the last period (trapezoidal rule in time):
+//! `mu_hys = int F_x dt / int F_z dt`, `mu_energy = W_diss / (int F_z dt * v)` with
+//! `W_diss = int int D dV dt` the bulk dissipation of the Maxwell branches, and the time mean of
+//! `A/A0`. An elastic material needs no sliding: `mu_hys = mu_energy = 0` exactly, and `A/A0`
+//! is that of the compressed state.
+//!
+//! Each step is solved by Newton on displacements, plate dof and contact multipliers together,
+//! with backtracking (halving along the last step when the residual grew, up to 4 times) and
+//! cut-back (halving the step, up to `max_cutbacks` times) when Newton fails.
+
+use std::fmt;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Instant;
+
+use serde::Serialize;
+
+use super::constitutive::MatStep;
+use super::contact::{contact_length, node_terms};
+use super::element::{Geo, element_dissipation, residual, residual_tangent};
+use super::linsolve::SparseLu;
+use super::mesh::BlockMesh;
+use super::numerics::Numerics;
+use super::road::Road;
+use crate::material::Material;
+use crate::surface::Profile;
+
+/// One micro-scale run: a periodic window of one scale under `p0` at velocity `v`.
+#[derive(Debug, Clone)]
+pub struct MicroProblem {
+    /// One periodic scale window (its period is the block length `L`).
+    pub profile: Profile,
+    /// The rubber, at its reference temperature.
+    pub material: Material,
+    /// Temperature (degrees C); shifts the relaxation times by WLF.
+    pub temperature: f64,
+    /// Nominal pressure `p0` (Pa).
+    pub pressure: f64,
+    /// Sliding velocity `v` (m/s).
+    pub velocity: f64,
+    /// Shortest wavelength kept on this scale (m): sets the surface element size and time step.
+    pub shortest_wavelength: f64,
+    pub numerics: Numerics,
+}
+
+impl MicroProblem {
+    /// Checks the inputs; the message names the field and the problem.
+    pub fn validate(&self) -> Result<(), String> {
+        self.numerics.validate()?;
+        let p = &self.profile;
+        if p.points() < 4 {
+            return Err(format!("profile: {} points, need at least 4", p.points()));
+        }
+        if !(p.dx > 0.0 && p.dx.is_finite()) {
+            return Err(format!("profile: sampling step {} m is not positive", p.dx));
+        }
+        if let Some(i) = p.z.iter().position(|z| !z.is_finite()) {
+            return Err(format!("profile: height {i} is not finite"));
+        }
+        let m = &self.material;
+        if !(m.shear_modulus > 0.0 && m.shear_modulus.is_finite()) {
+            return Err(format!(
+                "material.shear_modulus = {} must be positive",
+                m.shear_modulus
+            ));
+        }
+        if !(m.bulk_modulus > 0.0 && m.bulk_modulus.is_finite()) {
+            return Err(format!(
+                "material.bulk_modulus = {} must be positive",
+                m.bulk_modulus
+            ));
+        }
+        for (i, b) in m.branches.iter().enumerate() {
+            if !(b.shear_modulus >= 0.0 && b.shear_modulus.is_finite()) {
+                return Err(format!("material.branches[{i}].shear_modulus must be >= 0"));
+            }
+            if !(b.relaxation_time > 0.0 && b.relaxation_time.is_finite()) {
+                return Err(format!(
+                    "material.branches[{i}].relaxation_time must be positive"
+                ));
+            }
+        }
+        let a = m.shift_factor(self.temperature);
+        if !(a > 0.0 && a.is_finite()) {
+            return Err(format!(
+                "conditions.temperature = {} C: WLF shift factor {a} is not finite",
+                self.temperature
+            ));
+        }
+        if !(self.pressure > 0.0 && self.pressure.is_finite()) {
+            return Err(format!(
+                "conditions.pressure = {} must be positive",
+                self.pressure
+            ));
+        }
+        if !(self.velocity > 0.0 && self.velocity.is_finite()) {
+            return Err(format!(
+                "conditions.velocity = {} must be positive",
+                self.velocity
+            ));
+        }
+        let l = p.len();
+        if !(self.shortest_wavelength > 0.0 && self.shortest_wavelength <= l * (1.0 + 1e-9)) {
+            return Err(format!(
+                "scales.shortest_wavelength = {} m must be in (0, {l}] (the window length)",
+                self.shortest_wavelength
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// Loading phase.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Phase {
+    Compression,
+    Hold,
+    Sliding,
+}
+
+impl fmt::Display for Phase {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Phase::Compression => "compression",
+            Phase::Hold => "hold",
+            Phase::Sliding => "sliding",
+        })
+    }
+}
+
+/// Reported after every converged step.
+#[derive(Debug, Clone, Serialize)]
+pub struct Progress {
+    pub phase: Phase,
+    /// Step number within the phase (from 1).
+    pub step: usize,
+    /// Fraction of the run done (0..1, an estimate while sliding).
+    pub fraction: f64,
+    /// Time (s).
+    pub time: f64,
+    /// Sliding distance (m).
+    pub sliding_distance: f64,
+    /// Instantaneous `F_x / F_z`.
+    pub mu: f64,
+    /// Instantaneous `A / A0`.
+    pub area: f64,
+}
+
+/// One time-series point (per converged step). Forces per metre of thickness.
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct Sample {
+    /// Time (s).
+    pub time: f64,
+    /// Sliding distance `s = v t` (m, 0 before sliding).
+    pub sliding_distance: f64,
+    /// Horizontal force of the road on the rubber (N/m), positive along the road's motion.
+    pub fx: f64,
+    /// Vertical contact force (N/m).
+    pub fz: f64,
+    /// `fx / fz`.
+    pub mu: f64,
+    /// Real contact area ratio `A / A0`.
+    pub area: f64,
+}
+
+/// The deformed block for display.
+#[derive(Debug, Clone, Serialize)]
+pub struct DeformedMesh {
+    /// Node columns `nx + 1` (the last duplicates the first, shifted by `L`).
+    pub nx: usize,
+    /// Element rows.
+    pub ny: usize,
+    /// Current node positions (m), reference + displacement, index `j (nx + 1) + i`.
+    pub nodes: Vec<[f64; 2]>,
+    /// Reference node positions (m).
+    pub reference: Vec<[f64; 2]>,
+    /// Counter-clockwise node indices of each quad, index `j nx + i`.
+    pub quads: Vec<[usize; 4]>,
+    /// Dissipation density per element (W/m^3), time mean over the homogenisation window.
+    pub dissipation: Vec<f64>,
+    /// The road surface at the end of the run, `(x, z)` (m).
+    pub road: Vec<[f64; 2]>,
+}
+
+/// Solver statistics.
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct Stats {
+    /// Converged (macro) steps.
+    pub steps: usize,
+    pub newton_iterations: usize,
+    pub cutbacks: usize,
+    pub wall_seconds: f64,
+    /// Unknowns (displacements, plate, multipliers).
+    pub dofs: usize,
+    pub elements: usize,
+    /// Relative residual sequence (`|R|_inf / (p0 h)`) of each compression ramp step.
+    pub compression_residuals: Vec<Vec<f64>>,
+}
+
+/// Result of one micro run.
+#[derive(Debug, Clone, Serialize)]
+pub struct MicroResult {
+    /// Hysteretic friction coefficient `int F_x dt / int F_z dt` over the last period.
+    pub mu_hys: f64,
+    /// Friction from the dissipated energy, `W_diss / (int F_z dt v)`, same window.
+    pub mu_energy: f64,
+    /// Time mean of `A / A0` over the window (the compressed state for an elastic material).
+    pub contact_area_ratio: f64,
+    /// `mu` of each sliding period.
+    pub period_mu: Vec<f64>,
+    /// Estimated remaining relative change of `mu_hys` with more periods.
+    pub periodic_error: f64,
+    /// Hold time used (s).
+    pub hold_time: f64,
+    /// Block height `H` (m).
+    pub block_height: f64,
+    pub timeseries: Vec<Sample>,
+    /// Contact pressure `(x, p)` (m, Pa) at the bottom nodes at the end of the run, sorted by
+    /// the current `x` (wrapped into the window); nodal force over the node spacing.
+    pub pressure: Vec<(f64, f64)>,
+    /// Normal gap (m) at the same nodes and in the same order as `pressure`.
+    pub gap: Vec<f64>,
+    pub mesh: DeformedMesh,
+    pub stats: Stats,
+}
+
+/// Why a run failed.
+#[derive(Debug, Clone, thiserror::Error)]
+pub enum SolverError {
+    #[error("invalid micro problem: {0}")]
+    Invalid(String),
+    #[error(
+        "Newton did not converge at {phase} step {step} (t = {time:.6e} s, s = {distance:.6e} m) after {cutbacks} cut-backs: {reason}"
+    )]
+    NotConverged {
+        phase: Phase,
+        step: usize,
+        time: f64,
+        distance: f64,
+        cutbacks: usize,
+        reason: String,
+    },
+    #[error("linear solver: {0}")]
+    Linear(String),
+    #[error("cancelled")]
+    Cancelled,
+}
+
+enum NewtonFail {
+    Cancelled,
+    Failed(String),
+}
+
+/// Converged-state observables.
+struct Obs {
+    fx: f64,
+    fz: f64,
+    area: f64,
+}
+
+struct Solver<'a> {
+    mesh: BlockMesh,
+    road: Road,
+    geo: Vec<Geo>,
+    edofs: Vec<[Option<usize>; 8]>,
+    base: MatStep,
+    e_ref: f64,
+    y0: f64,
+    fref: f64,
+    lu: SparseLu,
+    x: Vec<f64>,
+    hist: Vec<f64>,
+    time: f64,
+    s: f64,
+    tol: f64,
+    max_it: usize,
+    max_cut: usize,
+    stats: Stats,
+    cancel: &'a AtomicBool,
+    r: Vec<f64>,
+    vals: Vec<f64>,
+}
+
+impl<'a> Solver<'a> {
+    fn new(problem: &MicroProblem, cancel: &'a AtomicBool) -> Result<Solver<'a>, SolverError> {
+        let num = &problem.numerics;
+        let material = problem.material.at_temperature(problem.temperature);
+        let l = problem.profile.len();
+        let ne = num.elements_per_wavelength() as f64;
+        let nx = ((l / problem.shortest_wavelength * ne).round() as usize).max(4);
+        let height = num.depth_factor() * l;
+        let mesh = BlockMesh::new(l, height, nx, num.grading());
+        if mesh.unknowns() > 4_000_000 {
+            return Err(SolverError::Invalid(format!(
+                "mesh of {} x {} elements is too large (window {l} m against shortest wavelength {} m)",
+                mesh.nx, mesh.ny, problem.shortest_wavelength
+            )));
+        }
+        let road = Road::new(&problem.profile);
+        let h = mesh.h();
+        let y0 = road.max_at((0..nx).map(|i| i as f64 * h));
+        let mut geo = Vec::with_capacity(mesh.ny);
+        for j in 0..mesh.ny {
+            geo.push(
+                Geo::new(&mesh.row_corners(j))
+                    .ok_or_else(|| SolverError::Invalid(format!("degenerate element row {j}")))?,
+            );
+        }
+        let mut edofs = Vec::with_capacity(mesh.elements());
+        for j in 0..mesh.ny {
+            for i in 0..nx {
+                edofs.push(mesh.element_dofs(i, j));
+            }
+        }
+        let base = MatStep::new(num.model, &material, f64::INFINITY);
+        let gg = material.glassy_shear_modulus();
+        let k = material.bulk_modulus;
+        let e_ref = 4.0 * gg * (3.0 * k + gg) / (3.0 * k + 4.0 * gg);
+        let n = mesh.unknowns();
+        let mut pairs = Vec::new();
+        for d in &edofs {
+            for a in d.iter().flatten() {
+                for b in d.iter().flatten() {
+                    pairs.push((*a, *b));
+                }
+            }
+        }
+        for i in 0..nx {
+            let (dx, dy, cm) = (2 * i, 2 * i + 1, mesh.first_multiplier() + i);
+            pairs.extend_from_slice(&[
+                (dx, dx),
+                (dx, dy),
+                (dy, dx),
+                (dy, dy),
+                (dx, cm),
+                (dy, cm),
+                (cm, dx),
+                (cm, dy),
+                (cm, cm),
+            ]);
+        }
+        let lu = SparseLu::new(n, &pairs).map_err(SolverError::Linear)?;
+        let nh = mesh.elements() * 4 * base.nstate();
+        Ok(Solver {
+            road,
+            geo,
+            base,
+            e_ref,
+            y0,
+            fref: problem.pressure * h,
+            lu,
+            x: vec![0.0; n],
+            hist: vec![0.0; nh],
+            time: 0.0,
+            s: 0.0,
+            tol: num.newton_tolerance(),
+            max_it: num.max_newton_iterations(),
+            max_cut: num.max_cutbacks(),
+            stats: Stats {
+                dofs: n,
+                elements: mesh.elements(),
+                ..Stats::default()
+            },
+            cancel,
+            r: vec![0.0; n],
+            vals: Vec::with_capacity(pairs.len()),
+            edofs,
+            mesh,
+        })
+    }
+
+    fn elem_u(&self, x: &[f64], e: usize) -> [f64; 8] {
+        let mut u = [0.0; 8];
+        for (k, d) in self.edofs[e].iter().enumerate() {
+            if let Some(d) = d {
+                u[k] = x[*d];
+            }
+        }
+        u
+    }
+
+    /// Current position of bottom node `i`.
+    fn node_pos(&self, x: &[f64], i: usize) -> (f64, f64) {
+        (i as f64 * self.mesh.h() + x[2 * i], self.y0 + x[2 * i + 1])
+    }
+
+    /// Residual (into `self.r`) and, with `tangent`, matrix values (into `self.vals`) at `x` for
+    /// the step with factors `m`, road shift `s`, plate force `load` (N/m). Returns the active
+    /// set.
+    fn assemble(&mut self, x: &[f64], m: &MatStep, s: f64, load: f64, tangent: bool) -> Vec<bool> {
+        let mut r = std::mem::take(&mut self.r);
+        let mut vals = std::mem::take(&mut self.vals);
+        r.iter_mut().for_each(|v| *v = 0.0);
+        vals.clear();
+        let hn = 4 * m.nstate();
+        let nx = self.mesh.nx;
+        for e in 0..self.edofs.len() {
+            let u = self.elem_u(x, e);
+            let geo = &self.geo[e / nx];
+            let hist = &self.hist[e * hn..(e + 1) * hn];
+            let d = &self.edofs[e];
+            if tangent {
+                let (f, k) = residual_tangent(geo, m, &u, hist);
+                for a in 0..8 {
+                    if let Some(da) = d[a] {
+                        r[da] += f[a];
+                        for b in 0..8 {
+                            if d[b].is_some() {
+                                vals.push(k[a][b]);
+                            }
+                        }
+                    }
+                }
+            } else {
+                let f = residual(geo, m, &u, hist, None);
+                for a in 0..8 {
+                    if let Some(da) = d[a] {
+                        r[da] += f[a];
+                    }
+                }
+            }
+        }
+        r[self.mesh.plate_dof()] += load;
+        let c0 = self.mesh.first_multiplier();
+        let mut active = vec![false; nx];
+        for (i, act) in active.iter_mut().enumerate() {
+            let (px, py) = self.node_pos(x, i);
+            let t = node_terms(&self.road, px, py, x[c0 + i], s, self.e_ref);
+            r[2 * i] += t.r[0];
+            r[2 * i + 1] += t.r[1];
+            r[c0 + i] += t.rc;
+            *act = t.active;
+            if tangent {
+                vals.extend_from_slice(&[
+                    t.k_uu[0][0],
+                    t.k_uu[0][1],
+                    t.k_uu[1][0],
+                    t.k_uu[1][1],
+                    t.k_um[0],
+                    t.k_um[1],
+                    t.k_mu[0],
+                    t.k_mu[1],
+                    t.k_mm,
+                ]);
+            }
+        }
+        self.r = r;
+        self.vals = vals;
+        active
+    }
+
+    /// Newton for one (sub)step; on success `self.x` holds the solution. Returns the relative
+    /// residual sequence.
+    fn newton(&mut self, m: &MatStep, s: f64, load: f64) -> Result<Vec<f64>, NewtonFail> {
+        let mut x = self.x.clone();
+        let mut trace = Vec::new();
+        let mut prev_active: Option<Vec<bool>> = None;
+        let mut prev: Option<(Vec<f64>, Vec<f64>, f64)> = None; // (x, dx, |r|_2)
+        let mut backtracks = 0;
+        let mut last = f64::NAN;
+        for _ in 0..self.max_it {
+            if self.cancel.load(Ordering::Relaxed) {
+                return Err(NewtonFail::Cancelled);
+            }
+            let active = self.assemble(&x, m, s, load, true);
+            let ninf = self.r.iter().fold(0.0f64, |a, b| a.max(b.abs()));
+            let n2 = self.r.iter().map(|v| v * v).sum::<f64>().sqrt();
+            if !ninf.is_finite() {
+                // Treat like a grown residual: back-track if possible.
+                if let Some((xp, dx, _)) = &prev
+                    && backtracks < 4
+                {
+                    backtracks += 1;
+                    let a = 0.5f64.powi(backtracks);
+                    x = xp.iter().zip(dx).map(|(p, d)| p + a * d).collect();
+                    continue;
+                }
+                return Err(NewtonFail::Failed("non-finite residual".into()));
+            }
+            last = ninf / self.fref;
+            trace.push(last);
+            self.stats.newton_iterations += 1;
+            if last <= self.tol && prev_active.as_ref() == Some(&active) {
+                self.x = x;
+                return Ok(trace);
+            }
+            if let Some((xp, dx, np)) = &prev
+                && n2 > *np
+                && backtracks < 4
+            {
+                backtracks += 1;
+                let a = 0.5f64.powi(backtracks);
+                x = xp.iter().zip(dx).map(|(p, d)| p + a * d).collect();
+                continue;
+            }
+            backtracks = 0;
+            let mut dx: Vec<f64> = self.r.iter().map(|v| -v).collect();
+            let vals = std::mem::take(&mut self.vals);
+            let solved = self.lu.solve(&vals, &mut dx);
+            self.vals = vals;
+            solved.map_err(NewtonFail::Failed)?;
+            if dx.iter().any(|v| !v.is_finite()) {
+                return Err(NewtonFail::Failed(
+                    "singular tangent (non-finite update)".into(),
+                ));
+            }
+            let xn: Vec<f64> = x.iter().zip(&dx).map(|(a, b)| a + b).collect();
+            prev = Some((x, dx, n2));
+            x = xn;
+            prev_active = Some(active);
+        }
+        Err(NewtonFail::Failed(format!(
+            "{} iterations, relative residual {last:.3e}",
+            self.max_it
+        )))
+    }
+
+    /// Advances from the current state by `dt` to road shift `s1` and plate force `load1`
+    /// (linear in time within the step), cutting back on failure. Commits the history.
+    fn advance(
+        &mut self,
+        phase: Phase,
+        step: usize,
+        dt: f64,
+        s1: f64,
+        load0: f64,
+        load1: f64,
+    ) -> Result<Vec<f64>, SolverError> {
+        let (t0, s0) = (self.time, self.s);
+        let mut done = 0.0f64;
+        let mut frac = 1.0f64;
+        let mut level = 0;
+        let mut trace = Vec::new();
+        while done < 1.0 - 1e-12 {
+            let f = frac.min(1.0 - done);
+            let b = (done + f).min(1.0);
+            let m = self.base.with_dt(dt * f);
+            let sb = s0 + (s1 - s0) * b;
+            let lb = load0 + (load1 - load0) * b;
+            match self.newton(&m, sb, lb) {
+                Ok(tr) => {
+                    // commit the history at the converged state
+                    let hn = 4 * m.nstate();
+                    let mut new = vec![0.0; self.hist.len()];
+                    let nx = self.mesh.nx;
+                    for e in 0..self.edofs.len() {
+                        let u = self.elem_u(&self.x, e);
+                        residual(
+                            &self.geo[e / nx],
+                            &m,
+                            &u,
+                            &self.hist[e * hn..(e + 1) * hn],
+                            Some(&mut new[e * hn..(e + 1) * hn]),
+                        );
+                    }
+                    self.hist = new;
+                    self.time = t0 + dt * b;
+                    self.s = sb;
+                    done = b;
+                    trace = tr;
+                }
+                Err(NewtonFail::Cancelled) => return Err(SolverError::Cancelled),
+                Err(NewtonFail::Failed(reason)) => {
+                    level += 1;
+                    self.stats.cutbacks += 1;
+                    if level > self.max_cut {
+                        return Err(SolverError::NotConverged {
+                            phase,
+                            step,
+                            time: t0 + dt * b,
+                            distance: sb,
+                            cutbacks: level - 1,
+                            reason,
+                        });
+                    }
+                    frac = f / 2.0;
+                }
+            }
+        }
+        self.stats.steps += 1;
+        Ok(trace)
+    }
+
+    fn observe(&self) -> Obs {
+        let nx = self.mesh.nx;
+        let c0 = self.mesh.first_multiplier();
+        let (mut fx, mut fz) = (0.0, 0.0);
+        let mut xs = Vec::with_capacity(nx);
+        let mut active = Vec::with_capacity(nx);
+        let mut gaps = Vec::with_capacity(nx);
+        for i in 0..nx {
+            let (px, py) = self.node_pos(&self.x, i);
+            let t = node_terms(&self.road, px, py, self.x[c0 + i], self.s, self.e_ref);
+            fx += t.lambda * t.proj.n[0];
+            fz += t.lambda * t.proj.n[1];
+            xs.push(px);
+            active.push(t.active);
+            gaps.push(t.proj.g);
+        }
+        let l = self.mesh.length;
+        let area = contact_length(&xs, l, &active, &gaps) / l;
+        Obs { fx, fz, area }
+    }
+
+    /// Total dissipation rate (W/m) and per-element rates (W/m).
+    fn dissipation(&self) -> (f64, Vec<f64>) {
+        let hn = 4 * self.base.nstate();
+        let nx = self.mesh.nx;
+        let per: Vec<f64> = (0..self.edofs.len())
+            .map(|e| {
+                let u = self.elem_u(&self.x, e);
+                element_dissipation(
+                    &self.geo[e / nx],
+                    &self.base,
+                    &u,
+                    &self.hist[e * hn..(e + 1) * hn],
+                )
+            })
+            .collect();
+        (per.iter().sum(), per)
+    }
+
+    /// `(x, p, g)` of the bottom nodes, sorted by `x`.
+    fn interface(&self) -> Vec<(f64, f64, f64)> {
+        let nx = self.mesh.nx;
+        let c0 = self.mesh.first_multiplier();
+        let h = self.mesh.h();
+        let l = self.mesh.length;
+        let mut p: Vec<(f64, f64, f64)> = (0..nx)
+            .map(|i| {
+                let (px, py) = self.node_pos(&self.x, i);
+                let t = node_terms(&self.road, px, py, self.x[c0 + i], self.s, self.e_ref);
+                (px.rem_euclid(l), t.lambda / h, t.proj.g)
+            })
+            .collect();
+        p.sort_by(|a, b| a.0.total_cmp(&b.0));
+        p
+    }
+
+    fn deformed_mesh(&self, dissipation: Vec<f64>) -> DeformedMesh {
+        let (nx, ny) = (self.mesh.nx, self.mesh.ny);
+        let h = self.mesh.h();
+        let mut nodes = Vec::with_capacity((nx + 1) * (ny + 1));
+        let mut reference = Vec::with_capacity((nx + 1) * (ny + 1));
+        for j in 0..=ny {
+            for i in 0..=nx {
+                let d = self.mesh.node_dofs(i, j);
+                let ux = d[0].map_or(0.0, |k| self.x[k]);
+                let uy = d[1].map_or(0.0, |k| self.x[k]);
+                let xr = [i as f64 * h, self.y0 + self.mesh.ys[j]];
+                reference.push(xr);
+                nodes.push([xr[0] + ux, xr[1] + uy]);
+            }
+        }
+        let mut quads = Vec::with_capacity(nx * ny);
+        for j in 0..ny {
+            for i in 0..nx {
+                let n = |i: usize, j: usize| j * (nx + 1) + i;
+                quads.push([n(i, j), n(i + 1, j), n(i + 1, j + 1), n(i, j + 1)]);
+            }
+        }
+        let l = self.mesh.length;
+        let nr = 4 * nx;
+        let road = (0..=nr)
+            .map(|k| {
+                let x = k as f64 * l / nr as f64;
+                [x, self.road.eval(x - self.s).0]
+            })
+            .collect();
+        DeformedMesh {
+            nx,
+            ny,
+            nodes,
+            reference,
+            quads,
+            dissipation,
+            road,
+        }
+    }
+}
+
+/// Runs the micro problem. `observer` is called after every converged step; `cancel` is checked
+/// between steps and in every Newton iteration.
+pub fn solve(
+    problem: &MicroProblem,
+    observer: &mut dyn FnMut(&Progress),
+    cancel: &AtomicBool,
+) -> Result<MicroResult, SolverError> {
+    let start = Instant::now();
+    problem.validate().map_err(SolverError::Invalid)?;
+    let num = &problem.numerics;
+    let mut sv = Solver::new(problem, cancel)?;
+    let l = sv.mesh.length;
+    let v = problem.velocity;
+    let viscous = !sv.base.branches.is_empty();
+    let per_period = ((l / problem.shortest_wavelength * num.steps_per_wavelength() as f64).round()
+        as usize)
+        .max(4);
+    let dt_slide = l / (v * per_period as f64);
+    let n_ramp = num.ramp_steps();
+    let ramp_time = num.ramp_time.unwrap_or(n_ramp as f64 * dt_slide);
+    let tau_max = sv.base.branches.iter().map(|b| b.tau).fold(0.0, f64::max);
+    let hold_time = if viscous {
+        num.hold_time.unwrap_or(5.0 * tau_max)
+    } else {
+        0.0
+    };
+    let mut hold_steps = Vec::new();
+    let mut acc = 0.0;
+    let mut dth = dt_slide;
+    while acc < hold_time * (1.0 - 1e-12) {
+        let d = dth.min(hold_time - acc);
+        hold_steps.push(d);
+        acc += d;
+        dth *= 2.0;
+    }
+    let max_periods = if viscous { num.sliding_periods() } else { 0 };
+    let comp_steps = n_ramp + hold_steps.len();
+    let total_steps = comp_steps + max_periods * per_period;
+    let fz_target = problem.pressure * l;
+    let mut timeseries = Vec::new();
+    let mut done_steps = 0usize;
+    let mut record =
+        |sv: &Solver, phase: Phase, step: usize, done_steps: usize, ts: &mut Vec<Sample>| {
+            let o = sv.observe();
+            let mu = if o.fz != 0.0 { o.fx / o.fz } else { 0.0 };
+            ts.push(Sample {
+                time: sv.time,
+                sliding_distance: sv.s,
+                fx: o.fx,
+                fz: o.fz,
+                mu,
+                area: o.area,
+            });
+            observer(&Progress {
+                phase,
+                step,
+                fraction: (done_steps as f64 / total_steps as f64).min(1.0),
+                time: sv.time,
+                sliding_distance: sv.s,
+                mu,
+                area: o.area,
+            });
+            o
+        };
+
+    // 1. compression ramp
+    for k in 1..=n_ramp {
+        if cancel.load(Ordering::Relaxed) {
+            return Err(SolverError::Cancelled);
+        }
+        let l0 = fz_target * (k - 1) as f64 / n_ramp as f64;
+        let l1 = fz_target * k as f64 / n_ramp as f64;
+        let tr = sv.advance(
+            Phase::Compression,
+            k,
+            ramp_time / n_ramp as f64,
+            0.0,
+            l0,
+            l1,
+        )?;
+        sv.stats.compression_residuals.push(tr);
+        done_steps += 1;
+        record(&sv, Phase::Compression, k, done_steps, &mut timeseries);
+    }
+    // 2. hold
+    for (k, d) in hold_steps.iter().enumerate() {
+        if cancel.load(Ordering::Relaxed) {
+            return Err(SolverError::Cancelled);
+        }
+        sv.advance(Phase::Hold, k + 1, *d, 0.0, fz_target, fz_target)?;
+        done_steps += 1;
+        record(&sv, Phase::Hold, k + 1, done_steps, &mut timeseries);
+    }
+    let o = sv.observe();
+    let mut area = o.area;
+    let mut mu_hys = 0.0;
+    let mut mu_energy = 0.0;
+    let mut period_mu = Vec::new();
+    let mut periodic_error = 0.0;
+    let mut diss_density = vec![0.0; sv.mesh.elements()];
+    // 3. sliding over whole periods
+    if viscous {
+        periodic_error = f64::INFINITY;
+        let tol = num.periodic_tolerance();
+        let (mut d_prev, mut diss_prev) = sv.dissipation();
+        let mut step = 0usize;
+        let mut last = o;
+        for period in 0..max_periods {
+            let (mut ifx, mut ifz, mut ia, mut iw) = (0.0, 0.0, 0.0, 0.0);
+            let mut ie = vec![0.0; diss_prev.len()];
+            for k in 1..=per_period {
+                if cancel.load(Ordering::Relaxed) {
+                    return Err(SolverError::Cancelled);
+                }
+                step += 1;
+                let s1 = l * (period as f64 + k as f64 / per_period as f64);
+                sv.advance(Phase::Sliding, step, dt_slide, s1, fz_target, fz_target)?;
+                done_steps += 1;
+                let o = record(&sv, Phase::Sliding, step, done_steps, &mut timeseries);
+                let (d_now, diss_now) = sv.dissipation();
+                let h = 0.5 * dt_slide;
+                ifx += h * (last.fx + o.fx);
+                ifz += h * (last.fz + o.fz);
+                ia += h * (last.area + o.area);
+                iw += h * (d_prev + d_now);
+                for ((a, p), q) in ie.iter_mut().zip(&diss_prev).zip(&diss_now) {
+                    *a += h * (p + q);
+                }
+                last = o;
+                d_prev = d_now;
+                diss_prev = diss_now;
+            }
+            let tp = dt_slide * per_period as f64;
+            mu_hys = ifx / ifz;
+            mu_energy = iw / (ifz * v);
+            area = ia / tp;
+            for (e, d) in ie.iter().enumerate() {
+                diss_density[e] = d / (tp * sv.geo[e / sv.mesh.nx].vol);
+            }
+            period_mu.push(mu_hys);
+            let k = period_mu.len();
+            if k >= 3 {
+                let d1 = (period_mu[k - 1] - period_mu[k - 2]).abs();
+                let d0 = (period_mu[k - 2] - period_mu[k - 3]).abs();
+                let scale = mu_hys.abs().max(1e-12);
+                periodic_error = if d1 <= 1e-14 * scale {
+                    0.0
+                } else if d1 < d0 {
+                    d1 / (1.0 - d1 / d0) / scale
+                } else {
+                    f64::INFINITY
+                };
+                if periodic_error <= tol {
+                    break;
+                }
+            }
+        }
+        if !periodic_error.is_finite() && period_mu.len() >= 2 {
+            let k = period_mu.len();
+            periodic_error = (period_mu[k - 1] - period_mu[k - 2]).abs() / mu_hys.abs().max(1e-12);
+        }
+    }
+    let iface = sv.interface();
+    let pressure = iface.iter().map(|q| (q.0, q.1)).collect();
+    let gap = iface.iter().map(|q| q.2).collect();
+    let mesh = sv.deformed_mesh(diss_density);
+    let mut stats = std::mem::take(&mut sv.stats);
+    stats.wall_seconds = start.elapsed().as_secs_f64();
+    Ok(MicroResult {
+        mu_hys,
+        mu_energy,
+        contact_area_ratio: area,
+        period_mu,
+        periodic_error,
+        hold_time,
+        block_height: sv.mesh.ys[sv.mesh.ny],
+        timeseries,
+        pressure,
+        gap,
+        mesh,
+        stats,
+    })
+}
