@@ -3,12 +3,12 @@
 //! The assembly always emits its values in the same order (one value per `(row, col)` pair of a
 //! fixed list, duplicates summed), so the column structure, the value permutation
 //! (`Argsort`), the fill-reducing ordering and the symbolic LU are built once and reused for
-//! every Newton iteration of every step; each iteration only refills the values and runs the
-//! numeric factorisation. Sequential (`Par::Seq`): the problems are small and the machine is
+//! every Newton iteration of every step; a refactorisation only refills the values and runs the
+//! numeric factorisation, and the solver may reuse a factorisation for several solves. Sequential (`Par::Seq`): the problems are small and the machine is
 //! shared.
 
 use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
-use faer::sparse::linalg::lu::{NumericLu, SymbolicLu, factorize_symbolic_lu};
+use faer::sparse::linalg::lu::{LuRef, NumericLu, SymbolicLu, factorize_symbolic_lu};
 use faer::sparse::{Argsort, Pair, SparseColMat, SymbolicSparseColMat};
 use faer::{Conj, MatMut, Par};
 
@@ -20,6 +20,7 @@ pub(crate) struct SparseLu {
     lu_sym: SymbolicLu<usize>,
     numeric: NumericLu<usize, f64>,
     buf: MemBuffer,
+    factored: bool,
 }
 
 impl SparseLu {
@@ -42,17 +43,16 @@ impl SparseLu {
             lu_sym,
             numeric: NumericLu::new(),
             buf,
+            factored: false,
         })
     }
 
-    /// Factorises the matrix with values `vals` (in the order of the pattern) and solves
-    /// `A x = rhs` in place.
-    pub fn solve(&mut self, vals: &[f64], rhs: &mut [f64]) -> Result<(), String> {
+    /// Factorises the matrix with values `vals` (in the order of the pattern).
+    pub fn factor(&mut self, vals: &[f64]) -> Result<(), String> {
         let mat = SparseColMat::new_from_argsort(self.sym.clone(), &self.argsort, vals)
             .map_err(|e| format!("matrix values: {e:?}"))?;
         let stack = MemStack::new(&mut self.buf);
-        let lu = self
-            .lu_sym
+        self.lu_sym
             .factorize_numeric_lu(
                 &mut self.numeric,
                 mat.as_ref(),
@@ -61,11 +61,20 @@ impl SparseLu {
                 Default::default(),
             )
             .map_err(|e| format!("LU factorisation: {e:?}"))?;
+        self.factored = true;
+        Ok(())
+    }
+
+    /// Solves `A x = rhs` in place with the last factorisation.
+    pub fn solve(&mut self, rhs: &mut [f64]) -> Result<(), String> {
+        if !self.factored {
+            return Err("no factorisation".into());
+        }
+        let lu = LuRef::new_unchecked(&self.lu_sym, &self.numeric);
         let stack = MemStack::new(&mut self.buf);
-        let n = self.n;
         lu.solve_in_place_with_conj(
             Conj::No,
-            MatMut::from_column_major_slice_mut(rhs, n, 1),
+            MatMut::from_column_major_slice_mut(rhs, self.n, 1),
             Par::Seq,
             stack,
         );

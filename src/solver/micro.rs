@@ -209,6 +209,12 @@ pub struct Stats {
     /// Unknowns (displacements, plate, multipliers).
     pub dofs: usize,
     pub elements: usize,
+    /// Numeric LU factorisations.
+    pub factorisations: usize,
+    /// Time spent in assembly (s).
+    pub assembly_seconds: f64,
+    /// Time spent in the sparse LU factorisation and solves (s).
+    pub linear_seconds: f64,
     /// Relative residual sequence (`|R|_inf / (p0 h)`) of each compression ramp step.
     pub compression_residuals: Vec<Vec<f64>>,
 }
@@ -293,6 +299,9 @@ struct Solver<'a> {
     max_cut: usize,
     stats: Stats,
     cancel: &'a AtomicBool,
+    reuse: bool,
+    /// Active set of the current factorisation (`None`: no valid factorisation).
+    lu_active: Option<Vec<bool>>,
     r: Vec<f64>,
     vals: Vec<f64>,
 }
@@ -378,6 +387,8 @@ impl<'a> Solver<'a> {
                 ..Stats::default()
             },
             cancel,
+            reuse: num.jacobian_reuse(),
+            lu_active: None,
             r: vec![0.0; n],
             vals: Vec::with_capacity(pairs.len()),
             edofs,
@@ -467,32 +478,54 @@ impl<'a> Solver<'a> {
 
     /// Newton for one (sub)step; on success `self.x` holds the solution. Returns the relative
     /// residual sequence.
+    ///
+    /// With Jacobian reuse the last factorisation is kept (across iterations and steps) while it
+    /// contracts the residual by at least 10x per iteration and the active set is the one it was
+    /// factorised with; otherwise (and always without reuse) the exact tangent is refactorised,
+    /// which makes the iteration quadratic.
     fn newton(&mut self, m: &MatStep, s: f64, load: f64) -> Result<Vec<f64>, NewtonFail> {
         let mut x = self.x.clone();
         let mut trace = Vec::new();
         let mut prev_active: Option<Vec<bool>> = None;
-        let mut prev: Option<(Vec<f64>, Vec<f64>, f64)> = None; // (x, dx, |r|_2)
+        let mut prev: Option<(Vec<f64>, Vec<f64>, f64, bool)> = None; // (x, dx, |r|_2, fresh)
         let mut backtracks = 0;
         let mut last = f64::NAN;
+        let mut stale = 0usize;
+        let mut force_fresh = !self.reuse;
         for _ in 0..self.max_it {
             if self.cancel.load(Ordering::Relaxed) {
                 return Err(NewtonFail::Cancelled);
             }
-            let active = self.assemble(&x, m, s, load, true);
+            let ta = Instant::now();
+            let mut fresh = force_fresh || self.lu_active.is_none() || stale >= 6;
+            let mut active = self.assemble(&x, m, s, load, fresh);
+            if !fresh && self.lu_active.as_ref() != Some(&active) {
+                fresh = true;
+                active = self.assemble(&x, m, s, load, true);
+            }
+            self.stats.assembly_seconds += ta.elapsed().as_secs_f64();
             let ninf = self.r.iter().fold(0.0f64, |a, b| a.max(b.abs()));
             let n2 = self.r.iter().map(|v| v * v).sum::<f64>().sqrt();
-            if !ninf.is_finite() {
-                // Treat like a grown residual: back-track if possible.
-                if let Some((xp, dx, _)) = &prev
-                    && backtracks < 4
-                {
+            let grew = !ninf.is_finite() || prev.as_ref().is_some_and(|p| n2 > p.2);
+            if grew && let Some((xp, dx, _, was_fresh)) = &prev {
+                if !*was_fresh {
+                    // a stale Jacobian overshot: redo the step from the last point, fresh
+                    x = xp.clone();
+                    prev = None;
+                    force_fresh = true;
+                    continue;
+                }
+                if backtracks < 4 {
                     backtracks += 1;
                     let a = 0.5f64.powi(backtracks);
                     x = xp.iter().zip(dx).map(|(p, d)| p + a * d).collect();
                     continue;
                 }
+            }
+            if !ninf.is_finite() {
                 return Err(NewtonFail::Failed("non-finite residual".into()));
             }
+            let ratio = ninf / self.fref / last;
             last = ninf / self.fref;
             trace.push(last);
             self.stats.newton_iterations += 1;
@@ -500,35 +533,77 @@ impl<'a> Solver<'a> {
                 self.x = x;
                 return Ok(trace);
             }
-            if let Some((xp, dx, np)) = &prev
-                && n2 > *np
-                && backtracks < 4
-            {
-                backtracks += 1;
-                let a = 0.5f64.powi(backtracks);
-                x = xp.iter().zip(dx).map(|(p, d)| p + a * d).collect();
-                continue;
+            if !fresh && ratio > 0.1 && self.reuse {
+                // slow contraction: refactorise here
+                active = self.assemble(&x, m, s, load, true);
+                fresh = true;
             }
             backtracks = 0;
             let mut dx: Vec<f64> = self.r.iter().map(|v| -v).collect();
-            let vals = std::mem::take(&mut self.vals);
-            let solved = self.lu.solve(&vals, &mut dx);
-            self.vals = vals;
+            let tl = Instant::now();
+            let solved = if fresh {
+                let vals = std::mem::take(&mut self.vals);
+                let f = self.lu.factor(&vals);
+                self.vals = vals;
+                self.lu_active = f.is_ok().then(|| active.clone());
+                f.and_then(|_| self.lu.solve(&mut dx))
+            } else {
+                self.lu.solve(&mut dx)
+            };
+            self.stats.linear_seconds += tl.elapsed().as_secs_f64();
             solved.map_err(NewtonFail::Failed)?;
+            if fresh {
+                self.stats.factorisations += 1;
+                stale = 0;
+            } else {
+                stale += 1;
+            }
             if dx.iter().any(|v| !v.is_finite()) {
+                self.lu_active = None;
                 return Err(NewtonFail::Failed(
                     "singular tangent (non-finite update)".into(),
                 ));
             }
             let xn: Vec<f64> = x.iter().zip(&dx).map(|(a, b)| a + b).collect();
-            prev = Some((x, dx, n2));
+            prev = Some((x, dx, n2, fresh));
             x = xn;
             prev_active = Some(active);
+            force_fresh = !self.reuse;
         }
+        self.lu_active = None;
         Err(NewtonFail::Failed(format!(
             "{} iterations, relative residual {last:.3e}",
             self.max_it
         )))
+    }
+
+    /// Sliding predictor: the steady sliding state is a wave travelling with the road, so the
+    /// nodal displacements and multipliers are shifted by `ds` along `x` (periodic, linear
+    /// interpolation between node columns) as the Newton start of the next step. Only the
+    /// initial guess changes; the history stays at the material points.
+    fn shift_guess(&mut self, ds: f64) {
+        let nx = self.mesh.nx;
+        let d = ds / self.mesh.h();
+        let k = d.floor();
+        let f = d - k;
+        let k = k as isize;
+        let src = |i: usize, m: isize| (i as isize - m).rem_euclid(nx as isize) as usize;
+        let shift = |v: &[f64]| -> Vec<f64> {
+            (0..nx)
+                .map(|i| (1.0 - f) * v[src(i, k)] + f * v[src(i, k + 1)])
+                .collect()
+        };
+        for j in 0..self.mesh.ny {
+            for c in 0..2 {
+                let col: Vec<f64> = (0..nx).map(|i| self.x[2 * (j * nx + i) + c]).collect();
+                for (i, v) in shift(&col).into_iter().enumerate() {
+                    self.x[2 * (j * nx + i) + c] = v;
+                }
+            }
+        }
+        let c0 = self.mesh.first_multiplier();
+        let mu = shift(&self.x[c0..c0 + nx]);
+        self.x[c0..c0 + nx].copy_from_slice(&mu);
     }
 
     /// Advances from the current state by `dt` to road shift `s1` and plate force `load1`
@@ -811,6 +886,7 @@ pub fn solve(
                 }
                 step += 1;
                 let s1 = l * (period as f64 + k as f64 / per_period as f64);
+                sv.shift_guess(s1 - sv.s);
                 sv.advance(Phase::Sliding, step, dt_slide, s1, fz_target, fz_target)?;
                 done_steps += 1;
                 let o = record(&sv, Phase::Sliding, step, done_steps, &mut timeseries);
@@ -830,7 +906,7 @@ pub fn solve(
             let tp = dt_slide * per_period as f64;
             mu_hys = ifx / ifz;
             mu_energy = iw / (ifz * v);
-            area = ia / tp;
+            area = (ia / tp).clamp(0.0, 1.0);
             for (e, d) in ie.iter().enumerate() {
                 diss_density[e] = d / (tp * sv.geo[e / sv.mesh.nx].vol);
             }

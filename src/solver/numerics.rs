@@ -78,6 +78,10 @@ pub struct Numerics {
     /// Newton iterations before a step is cut back. Default 25.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub max_newton_iterations: Option<usize>,
+    /// Reuse the last LU factorisation while it contracts the residual by 10x per iteration
+    /// (modified Newton); `false` refactorises the exact tangent every iteration. Default true.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub jacobian_reuse: Option<bool>,
     /// Successive halvings of a step before the solver gives up. Default 6.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub max_cutbacks: Option<usize>,
@@ -143,6 +147,11 @@ impl Numerics {
     /// Newton iteration cap.
     pub fn max_newton_iterations(&self) -> usize {
         self.max_newton_iterations.unwrap_or(25)
+    }
+
+    /// Jacobian reuse.
+    pub fn jacobian_reuse(&self) -> bool {
+        self.jacobian_reuse.unwrap_or(true)
     }
 
     /// Cut-back cap.
