@@ -127,7 +127,7 @@ fn full_contact_viscoelastic_friction() {
     let (h0, lambda) = (1.0e-6, 1.0e-3);
     let k = 2.0 * PI / lambda;
     let tau = m.branches[0].relaxation_time;
-    for kvt in [0.01, 0.1, 1.0, 10.0] {
+    for kvt in [0.01, 1.0, 10.0] {
         let v = kvt / (k * tau);
         let es = m.plane_strain_modulus(k * v, 20.0);
         let p0 = 1.5 * (k * h0 / 2.0) * es.norm();

@@ -491,6 +491,7 @@ impl<'a> Solver<'a> {
         let mut backtracks = 0;
         let mut last = f64::NAN;
         let mut stale = 0usize;
+        let mut last_dx = f64::INFINITY;
         let mut force_fresh = !self.reuse;
         for _ in 0..self.max_it {
             if self.cancel.load(Ordering::Relaxed) {
@@ -529,7 +530,10 @@ impl<'a> Solver<'a> {
             last = ninf / self.fref;
             trace.push(last);
             self.stats.newton_iterations += 1;
-            if last <= self.tol && prev_active.as_ref() == Some(&active) {
+            // converged: residual below tolerance, or at the round-off floor (residual within
+            // 1000x the tolerance while the last update was below 1e-10 of the displacements)
+            let floor = last <= 1e3 * self.tol && last_dx <= 1e-10;
+            if (last <= self.tol || floor) && prev_active.as_ref() == Some(&active) {
                 self.x = x;
                 return Ok(trace);
             }
@@ -564,6 +568,10 @@ impl<'a> Solver<'a> {
                     "singular tangent (non-finite update)".into(),
                 ));
             }
+            let nu = self.mesh.first_multiplier();
+            let umax = x[..nu].iter().fold(0.0f64, |a, b| a.max(b.abs()));
+            let dmax = dx[..nu].iter().fold(0.0f64, |a, b| a.max(b.abs()));
+            last_dx = dmax / umax.max(1e-300);
             let xn: Vec<f64> = x.iter().zip(&dx).map(|(a, b)| a + b).collect();
             prev = Some((x, dx, n2, fresh));
             x = xn;
