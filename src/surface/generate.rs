@@ -170,3 +170,50 @@ pub fn self_affine(params: &SelfAffine) -> Result<Profile, SurfaceError> {
         ),
     })
 }
+
+/// The parameters of the synthetic road profiles shipped in `sample_surfaces/` (file name,
+/// parameters): a fine asphalt, a coarse chip seal and a worn (micro-texture polished) surface.
+/// `examples/gen_surfaces.rs` writes them; the GUI may offer them as presets.
+pub fn sample_surfaces() -> Vec<(&'static str, SelfAffine)> {
+    vec![
+        (
+            "fine_asphalt.csv",
+            SelfAffine {
+                hurst: 0.8,
+                rms_height: 0.3e-3,
+                length: 0.1,
+                points: 10_000,
+                long_cutoff: 20e-3,
+                rolloff: 5e-3,
+                short_cutoff: 60e-6,
+                seed: 1,
+            },
+        ),
+        (
+            "coarse_chip_seal.csv",
+            SelfAffine {
+                hurst: 0.7,
+                rms_height: 1.2e-3,
+                length: 0.25,
+                points: 20_000,
+                long_cutoff: 50e-3,
+                rolloff: 15e-3,
+                short_cutoff: 75e-6,
+                seed: 2,
+            },
+        ),
+        (
+            "worn_surface.csv",
+            SelfAffine {
+                hurst: 0.9,
+                rms_height: 0.5e-3,
+                length: 0.1,
+                points: 8_000,
+                long_cutoff: 25e-3,
+                rolloff: 8e-3,
+                short_cutoff: 0.3e-3,
+                seed: 3,
+            },
+        ),
+    ]
+}

@@ -70,6 +70,13 @@ pub fn write_psd_csv(psd: &Psd, path: &Path) -> std::io::Result<()> {
         _ => Path::new("."),
     };
     let mut tmp = tempfile::NamedTempFile::new_in(dir)?;
+    // A temporary file is private (0600); the result is an ordinary output file.
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        tmp.as_file()
+            .set_permissions(std::fs::Permissions::from_mode(0o644))?;
+    }
     {
         let mut w = std::io::BufWriter::new(tmp.as_file_mut());
         writeln!(w, "q_rad_per_m,wavelength_m,c1_m3")?;
