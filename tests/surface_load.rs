@@ -438,3 +438,111 @@ fn psd_csv_is_written_atomically_and_report_has_contract_keys() {
     assert_eq!(r["scales"].as_array().unwrap().len(), 2);
     assert!(r["scales"][0]["rq"].as_f64().unwrap() > 0.0);
 }
+
+#[test]
+fn holes_in_the_abscissa_and_wild_spacing_are_refused() {
+    let d = tempfile::tempdir().unwrap();
+    // 0.1 mm steps with the rows between 30 mm and 42 mm absent.
+    let mut s = String::from("x,z\n");
+    for i in (0..1000).filter(|i| !(300..420).contains(i)) {
+        s += &format!("{},{}\n", i as f64 * 1e-4, (i as f64 * 0.05).sin());
+    }
+    let e = err_of(d.path(), "hole.csv", s.as_bytes(), &raw());
+    assert!(
+        e.contains("line 301") && e.contains("no data between") && e.contains("max_gap"),
+        "{e}"
+    );
+    // A cluster of tiny steps and one long one: resampling would explode the point count.
+    let e = err_of(
+        d.path(),
+        "wild.csv",
+        b"x,z\n0,1\n1e-12,2\n2e-12,3\n3e-12,4\n4e-12,5\n1e-8,6\n",
+        &LoadOptions {
+            max_gap: Some(1.0),
+            ..raw()
+        },
+    );
+    assert!(e.contains("too irregular"), "{e}");
+}
+
+#[test]
+fn plate_detector_cuts_plates_and_ignores_spikes() {
+    use rfx::surface::clean::{PLATE_BUFFER, detect_plates};
+    // 2000 samples of 0.5 mm; texture +-1 mm; plates of 20 mm at +45 mm with drop-outs at both
+    // ends; one tall spike at 10 % of the record.
+    let n = 2000;
+    let x: Vec<f64> = (0..n).map(|i| i as f64 * 0.5e-3).collect();
+    let texture = |i: usize| 1e-3 * ((i as f64 * 0.37).sin() + 0.5 * (i as f64 * 1.91).cos());
+    let mut z: Vec<f64> = (0..n).map(texture).collect();
+    for i in (10..50).chain(1940..1980) {
+        z[i] = if i % 3 == 0 {
+            f64::NAN
+        } else {
+            45e-3 + 1e-5 * i as f64
+        };
+    }
+    z[200] = 60e-3;
+    let cut = detect_plates(&x, &z);
+    println!("synthetic plates cut at {cut:?}");
+    assert!((cut.start.unwrap() - (x[49] + PLATE_BUFFER)).abs() < 1e-12);
+    assert!((cut.end.unwrap() - (x[1940] - PLATE_BUFFER)).abs() < 1e-12);
+    // No plates: nothing cut, even with the spike and a long run of drop-outs.
+    let mut z: Vec<f64> = (0..n).map(texture).collect();
+    z[200] = 60e-3;
+    for v in &mut z[100..180] {
+        *v = f64::NAN;
+    }
+    let cut = detect_plates(&x, &z);
+    assert!(cut.start.is_none() && cut.end.is_none(), "{cut:?}");
+    // Through the loader with plates = "cut" on a plain CSV.
+    let mut text = String::from("x,z\n");
+    let mut zz: Vec<f64> = (0..n).map(texture).collect();
+    for i in (10..50).chain(1940..1980) {
+        zz[i] = 45e-3;
+    }
+    for (xi, zi) in x.iter().zip(&zz) {
+        text += &format!("{xi},{zi}\n");
+    }
+    let opts = LoadOptions {
+        plates: PlateMode::Cut,
+        ..raw()
+    };
+    let (p, rep) = read_profile(text.as_bytes(), "plates.csv", &opts).unwrap();
+    assert!(rep.plates.unwrap().start.is_some());
+    assert!(p.z.iter().all(|v| v.abs() < 2e-3), "no plate sample left");
+}
+
+#[test]
+fn spike_filter_replaces_isolated_spikes_only() {
+    use rfx::surface::clean::remove_spikes;
+    let dx = 1e-4;
+    let smooth: Vec<f64> = (0..500).map(|i| 1e-4 * (i as f64 * 0.05).sin()).collect();
+    let mut z = smooth.clone();
+    assert_eq!(
+        remove_spikes(&mut z, dx, 3.0),
+        0,
+        "slopes of 0.05 are no spikes"
+    );
+    z[100] += 5e-3;
+    z[300] -= 5e-3;
+    assert_eq!(remove_spikes(&mut z, dx, 3.0), 2);
+    let worst = z
+        .iter()
+        .zip(&smooth)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    // Replaced by the neighbours' mean: off the sinusoid by at most a (k dx)^2 / 2 = 1.25e-7.
+    assert!(worst <= 1.25e-7 * (1.0 + 1e-9), "{worst}");
+    // Through the loader.
+    let mut text = String::from("x,z\n");
+    for (i, v) in z.iter().enumerate() {
+        let v = if i == 250 { v + 1e-2 } else { *v };
+        text += &format!("{},{v}\n", i as f64 * dx);
+    }
+    let opts = LoadOptions {
+        spike_slope: Some(3.0),
+        ..raw()
+    };
+    let (_, rep) = read_profile(text.as_bytes(), "spiky.csv", &opts).unwrap();
+    assert_eq!(rep.spikes, 1);
+}

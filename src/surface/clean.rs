@@ -508,8 +508,8 @@ pub(crate) fn prepare(
         longest_gap = longest_gap.max(span);
         i = j;
     }
-    let first_line = line_at(&line, a);
-    drop(line);
+    line.truncate(b);
+    line.drain(..a);
     x.truncate(b);
     x.drain(..a);
     z.truncate(b);
@@ -528,13 +528,39 @@ pub(crate) fn prepare(
     let (dx, mut z) = if uniform {
         (dx_mean, z)
     } else {
+        // A hole in the abscissa (rows absent rather than marked missing) is a gap too.
+        if let Some(i) = (1..m).find(|&i| x[i] - x[i - 1] > max_gap) {
+            return Err(SurfaceError::parse(
+                name,
+                line_at(&line, i),
+                format!(
+                    "no data between x = {} m (line {}) and x = {} m: a gap of {}, longer than                      max_gap = {} (the longest gap bridged by linear interpolation); choose a                      window without it or raise max_gap",
+                    x[i - 1],
+                    line_at(&line, i - 1),
+                    x[i],
+                    mm(x[i] - x[i - 1]),
+                    mm(max_gap)
+                ),
+            ));
+        }
         let mut steps: Vec<f64> = x.windows(2).map(|w| w[1] - w[0]).collect();
         let h = median_in_place(&mut steps).unwrap_or(dx_mean);
-        let count = ((x[m - 1] - x[0]) / h + 1e-9).floor() as usize + 1;
+        drop(steps);
+        let count = ((x[m - 1] - x[0]) / h + 1e-9).floor() + 1.0;
+        if count > (4 * m + 16) as f64 {
+            return Err(SurfaceError::parse(
+                name,
+                line_at(&line, 0),
+                format!(
+                    "the abscissa is too irregular to resample: its median step {h} m would turn                      {m} points into {count:.0}; resample the data before loading"
+                ),
+            ));
+        }
+        let count = count as usize;
         if count < MIN_POINTS {
             return Err(SurfaceError::parse(
                 name,
-                first_line,
+                line_at(&line, 0),
                 format!("resampling onto the median step {h} m leaves {count} points"),
             ));
         }
@@ -542,6 +568,7 @@ pub(crate) fn prepare(
     };
     let x_range = [x[0], x[m - 1]];
     drop(x);
+    drop(line);
 
     // 8. Spikes.
     let spikes = opts.spike_slope.map_or(0, |s| remove_spikes(&mut z, dx, s));
