@@ -34,8 +34,13 @@ pub const DEFAULT_SHORTEST_STEPS: f64 = 6.0;
 /// represented by 6 samples, which a finite-element contact surface with a few elements per
 /// sample resolves; and it stays well below the texture wavelengths that drive hysteresis
 /// friction (macro-texture down to 0.5 mm, micro-texture below). For CAPTIF's 37.5 um step it
-/// gives 0.225 mm. It changes `mu_hys` and `A/A0` strongly, so it is always shown and is a
-/// user setting.
+/// gives 0.225 mm. On the CAPTIF station files the log-binned `C1` falls as `q^-2.7`
+/// (`H` about 0.85) from 14 mm down to about 0.7 mm, then flattens steadily (local exponent
+/// 2.2 at 0.45 mm, 1.7 at 0.18 mm, 1.3 at 0.11 mm): a noise floor. At 0.225 mm the measured PSD
+/// is about twice the extrapolated texture spectrum, i.e. noise and texture are comparable there,
+/// so 6 dx is the resolution limit rather than a safe margin; studies of the micro-scale should
+/// raise it. It changes `mu_hys` and `A/A0` strongly, so it is always shown and is a user
+/// setting.
 pub fn default_shortest_wavelength(dx: f64) -> f64 {
     DEFAULT_SHORTEST_STEPS * dx
 }
