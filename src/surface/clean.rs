@@ -1,5 +1,5 @@
 //! Cleaning a measured profile: reference plates, window, drop-outs, resampling, spikes, sign
-//! and trend. [`prepare`] runs the whole chain for the loader, in this order:
+//! and trend. The loader ([`super::load::load_profile`]) runs the whole chain, in this order:
 //!
 //! 1. sort by `x` if the file was not ascending (duplicate `x` is an error);
 //! 2. cut reference plates ([`detect_plates`]) when asked ([`PlateMode`]);

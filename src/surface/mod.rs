@@ -1,6 +1,17 @@
 //! Road profiles: loading, cleaning, statistics, PSD, scale separation and generation.
 //!
 //! A [`Profile`] is always uniformly sampled and treated as periodic with period `len() = n dx`.
+//!
+//! * [`load`]: files to a [`Profile`] (two-column text, CAPTIF `.dat`), [`LoadOptions`];
+//! * [`clean`]: reference plates, window, drop-outs, resampling, spikes, trend (the chain the
+//!   loader runs, and its parts);
+//! * [`stats`]: `Rq`, `Ra`, `Rz`, rms slope and curvature, `C_z(l)`;
+//! * [`mod@psd`]: `C1(q)` (two-sided, `h_rms^2 = 2 sum_{q>0} C1 dq`), log binning, power-law fits;
+//! * [`split`]: sharp spectral scale separation and per-scale periodic FE windows;
+//! * [`generate`]: self-affine random-phase profiles;
+//! * [`report`]: the `rfx surface` JSON and the PSD CSV file.
+//!
+//! Units are SI (m) everywhere after loading.
 
 use serde::Serialize;
 
