@@ -52,15 +52,30 @@ impl Scene {
     }
 }
 
-/// Turn toml's multi-line report into one line: "line L, column C: message".
+/// Turn toml's multi-line report into one line: "line L, column C (`the line`): message", so
+/// that the key (and its table, when the message names a table) is always visible.
 fn one_line_toml_error(e: &toml::de::Error, text: &str) -> String {
     let msg = e.message().trim().replace('\n', " ");
     match e.span() {
         Some(span) => {
-            let before = &text[..span.start.min(text.len())];
+            let start = span.start.min(text.len());
+            let before = &text[..start];
             let line = before.matches('\n').count() + 1;
-            let col = before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1;
-            format!("line {line}, column {col}: {msg}")
+            let line_start = before.rfind('\n').map_or(0, |i| i + 1);
+            let col = before[line_start..].chars().count() + 1;
+            let line_text: String = text[line_start..]
+                .lines()
+                .next()
+                .unwrap_or("")
+                .trim()
+                .chars()
+                .take(80)
+                .collect();
+            if line_text.is_empty() {
+                format!("line {line}, column {col}: {msg}")
+            } else {
+                format!("line {line}, column {col} (`{line_text}`): {msg}")
+            }
         }
         None => msg,
     }

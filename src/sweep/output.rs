@@ -211,16 +211,14 @@ pub fn write_theory(scene: &Scene, dir: &Path) -> Result<(), String> {
 pub fn theory_points(scene: &Scene) -> Result<Vec<TheoryPoint>, String> {
     let (sinusoid, shortest) =
         match &scene.surface {
-            SurfaceSpec::Sinusoid {
-                amplitude,
-                wavelength,
-            } => (
+            SurfaceSpec::Sinusoid { terms } if terms.len() == 1 => (
                 Some(Sinusoid {
-                    amplitude: *amplitude,
-                    wavelength: *wavelength,
+                    amplitude: terms[0].0,
+                    wavelength: terms[0].1,
                 }),
                 None,
             ),
+            SurfaceSpec::Sinusoid { .. } => (None, None),
             _ => (
                 None,
                 Some(scene.scales.shortest_wavelength.unwrap_or_else(|| {
