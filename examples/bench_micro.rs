@@ -56,6 +56,7 @@ fn main() {
                 model,
                 ..Numerics::default()
             },
+            local_law: None,
         };
         match solve(&p, &mut |_| {}, &AtomicBool::new(false)) {
             Ok(r) => println!(
@@ -85,6 +86,7 @@ fn main() {
                 model,
                 ..Numerics::default()
             },
+            local_law: None,
         };
         match solve(&p, &mut |_| {}, &AtomicBool::new(false)) {
             Ok(r) => println!(

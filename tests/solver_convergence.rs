@@ -31,6 +31,7 @@ fn run(h0: f64, p0: f64, model: Model, elements: Option<usize>) -> MicroResult {
             elements_per_wavelength: elements,
             ..Numerics::default()
         },
+        local_law: None,
     };
     solve(&problem, &mut |_| {}, &AtomicBool::new(false)).expect("solves")
 }

@@ -185,6 +185,7 @@ fn newton_is_quadratic_finite_strain() {
             hold_time: Some(0.0),
             ..Numerics::default()
         },
+        local_law: None,
     };
     let r = solve(&problem, &mut |_| {}, &AtomicBool::new(false)).expect("solves");
     let mut checked = 0;

@@ -30,6 +30,7 @@ fn run(material: Material, h0: f64, lambda: f64, p0: f64, v: f64, model: Model) 
             model,
             ..Numerics::default()
         },
+        local_law: None,
     };
     let cancel = AtomicBool::new(false);
     match solve(&problem, &mut |_| {}, &cancel) {

@@ -141,6 +141,7 @@ impl<'a> Chain<'a> {
             velocity,
             shortest_wavelength: w.shortest_wavelength,
             numerics: self.scene.numerics.clone(),
+            local_law: None,
         };
         let r = solver::solve(&problem, &mut |p: &Progress| on_progress(0, p), cancel)?;
         let scale = ScaleResult {

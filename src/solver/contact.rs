@@ -19,12 +19,14 @@
 //! flanks gives `F_x = sum lambda_i n_x,i`. Positive `F_x` points along the road's motion (`+x`):
 //! it drags the rubber, i.e. it resists the relative sliding, and `mu = F_x / F_z > 0`.
 //!
-//! A tangential law (local Coulomb with `mu(p, v_slip)`, regularised at zero slip, for the
-//! coarser scales) adds `lambda_T t_i` to the same node rows with `lambda_T = -mu(p, v) lambda_i`
-//! times a regularised sign of the slip `(x_i - x_i^n) . t_i - (s - s^n) t_x,i`; its unsymmetric
-//! tangent enters the node's `2x2` block and the `(u, mu)` column already in the pattern
-//! ([`NodeTerms`] has every quantity it needs), so no change of the sparse structure is needed.
+//! On the coarser scales a local Coulomb law ([`friction_terms`], [`super::law::LocalLaw`])
+//! adds the tangential force `T t_i`, `T = mu(p) lambda_i phi(w)`, to the same node rows, with a
+//! regularised sign `phi` of the road's slip `w = (s - s^n) t_x,i - (x_i - x_i^n) . t_i`
+//! relative to the node; its unsymmetric tangent enters the node's `2x2` block and the
+//! `(u, mu)` column already in the pattern, so the sparse structure does not change (faer's LU
+//! factorises the unsymmetric matrix).
 
+use super::law::LocalLaw;
 use super::road::{Projection, Road};
 
 /// Residual and tangent contributions of one contact node.
@@ -95,16 +97,46 @@ pub(crate) fn node_terms(road: &Road, x: f64, y: f64, mu: f64, s: f64, e_ref: f6
 /// the edge. The edge is clamped to between `f` and one element inside the patch; a patch never
 /// gets a negative length.
 pub(crate) fn contact_length(xs: &[f64], period: f64, active: &[bool], gaps: &[f64]) -> f64 {
-    let n = xs.len();
     if active.iter().all(|a| *a) {
         return period;
     }
+    patches(xs, period, active, gaps)
+        .iter()
+        .map(|p| (p.right - p.left).max(0.0))
+        .sum::<f64>()
+        .min(period)
+}
+
+/// One contact patch: edges (unwrapped, m) and its active node indices `first..=last`
+/// (unwrapped: node `k` is node `k mod n` shifted by `(k div n) L`).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Patch {
+    pub left: f64,
+    pub right: f64,
+    pub first: isize,
+    pub last: isize,
+}
+
+/// The contact patches with edges placed as documented on [`contact_length`]. Empty when no
+/// node is active; one patch spanning the period (edges half an element outside the end
+/// nodes, `right - left = L`) when every node is.
+pub(crate) fn patches(xs: &[f64], period: f64, active: &[bool], gaps: &[f64]) -> Vec<Patch> {
+    let n = xs.len();
     // unwrapped position of node index k + m n
     let pos = |k: isize| -> f64 {
         let m = k.div_euclid(n as isize);
         let i = k.rem_euclid(n as isize) as usize;
         xs[i] + m as f64 * period
     };
+    if active.iter().all(|a| *a) {
+        let h = period / n as f64;
+        return vec![Patch {
+            left: pos(0) - 0.5 * h,
+            right: pos(0) - 0.5 * h + period,
+            first: 0,
+            last: n as isize - 1,
+        }];
+    }
     let act = |k: isize| active[k.rem_euclid(n as isize) as usize];
     let gap = |k: isize| gaps[k.rem_euclid(n as isize) as usize];
     // edge offset r measured from the open node f toward the patch (direction dir = -1 or +1
@@ -134,7 +166,7 @@ pub(crate) fn contact_length(xs: &[f64], period: f64, active: &[bool], gaps: &[f
     };
     // start at an open node
     let start = (0..n).find(|&i| !active[i]).unwrap_or(0) as isize;
-    let mut total = 0.0;
+    let mut out = Vec::new();
     let mut k = start;
     let end = start + n as isize;
     while k < end {
@@ -144,14 +176,142 @@ pub(crate) fn contact_length(xs: &[f64], period: f64, active: &[bool], gaps: &[f
                 k += 1;
             }
             let last = k - 1;
-            let left = pos(first - 1) + offset(first - 1, -1);
-            let right = pos(last + 1) - offset(last + 1, 1);
-            total += (right - left).max(0.0);
+            out.push(Patch {
+                left: pos(first - 1) + offset(first - 1, -1),
+                right: pos(last + 1) - offset(last + 1, 1),
+                first,
+                last,
+            });
         } else {
             k += 1;
         }
     }
-    total.min(period)
+    out
+}
+
+/// `integral over the contact zone of f(p(x)) dx` (m) for nodal values `values` (e.g. the local
+/// pressure) of the bottom nodes: on each patch of [`patches`], `p(x)` is piecewise linear
+/// through the active nodes that lie between the patch edges and falls linearly to 0 at the
+/// edges (a patch narrower than its nodes: a triangle with the largest nodal value at its
+/// middle). Simpson's rule on each linear piece. With `f = 1` it is [`contact_length`].
+pub(crate) fn contact_integral(
+    xs: &[f64],
+    period: f64,
+    active: &[bool],
+    gaps: &[f64],
+    values: &[f64],
+    f: impl Fn(f64) -> f64,
+) -> f64 {
+    let n = xs.len() as isize;
+    let pos = |k: isize| xs[k.rem_euclid(n) as usize] + k.div_euclid(n) as f64 * period;
+    let val = |k: isize| values[k.rem_euclid(n) as usize];
+    let all = active.iter().all(|a| *a);
+    let mut total = 0.0;
+    for p in patches(xs, period, active, gaps) {
+        if p.right <= p.left {
+            continue;
+        }
+        let mut pts: Vec<(f64, f64)> = Vec::with_capacity((p.last - p.first + 3) as usize);
+        if all {
+            // periodic: close the loop through the first node
+            pts.extend((p.first..=p.last + 1).map(|k| (pos(k), val(k))));
+        } else {
+            pts.push((p.left, 0.0));
+            pts.extend(
+                (p.first..=p.last)
+                    .map(|k| (pos(k), val(k)))
+                    .filter(|(x, _)| *x > p.left && *x < p.right),
+            );
+            if pts.len() == 1 {
+                let vmax = (p.first..=p.last).map(val).fold(0.0f64, f64::max);
+                pts.push((0.5 * (p.left + p.right), vmax));
+            }
+            pts.push((p.right, 0.0));
+        }
+        for w in pts.windows(2) {
+            let ((x0, v0), (x1, v1)) = (w[0], w[1]);
+            total += (x1 - x0) / 6.0 * (f(v0) + 4.0 * f(0.5 * (v0 + v1)) + f(v1));
+        }
+    }
+    total
+}
+
+/// Residual and tangent contributions of the local friction law at one active contact node
+/// (PHYSICS.md section 5; law in [`super::law`]).
+///
+/// Slip of the road relative to the rubber node over the step, along the road tangent:
+/// `w = (s - s^n) t_x - (x - x^n) . t` (the road moves by `s - s^n` along `+x`). Local
+/// pressure `p = lambda t_x / h`: the node's normal force over its tributary length along the
+/// road, `h sqrt(1 + z'^2)` (`h` the node spacing). The tangential force on the rubber is
+/// `T t` with `T = mu(p) lambda phi(w)`, `phi(w) = w / sqrt(w^2 + eps^2)`,
+/// `eps = slip_regularisation * v * dt` (the regularisation of the slip rate `w / dt` at
+/// `slip_regularisation * v`), so the traction opposes the rubber's slip and equals
+/// `mu(p) p` in sliding. The force row gets `-T t`; its exact derivatives (unsymmetric) use
+/// `dt/dx = c n t^T`, `dn/dx = -c t t^T`, `c = kappa / (1 - kappa g)`:
+///
+/// * `dp/dx = (lambda / h) c n_x t^T`, `dp/dmu = E_ref t_x / h`;
+/// * `dw/dx = ((s - s^n) c n_x - 1 - c (x - x^n) . n) t^T`;
+/// * `dT = lambda phi mu'(p) dp + mu lambda phi'(w) dw + E_ref mu phi dmu`;
+/// * `d(-T t)/dx = -t dT/dx - T c n t^T`, `d(-T t)/dmu = -t dT/dmu`.
+#[derive(Debug, Clone, Copy, Default)]
+pub(crate) struct FrictionTerms {
+    /// Force-row residual `-T t` (N/m).
+    pub r: [f64; 2],
+    /// `d r / d x_node`.
+    pub k_uu: [[f64; 2]; 2],
+    /// `d r / d mu`.
+    pub k_um: [f64; 2],
+    /// Tangential force `T` (N/m), positive along the road tangent `t`.
+    pub force: f64,
+    /// Slip `w` over the step (m).
+    pub slip: f64,
+}
+
+/// The friction terms of a node with terms `nt` at current position `x`, position `x_n` at the
+/// start of the step, road advance `ds` over the step, regularisation `eps` (m of slip), node
+/// spacing `h`. Zero for an inactive node.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn friction_terms(
+    law: &LocalLaw,
+    nt: &NodeTerms,
+    x: [f64; 2],
+    x_n: [f64; 2],
+    ds: f64,
+    eps: f64,
+    h: f64,
+    e_ref: f64,
+) -> FrictionTerms {
+    if !nt.active {
+        return FrictionTerms::default();
+    }
+    let p = &nt.proj;
+    let (t, n) = (p.t, p.n);
+    let lambda = nt.lambda;
+    let c = p.kappa / (1.0 - p.kappa * p.g).max(0.1);
+    let dxs = [x[0] - x_n[0], x[1] - x_n[1]];
+    let w = ds * t[0] - (dxs[0] * t[0] + dxs[1] * t[1]);
+    let root = (w * w + eps * eps).sqrt();
+    let phi = w / root;
+    let dphi = eps * eps / (root * root * root);
+    let pr = lambda * t[0] / h;
+    let (mu, dmu) = law.mu(pr);
+    let force = mu * lambda * phi;
+    let cw = ds * c * n[0] - 1.0 - c * (dxs[0] * n[0] + dxs[1] * n[1]);
+    let ct = lambda * phi * dmu * (lambda / h) * c * n[0] + mu * lambda * dphi * cw;
+    let dt_dmu = e_ref * mu * phi + lambda * phi * dmu * e_ref * t[0] / h;
+    let mut k_uu = [[0.0; 2]; 2];
+    for (a, row) in k_uu.iter_mut().enumerate() {
+        for (b, v) in row.iter_mut().enumerate() {
+            *v = -(ct * t[a] + force * c * n[a]) * t[b];
+        }
+    }
+    FrictionTerms {
+        r: [-force * t[0], -force * t[1]],
+        k_uu,
+        k_um: [-t[0] * dt_dmu, -t[1] * dt_dmu],
+        force,
+        slip: w,
+    }
 }
 
 /// The root nearest to 0 of the quadratic through three points `(x, y)`.

@@ -17,22 +17,27 @@
 //! Homogenisation over the last period (trapezoidal rule in time):
 //! `mu_hys = int F_x dt / int F_z dt`, `mu_energy = W_diss / (int F_z dt * v)` with
 //! `W_diss = int int D dV dt` the bulk dissipation of the Maxwell branches, and the time mean of
-//! `A/A0`. An elastic material needs no sliding: `mu_hys = mu_energy = 0` exactly, and `A/A0`
-//! is that of the compressed state.
+//! `A/A0`. An elastic material on a frictionless scale needs no sliding:
+//! `mu_hys = mu_energy = 0` exactly, and `A/A0` is that of the compressed state. With a local
+//! friction law (`MicroProblem::local_law`, the coarser scales) the block always slides, the
+//! horizontal force includes the tangential nodal forces, and `mu_energy` adds the frictional
+//! work to the bulk dissipation.
 //!
 //! Each step is solved by Newton on displacements, plate dof and contact multipliers together,
 //! with backtracking (halving along the last step when the residual grew, up to 4 times) and
 //! cut-back (halving the step, up to `max_cutbacks` times) when Newton fails.
 
 use std::fmt;
+use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 use serde::Serialize;
 
 use super::constitutive::MatStep;
-use super::contact::{contact_length, node_terms};
+use super::contact::{contact_integral, contact_length, friction_terms, node_terms};
 use super::element::{Geo, element_dissipation, residual, residual_tangent};
+use super::law::LocalLaw;
 use super::linsolve::SparseLu;
 use super::mesh::BlockMesh;
 use super::numerics::Numerics;
@@ -56,12 +61,21 @@ pub struct MicroProblem {
     /// Shortest wavelength kept on this scale (m): sets the surface element size and time step.
     pub shortest_wavelength: f64,
     pub numerics: Numerics,
+    /// Local friction law from the finer scale (PHYSICS.md section 5): `None` is frictionless
+    /// contact (the finest scale); `Some` makes the contact frictional with
+    /// `t_T = mu(p) p phi(v_slip)` (see [`super::contact::FrictionTerms`]), so that `mu_hys`
+    /// holds the finer scales' hysteresis too, and fills
+    /// [`MicroResult::fine_contact_area_ratio`].
+    pub local_law: Option<Arc<LocalLaw>>,
 }
 
 impl MicroProblem {
     /// Checks the inputs; the message names the field and the problem.
     pub fn validate(&self) -> Result<(), String> {
         self.numerics.validate()?;
+        if let Some(law) = &self.local_law {
+            law.validate()?;
+        }
         let p = &self.profile;
         if p.points() < 4 {
             return Err(format!("profile: {} points, need at least 4", p.points()));
@@ -224,10 +238,27 @@ pub struct Stats {
 pub struct MicroResult {
     /// Hysteretic friction coefficient `int F_x dt / int F_z dt` over the last period.
     pub mu_hys: f64,
-    /// Friction from the dissipated energy, `W_diss / (int F_z dt v)`, same window.
+    /// Friction from the dissipated energy, `(W_bulk + W_fric) / (int F_z dt v)`, same window:
+    /// `W_bulk` the bulk dissipation of the Maxwell branches, `W_fric = sum_steps sum_i T_i w_i`
+    /// the work of the local friction law (tangential nodal force times slip; 0 on a
+    /// frictionless scale). On a frictional scale the frictional work stands for the finer
+    /// scales' hysteresis, so in periodic steady state `mu_energy = mu_hys` still holds (the
+    /// road's work `int F_x v dt` is dissipated in the bulk or at the interface).
     pub mu_energy: f64,
+    /// The frictional part `W_fric / (int F_z dt v)` of `mu_energy` (0 without a local law).
+    pub mu_energy_friction: f64,
     /// Time mean of `A / A0` over the window (the compressed state for an elastic material).
     pub contact_area_ratio: f64,
+    /// With a local law: time mean over the same window of
+    /// `(1/L) int over the contact zone of a(p(x)) dx`, the real contact area ratio down to the
+    /// finest scale (PHYSICS.md section 5); `p(x)` piecewise linear through the active nodes'
+    /// local pressures, falling to 0 at the patch edges placed as for `contact_area_ratio`.
+    pub fine_contact_area_ratio: Option<f64>,
+    /// Quantiles of the local contact pressure `p = lambda t_x / h` (Pa) of the active nodes
+    /// over every step of the homogenisation window (the compressed state for an elastic
+    /// material), at the fractions [`LOCAL_PRESSURE_FRACTIONS`]: the pressures a finer scale's
+    /// table must cover. Zeros when no node was in contact.
+    pub local_pressure_quantiles: [f64; 5],
     /// `mu` of each sliding period.
     pub period_mu: Vec<f64>,
     /// Estimated remaining relative change of `mu_hys` with more periods.
@@ -244,6 +275,20 @@ pub struct MicroResult {
     pub gap: Vec<f64>,
     pub mesh: DeformedMesh,
     pub stats: Stats,
+}
+
+/// Fractions of [`MicroResult::local_pressure_quantiles`]: minimum, 2 %, median, 98 %,
+/// maximum (each active node at each step counts once: equal node spacing).
+pub const LOCAL_PRESSURE_FRACTIONS: [f64; 5] = [0.0, 0.02, 0.5, 0.98, 1.0];
+
+/// Quantiles at [`LOCAL_PRESSURE_FRACTIONS`] (nearest rank).
+fn quantiles(mut v: Vec<f64>) -> [f64; 5] {
+    if v.is_empty() {
+        return [0.0; 5];
+    }
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    LOCAL_PRESSURE_FRACTIONS.map(|f| v[((f * (n - 1) as f64).round() as usize).min(n - 1)])
 }
 
 /// Why a run failed.
@@ -278,6 +323,10 @@ struct Obs {
     fx: f64,
     fz: f64,
     area: f64,
+    /// `(1/L) int a(p(x)) dx` of the local law (0 without one).
+    fine_area: f64,
+    /// Local pressures `p = lambda t_x / h` (Pa) of the active nodes.
+    pressures: Vec<f64>,
 }
 
 struct Solver<'a> {
@@ -304,6 +353,25 @@ struct Solver<'a> {
     lu_active: Option<Vec<bool>>,
     r: Vec<f64>,
     vals: Vec<f64>,
+    /// The local friction law and its per-step state (coarser scales only).
+    fric: Option<Friction>,
+}
+
+/// State of the frictional contact ([`super::contact::friction_terms`]).
+struct Friction {
+    law: Arc<LocalLaw>,
+    /// `eps / dt` of the slip regularisation: `slip_regularisation * v` (m/s).
+    eps_rate: f64,
+    /// Bottom-node displacements `(u_x, u_y)` of the last committed state.
+    committed: Vec<f64>,
+    /// Road advance `s - s^n` of the current (sub)step (m).
+    ds: f64,
+    /// Regularisation slip `eps_rate * dt` of the current (sub)step (m).
+    eps: f64,
+    /// Tangential force `T` (N/m) of each bottom node at the last committed state.
+    force: Vec<f64>,
+    /// Frictional work `sum_i T_i w_i` (J/m) of the current macro step (over its sub-steps).
+    step_work: f64,
 }
 
 impl<'a> Solver<'a> {
@@ -391,6 +459,15 @@ impl<'a> Solver<'a> {
             lu_active: None,
             r: vec![0.0; n],
             vals: Vec::with_capacity(pairs.len()),
+            fric: problem.local_law.as_ref().map(|law| Friction {
+                law: law.clone(),
+                eps_rate: law.slip_regularisation * problem.velocity,
+                committed: vec![0.0; 2 * nx],
+                ds: 0.0,
+                eps: 1.0,
+                force: vec![0.0; nx],
+                step_work: 0.0,
+            }),
             edofs,
             mesh,
         })
@@ -452,7 +529,30 @@ impl<'a> Solver<'a> {
         let mut active = vec![false; nx];
         for (i, act) in active.iter_mut().enumerate() {
             let (px, py) = self.node_pos(x, i);
-            let t = node_terms(&self.road, px, py, x[c0 + i], s, self.e_ref);
+            let mut t = node_terms(&self.road, px, py, x[c0 + i], s, self.e_ref);
+            if let Some(fr) = &self.fric {
+                let xn = [
+                    i as f64 * self.mesh.h() + fr.committed[2 * i],
+                    self.y0 + fr.committed[2 * i + 1],
+                ];
+                let f = friction_terms(
+                    &fr.law,
+                    &t,
+                    [px, py],
+                    xn,
+                    fr.ds,
+                    fr.eps,
+                    self.mesh.h(),
+                    self.e_ref,
+                );
+                for a in 0..2 {
+                    t.r[a] += f.r[a];
+                    t.k_um[a] += f.k_um[a];
+                    for b in 0..2 {
+                        t.k_uu[a][b] += f.k_uu[a][b];
+                    }
+                }
+            }
             r[2 * i] += t.r[0];
             r[2 * i + 1] += t.r[1];
             r[c0 + i] += t.rc;
@@ -630,12 +730,20 @@ impl<'a> Solver<'a> {
         let mut frac = 1.0f64;
         let mut level = 0;
         let mut trace = Vec::new();
+        if let Some(fr) = &mut self.fric {
+            fr.step_work = 0.0;
+        }
         while done < 1.0 - 1e-12 {
             let f = frac.min(1.0 - done);
             let b = (done + f).min(1.0);
             let m = self.base.with_dt(dt * f);
             let sb = s0 + (s1 - s0) * b;
             let lb = load0 + (load1 - load0) * b;
+            let s_start = self.s;
+            if let Some(fr) = &mut self.fric {
+                fr.ds = sb - s_start;
+                fr.eps = fr.eps_rate * dt * f;
+            }
             match self.newton(&m, sb, lb) {
                 Ok(tr) => {
                     // commit the history at the converged state
@@ -653,6 +761,7 @@ impl<'a> Solver<'a> {
                         );
                     }
                     self.hist = new;
+                    self.commit_friction(sb);
                     self.time = t0 + dt * b;
                     self.s = sb;
                     done = b;
@@ -680,6 +789,29 @@ impl<'a> Solver<'a> {
         Ok(trace)
     }
 
+    /// At a converged (sub)step with road shift `s`: the tangential forces, the frictional work
+    /// `sum_i T_i w_i` of the (sub)step, and the committed node positions.
+    fn commit_friction(&mut self, s: f64) {
+        let Some(mut fr) = self.fric.take() else {
+            return;
+        };
+        let c0 = self.mesh.first_multiplier();
+        let h = self.mesh.h();
+        for i in 0..self.mesh.nx {
+            let (px, py) = self.node_pos(&self.x, i);
+            let t = node_terms(&self.road, px, py, self.x[c0 + i], s, self.e_ref);
+            let xn = [
+                i as f64 * h + fr.committed[2 * i],
+                self.y0 + fr.committed[2 * i + 1],
+            ];
+            let f = friction_terms(&fr.law, &t, [px, py], xn, fr.ds, fr.eps, h, self.e_ref);
+            fr.force[i] = f.force;
+            fr.step_work += f.force * f.slip;
+        }
+        fr.committed.copy_from_slice(&self.x[..2 * self.mesh.nx]);
+        self.fric = Some(fr);
+    }
+
     fn observe(&self) -> Obs {
         let nx = self.mesh.nx;
         let c0 = self.mesh.first_multiplier();
@@ -687,18 +819,47 @@ impl<'a> Solver<'a> {
         let mut xs = Vec::with_capacity(nx);
         let mut active = Vec::with_capacity(nx);
         let mut gaps = Vec::with_capacity(nx);
+        let h = self.mesh.h();
+        let mut local = Vec::with_capacity(nx);
         for i in 0..nx {
             let (px, py) = self.node_pos(&self.x, i);
             let t = node_terms(&self.road, px, py, self.x[c0 + i], self.s, self.e_ref);
             fx += t.lambda * t.proj.n[0];
             fz += t.lambda * t.proj.n[1];
+            if let Some(fr) = &self.fric {
+                fx += fr.force[i] * t.proj.t[0];
+                fz += fr.force[i] * t.proj.t[1];
+            }
             xs.push(px);
             active.push(t.active);
             gaps.push(t.proj.g);
+            local.push(if t.active {
+                (t.lambda * t.proj.t[0] / h).max(0.0)
+            } else {
+                0.0
+            });
         }
         let l = self.mesh.length;
         let area = contact_length(&xs, l, &active, &gaps) / l;
-        Obs { fx, fz, area }
+        let fine_area = match &self.fric {
+            Some(fr) => {
+                contact_integral(&xs, l, &active, &gaps, &local, |p| fr.law.area(p).0) / l
+            }
+            None => 0.0,
+        };
+        let pressures = local
+            .iter()
+            .zip(&active)
+            .filter(|(_, a)| **a)
+            .map(|(p, _)| *p)
+            .collect();
+        Obs {
+            fx,
+            fz,
+            area,
+            fine_area,
+            pressures,
+        }
     }
 
     /// Total dissipation rate (W/m) and per-element rates (W/m).
@@ -792,6 +953,8 @@ pub fn solve(
     let l = sv.mesh.length;
     let v = problem.velocity;
     let viscous = !sv.base.branches.is_empty();
+    // an elastic block slides too when the contact is frictional (the law dissipates)
+    let slides = viscous || problem.local_law.is_some();
     let per_period = ((l / problem.shortest_wavelength * num.steps_per_wavelength() as f64).round()
         as usize)
         .max(4);
@@ -813,7 +976,7 @@ pub fn solve(
         acc += d;
         dth *= 2.0;
     }
-    let max_periods = if viscous { num.sliding_periods() } else { 0 };
+    let max_periods = if slides { num.sliding_periods() } else { 0 };
     let comp_steps = n_ramp + hold_steps.len();
     let total_steps = comp_steps + max_periods * per_period;
     let fz_target = problem.pressure * l;
@@ -873,13 +1036,16 @@ pub fn solve(
     }
     let o = sv.observe();
     let mut area = o.area;
+    let mut fine_area = o.fine_area;
+    let mut visited = o.pressures.clone();
     let mut mu_hys = 0.0;
     let mut mu_energy = 0.0;
+    let mut mu_energy_friction = 0.0;
     let mut period_mu = Vec::new();
     let mut periodic_error = 0.0;
     let mut diss_density = vec![0.0; sv.mesh.elements()];
     // 3. sliding over whole periods
-    if viscous {
+    if slides {
         periodic_error = f64::INFINITY;
         let tol = num.periodic_tolerance();
         let (mut d_prev, mut diss_prev) = sv.dissipation();
@@ -887,6 +1053,8 @@ pub fn solve(
         let mut last = o;
         for period in 0..max_periods {
             let (mut ifx, mut ifz, mut ia, mut iw) = (0.0, 0.0, 0.0, 0.0);
+            let (mut ifa, mut wf) = (0.0, 0.0);
+            let mut period_pressures = Vec::new();
             let mut ie = vec![0.0; diss_prev.len()];
             for k in 1..=per_period {
                 if cancel.load(Ordering::Relaxed) {
@@ -903,7 +1071,10 @@ pub fn solve(
                 ifx += h * (last.fx + o.fx);
                 ifz += h * (last.fz + o.fz);
                 ia += h * (last.area + o.area);
+                ifa += h * (last.fine_area + o.fine_area);
                 iw += h * (d_prev + d_now);
+                wf += sv.fric.as_ref().map_or(0.0, |f| f.step_work);
+                period_pressures.extend_from_slice(&o.pressures);
                 for ((a, p), q) in ie.iter_mut().zip(&diss_prev).zip(&diss_now) {
                     *a += h * (p + q);
                 }
@@ -913,8 +1084,11 @@ pub fn solve(
             }
             let tp = dt_slide * per_period as f64;
             mu_hys = ifx / ifz;
-            mu_energy = iw / (ifz * v);
+            mu_energy = (iw + wf) / (ifz * v);
+            mu_energy_friction = wf / (ifz * v);
             area = (ia / tp).clamp(0.0, 1.0);
+            fine_area = (ifa / tp).clamp(0.0, 1.0);
+            visited = period_pressures;
             for (e, d) in ie.iter().enumerate() {
                 diss_density[e] = d / (tp * sv.geo[e / sv.mesh.nx].vol);
             }
@@ -950,7 +1124,10 @@ pub fn solve(
     Ok(MicroResult {
         mu_hys,
         mu_energy,
+        mu_energy_friction,
         contact_area_ratio: area,
+        fine_contact_area_ratio: problem.local_law.as_ref().map(|_| fine_area),
+        local_pressure_quantiles: quantiles(visited),
         period_mu,
         periodic_error,
         hold_time,

@@ -12,6 +12,7 @@ pub mod constitutive;
 pub mod contact;
 pub mod dual;
 pub mod element;
+pub mod law;
 mod linsolve;
 pub mod mesh;
 pub mod micro;
@@ -20,7 +21,8 @@ mod road;
 
 pub use constitutive::MaterialPoint;
 pub use element::element_force_tangent;
+pub use law::LocalLaw;
 pub use micro::{
-    DeformedMesh, MicroProblem, MicroResult, Phase, Progress, Sample, SolverError, Stats, solve,
+    DeformedMesh, LOCAL_PRESSURE_FRACTIONS, MicroProblem, MicroResult, Phase, Progress, Sample, SolverError, Stats, solve,
 };
 pub use numerics::{Model, Numerics, Quality};

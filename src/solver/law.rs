@@ -1,0 +1,194 @@
+//! The local friction law of a coarser scale (PHYSICS.md section 5): the finer scale's
+//! homogenised friction `mu(p)` and real contact area ratio `a(p)` as functions of the local
+//! contact pressure `p`, tabulated at one sliding velocity.
+//!
+//! Interpolation is piecewise linear in log-log space between the table points
+//! `p_0 < p_1 < ... < p_n` (Pa): `ln mu` and `ln a` linear in `ln p`, i.e. a power law
+//! `mu = mu_k (p / p_k)^beta_k` on each interval. Hysteresis friction of a rough band behaves
+//! like a power of `p` (constant at low pressure, `~ 1/p` in full contact; Persson), and so does
+//! the area (`~ p` at low pressure), so few points suffice. Where a table value is `<= 0` (an
+//! elastic finer scale has `mu = 0`), that quantity is interpolated linearly in `ln p` instead.
+//!
+//! Outside the table:
+//! * `mu`: constant (`mu(p_0)` below, `mu(p_n)` above);
+//! * `a`: linear in `p` through the origin below `p_0` (`a = a_0 p / p_0`: the low-pressure
+//!   limit of rough contact, and `a(0) = 0`), the last interval's power law above `p_n`; always
+//!   clamped to `[0, 1]`.
+//!
+//! The frictional traction the law gives (see [`super::contact`]) is
+//! `t_T = mu(p) p phi(v_slip)`, along the road's motion relative to the rubber, regularised by
+//! `phi(w) = w / sqrt(w^2 + eps^2)` of the slip rate `w` with `eps = slip_regularisation * v`.
+
+/// Default `eps / v` of the slip regularisation: friction reaches 99.995 % of its Coulomb value
+/// at the sliding slip rate `v`, and the law acts as a stiff viscous damper
+/// (`mu p / (eps)` per unit slip rate) while the road stands still (compression, hold).
+pub const DEFAULT_SLIP_REGULARISATION: f64 = 1e-2;
+
+/// A tabulated local law `mu(p)`, `a(p)` from the finer scale.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct LocalLaw {
+    /// Local contact pressures (Pa), strictly increasing, positive.
+    pub pressures: Vec<f64>,
+    /// Friction coefficient of the finer scale(s) at each pressure.
+    pub mu: Vec<f64>,
+    /// Real contact area ratio `A/A0` of the finer scale(s) at each pressure.
+    pub area: Vec<f64>,
+    /// `eps / v` of the slip-rate regularisation `phi(w) = w / sqrt(w^2 + eps^2)`.
+    pub slip_regularisation: f64,
+}
+
+impl LocalLaw {
+    /// A law from table points sorted by pressure; checks them. The message names the problem.
+    pub fn new(pressures: Vec<f64>, mu: Vec<f64>, area: Vec<f64>) -> Result<LocalLaw, String> {
+        let law = LocalLaw {
+            pressures,
+            mu,
+            area,
+            slip_regularisation: DEFAULT_SLIP_REGULARISATION,
+        };
+        law.validate()?;
+        Ok(law)
+    }
+
+    /// Checks the table: at least one point, equal lengths, pressures positive and increasing,
+    /// `mu >= 0`, `a` in `[0, 1]`, all finite, regularisation in `(0, 1]`.
+    pub fn validate(&self) -> Result<(), String> {
+        let n = self.pressures.len();
+        if n == 0 {
+            return Err("local law: empty table".into());
+        }
+        if self.mu.len() != n || self.area.len() != n {
+            return Err(format!(
+                "local law: {n} pressures, {} mu and {} area values",
+                self.mu.len(),
+                self.area.len()
+            ));
+        }
+        for i in 0..n {
+            let (p, m, a) = (self.pressures[i], self.mu[i], self.area[i]);
+            if !(p > 0.0 && p.is_finite()) {
+                return Err(format!("local law: pressure {i} = {p} Pa is not positive"));
+            }
+            if i > 0 && p <= self.pressures[i - 1] {
+                return Err(format!("local law: pressures not increasing at point {i}"));
+            }
+            if !(m >= 0.0 && m.is_finite()) {
+                return Err(format!("local law: mu {i} = {m} is not a finite value >= 0"));
+            }
+            if !((0.0..=1.0).contains(&a)) {
+                return Err(format!("local law: area {i} = {a} is not in [0, 1]"));
+            }
+        }
+        if !(self.slip_regularisation > 0.0 && self.slip_regularisation <= 1.0) {
+            return Err(format!(
+                "local law: slip_regularisation = {} is not in (0, 1]",
+                self.slip_regularisation
+            ));
+        }
+        Ok(())
+    }
+
+    /// `(mu, d mu / d p)` at the pressure `p` (Pa).
+    pub fn mu(&self, p: f64) -> (f64, f64) {
+        let (v, d) = interp(&self.pressures, &self.mu, p, Extrapolate::Constant);
+        (v, d)
+    }
+
+    /// `(a, d a / d p)` at the pressure `p` (Pa), clamped to `[0, 1]`.
+    pub fn area(&self, p: f64) -> (f64, f64) {
+        let (v, d) = interp(&self.pressures, &self.area, p, Extrapolate::Area);
+        if v <= 0.0 {
+            (0.0, 0.0)
+        } else if v >= 1.0 {
+            (1.0, 0.0)
+        } else {
+            (v, d)
+        }
+    }
+}
+
+#[derive(Clone, Copy, PartialEq)]
+enum Extrapolate {
+    /// Constant on both sides.
+    Constant,
+    /// Linear through the origin below, last interval above.
+    Area,
+}
+
+/// Piecewise log-log (or lin-log where a value is `<= 0`) interpolation with its derivative.
+fn interp(ps: &[f64], ys: &[f64], p: f64, ex: Extrapolate) -> (f64, f64) {
+    let n = ps.len();
+    if p <= ps[0] || n == 1 {
+        if p <= ps[0] {
+            return match ex {
+                Extrapolate::Constant => (ys[0], 0.0),
+                Extrapolate::Area => (ys[0] * p.max(0.0) / ps[0], ys[0] / ps[0]),
+            };
+        }
+        // one point, above it
+        return (ys[0], 0.0);
+    }
+    if p >= ps[n - 1] && ex == Extrapolate::Constant {
+        return (ys[n - 1], 0.0);
+    }
+    // interval k: ps[k] <= p < ps[k+1] (the last interval above the table)
+    let k = match ps.partition_point(|&q| q <= p) {
+        0 => 0,
+        i => (i - 1).min(n - 2),
+    };
+    let (p0, p1, y0, y1) = (ps[k], ps[k + 1], ys[k], ys[k + 1]);
+    let t = (p / p0).ln() / (p1 / p0).ln();
+    let dt = 1.0 / (p * (p1 / p0).ln());
+    if y0 > 0.0 && y1 > 0.0 {
+        let beta = (y1 / y0).ln() / (p1 / p0).ln();
+        let y = y0 * (y1 / y0).powf(t);
+        (y, beta * y / p)
+    } else {
+        (y0 + (y1 - y0) * t, (y1 - y0) * dt)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn power_law_is_exact_and_extrapolation_as_documented() {
+        let ps = vec![1e5, 3e5, 1e6];
+        let mu: Vec<f64> = ps.iter().map(|p| 0.2 * (1e5 / p)).collect();
+        let area: Vec<f64> = ps.iter().map(|p| (p / 2e6f64).powf(0.8)).collect();
+        let law = LocalLaw::new(ps, mu, area).unwrap();
+        let (m, dm) = law.mu(5e5);
+        assert!((m - 0.2 * 1e5 / 5e5).abs() < 1e-12);
+        assert!((dm - (-0.2 * 1e5 / 25e10)).abs() < 1e-18);
+        assert_eq!(law.mu(1e4), (0.2, 0.0));
+        assert_eq!(law.mu(1e7).0, 0.2 * 1e5 / 1e6);
+        let (a, _) = law.area(5e4);
+        assert!((a - (1e5 / 2e6f64).powf(0.8) * 0.5).abs() < 1e-12);
+        let (a, da) = law.area(1.5e6);
+        assert!((a - (1.5e6 / 2e6f64).powf(0.8)).abs() < 1e-12);
+        assert!((da - 0.8 * a / 1.5e6).abs() < 1e-15);
+        assert_eq!(law.area(1e8), (1.0, 0.0));
+    }
+
+    #[test]
+    fn derivative_matches_finite_difference() {
+        let law = LocalLaw::new(vec![1e5, 4e5, 9e5], vec![0.3, 0.2, 0.0], vec![0.1, 0.3, 0.5])
+            .unwrap();
+        for p in [1.5e5, 6e5, 8e5, 1.2e6] {
+            let h = p * 1e-6;
+            let fd = (law.mu(p + h).0 - law.mu(p - h).0) / (2.0 * h);
+            assert!((law.mu(p).1 - fd).abs() <= 1e-6 * fd.abs().max(1e-12), "{p}");
+            let fd = (law.area(p + h).0 - law.area(p - h).0) / (2.0 * h);
+            assert!((law.area(p).1 - fd).abs() <= 1e-6 * fd.abs().max(1e-12), "{p}");
+        }
+    }
+
+    #[test]
+    fn bad_tables_are_refused() {
+        assert!(LocalLaw::new(vec![], vec![], vec![]).is_err());
+        assert!(LocalLaw::new(vec![2.0, 1.0], vec![0.1, 0.1], vec![0.1, 0.1]).is_err());
+        assert!(LocalLaw::new(vec![1.0], vec![-0.1], vec![0.1]).is_err());
+        assert!(LocalLaw::new(vec![1.0], vec![0.1], vec![1.1]).is_err());
+    }
+}
