@@ -78,7 +78,10 @@ fn uniform_traction_law_adds_to_sinusoid_hysteresis() {
         r.stats.newton_iterations,
         r.stats.wall_seconds
     );
-    assert!((hys / exact - 1.0).abs() < 0.02, "hysteresis part {hys} vs {exact}");
+    assert!(
+        (hys / exact - 1.0).abs() < 0.02,
+        "hysteresis part {hys} vs {exact}"
+    );
     assert!((r.mu_energy / r.mu_hys - 1.0).abs() < 2e-3);
     assert!((r.mu_energy_friction / m0 - 1.0).abs() < 2e-3);
     let fa = r.fine_contact_area_ratio.unwrap();

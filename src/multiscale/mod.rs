@@ -1,15 +1,103 @@
 //! The scale chain (PHYSICS.md section 5): each scale's periodic FE window, solved from the
 //! micro scale up, and the per-scale results.
 //!
-//! One scale: the scene's profile, band-limited to the shortest wavelength, is the FE window.
+//! # Windows
+//!
+//! The scene's cut-offs `lambda_1 > ... > lambda_m` and shortest wavelength `lambda_min` give the
+//! bands `[short, long)` of [`crate::surface::split::bands`], coarsest first.
+//! * The coarsest scale's window is the scene window (the loaded profile), band `[lambda_1, inf)`.
+//! * A finer scale's window is a periodic [`surface::band_window`] of
+//!   [`WAVELENGTHS_PER_FINE_WINDOW`] times its longest wavelength (capped at the profile length),
+//!   starting at the scene window's start, band `[short, long)`.
+//! * Sums of sinusoids: each scale holds the analytic terms inside its band and its window is the
+//!   band's longest term (the terms divide it a whole number of times).
+//!
+//! # One velocity point
+//!
+//! 1. Top-down: the local pressures each scale visits. Scale `k` (coarsest first, at nominal
+//!    pressure `p0`; a finer one at the ends of the range found above it) is compressed as an
+//!    elastic block with the modulus `|G*(2 pi v / short_k)|` it has at the band's shortest
+//!    wavelength (a cheap ramp without sliding; the sliding block is about this stiff where the
+//!    pressure peaks form); the 2 % and 100 % quantiles of its local pressures, widened by
+//!    [`PRESSURE_RANGE_MARGIN`] on both sides, are the range the next finer scale's table covers.
+//! 2. Bottom-up: the finest scale runs (frictionless) at table pressures over its range; the
+//!    table `mu(p)`, `a(p)` becomes the local law ([`LocalLaw`]) of the next coarser scale, whose
+//!    table points then run with it (frictional), and so on.
+//!    The table is adaptive: a few log-spaced points (about one per factor 3 in `p`, 3 to 5),
+//!    then the log-log interpolation error of each interval is estimated from the quadratic
+//!    through neighbouring points (deviation from the chord at the interval's log-midpoint);
+//!    intervals above [`TABLE_TOLERANCE`] (in `mu` or `a`) get their midpoint computed, up to
+//!    [`MAX_TABLE_POINTS`]. The points of a round run in parallel (rayon). The true
+//!    interpolation error at every computed midpoint is kept (`table_check_error`).
+//! 3. The coarsest scale runs at `p0` with the law: its `mu_hys = int F_x dt / int F_z dt`
+//!    holds the hysteresis of all scales, its `mu_energy` the bulk plus frictional
+//!    dissipation, and its fine contact area `(1/L) int a(p(x)) dx` is `A/A0` at the finest
+//!    resolution (the product through the scales).
+//!
+//! A single-scale scene is one frictionless run, as before.
+//!
+//! # Numerics of rough windows
+//!
+//! For windows cut from a measured or generated profile (not sinusoids), keys the scene leaves
+//! unset take [`ROUGH_ELEMENTS_PER_WAVELENGTH`] and [`ROUGH_STEPS_PER_WAVELENGTH`] instead of
+//! the sinusoid-grade `standard` defaults (see their docs for the accuracy check).
 
+use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 
+use rayon::prelude::*;
 use serde::Serialize;
 
+use crate::material::Material;
 use crate::scene::{Scene, SurfaceSpec};
-use crate::solver::{self, MicroProblem, Progress, Sample, SolverError};
-use crate::surface::{self, Profile};
+use crate::solver::{
+    self, LocalLaw, MicroProblem, MicroResult, Numerics, Progress, Sample, SolverError,
+};
+use crate::surface::{self, Profile, split};
+
+/// Longest wavelengths per finer-scale window.
+pub const WAVELENGTHS_PER_FINE_WINDOW: f64 = 4.0;
+
+/// Target relative log-log interpolation error of a finer scale's table.
+pub const TABLE_TOLERANCE: f64 = 0.02;
+
+/// Most points of one table.
+pub const MAX_TABLE_POINTS: usize = 9;
+
+/// Factor by which the estimated pressure range is widened at both ends.
+pub const PRESSURE_RANGE_MARGIN: f64 = 1.25;
+
+/// Lowest table pressure relative to the highest (below it `mu` is constant and `a` linear).
+pub const MIN_PRESSURE_RATIO: f64 = 1e-3;
+
+/// Surface elements per shortest wavelength on rough windows, unless the scene sets
+/// `numerics.elements_per_wavelength`. A band-limited rough profile carries little amplitude at
+/// its shortest wavelength (the PSD falls like `q^-(1+2H)`), so its contact needs fewer
+/// elements there than a pure sinusoid; see `examples/bench_multiscale.rs` for the check
+/// against a finer resolution.
+pub const ROUGH_ELEMENTS_PER_WAVELENGTH: usize = 16;
+
+/// Sliding time steps per shortest wavelength on rough windows, unless set in the scene.
+pub const ROUGH_STEPS_PER_WAVELENGTH: usize = 8;
+
+/// One point of a finer scale's table `mu(p)`, `a(p)`.
+#[derive(Debug, Clone, Serialize)]
+pub struct TablePoint {
+    /// Local (nominal) pressure of the run (Pa).
+    pub pressure: f64,
+    /// Friction of this scale and all finer ones.
+    pub mu_hys: f64,
+    pub mu_energy: f64,
+    /// A/A0 of this scale alone.
+    pub contact_area_ratio: f64,
+    /// A/A0 of this scale and all finer ones (what the coarser scale's law uses).
+    pub fine_contact_area_ratio: f64,
+    /// Local pressure quantiles of the run ([`solver::LOCAL_PRESSURE_FRACTIONS`]).
+    pub local_pressure_quantiles: [f64; 5],
+    pub newton_iterations: usize,
+    pub cutbacks: usize,
+    pub wall_seconds: f64,
+}
 
 /// Per-scale values of one velocity point.
 #[derive(Debug, Clone, Serialize)]
@@ -22,13 +110,28 @@ pub struct ScaleResult {
     pub shortest_wavelength: f64,
     /// FE window length (m).
     pub window_length: f64,
+    /// Nominal pressure the values below are for (Pa): `p0` on the coarsest scale; on a finer
+    /// one the mean contact pressure of the next coarser scale, `p_(k+1) / (A/A0)_(k+1)`.
+    pub pressure: f64,
     /// Friction of this scale, including the hysteresis of all finer scales.
     pub mu_hys: f64,
     pub mu_energy: f64,
     /// A/A0 of this scale alone.
     pub contact_area_ratio: f64,
+    /// A/A0 of this scale and all finer ones (on the coarsest: the scene's `A/A0`).
+    pub fine_contact_area_ratio: f64,
+    /// Table points (finer scales; empty on the coarsest).
+    pub table: Vec<TablePoint>,
+    /// Largest relative log-log interpolation error seen at a refinement midpoint (0 when no
+    /// midpoint was needed).
+    pub table_check_error: f64,
+    /// Local pressures this scale's own run(s) visited: `[2 %, max]` quantiles (Pa).
+    pub visited_pressures: [f64; 2],
+    /// Summed over all runs of the scale.
     pub newton_iterations: usize,
     pub cutbacks: usize,
+    /// FE runs of the scale (table points; 1 on the coarsest).
+    pub runs: usize,
 }
 
 /// One velocity point through the whole chain.
@@ -69,6 +172,8 @@ pub struct ScaleWindow {
     pub profile: Profile,
     pub longest_wavelength: f64,
     pub shortest_wavelength: f64,
+    /// Numerics of this window (the scene's, with the rough-window defaults filled in).
+    pub numerics: Numerics,
 }
 
 /// The prepared chain of a scene: windows per scale, coarsest first.
@@ -81,79 +186,338 @@ pub struct Chain<'a> {
 /// Most surface elements a single FE window may need before rfx asks for cut-offs or a window.
 pub const MAX_WAVELENGTHS_PER_WINDOW: f64 = 256.0;
 
+/// The scene's numerics for a rough window: unset mesh and step keys take the rough defaults.
+pub fn rough_numerics(n: &Numerics) -> Numerics {
+    let mut n = n.clone();
+    n.elements_per_wavelength = n
+        .elements_per_wavelength
+        .or(Some(ROUGH_ELEMENTS_PER_WAVELENGTH));
+    n.steps_per_wavelength = n.steps_per_wavelength.or(Some(ROUGH_STEPS_PER_WAVELENGTH));
+    n
+}
+
+/// A sum of cosines `sum a_i cos(2 pi x / lambda_i)` over `window`, sampled with
+/// [`crate::scene::SINUSOID_POINTS`]-like density (1024 samples per shortest term).
+fn sinusoid_sum(terms: &[(f64, f64)], window: f64) -> Profile {
+    let shortest = terms.iter().map(|t| t.1).fold(f64::INFINITY, f64::min);
+    let n = ((window / shortest).round() as usize).max(1) * 1024;
+    let dx = window / n as f64;
+    let z = (0..n)
+        .map(|i| {
+            let x = i as f64 * dx;
+            terms
+                .iter()
+                .map(|(a, l)| a * (2.0 * std::f64::consts::PI * x / l).cos())
+                .sum()
+        })
+        .collect();
+    Profile {
+        dx,
+        z,
+        x0: 0.0,
+        dropouts: 0,
+        source: format!("{} sinusoid(s) over {window} m", terms.len()),
+    }
+}
+
 impl<'a> Chain<'a> {
     pub fn new(scene: &'a Scene) -> Result<Chain<'a>, String> {
-        if !scene.scales.cutoffs.is_empty() {
-            return Err(
-                "multi-scale scenes (scales.cutoffs not empty) are not available yet".into(),
-            );
-        }
-        let window = match &scene.surface {
-            SurfaceSpec::Sinusoid { terms } => ScaleWindow {
+        let cut = &scene.scales.cutoffs;
+        let windows = match &scene.surface {
+            SurfaceSpec::Sinusoid { terms } if cut.is_empty() => vec![ScaleWindow {
                 profile: scene.profile.clone(),
                 longest_wavelength: terms[0].1,
                 shortest_wavelength: terms.iter().map(|t| t.1).fold(f64::INFINITY, f64::min),
-            },
+                numerics: scene.numerics.clone(),
+            }],
+            SurfaceSpec::Sinusoid { terms } => {
+                let shortest = scene
+                    .scales
+                    .shortest_wavelength
+                    .unwrap_or_else(|| terms.iter().map(|t| t.1).fold(f64::INFINITY, f64::min));
+                let bands = split::bands(cut, shortest);
+                let mut out = Vec::new();
+                for (k, (short, long)) in bands.iter().enumerate() {
+                    let inside: Vec<(f64, f64)> = terms
+                        .iter()
+                        .copied()
+                        .filter(|t| split::in_band(t.1, *short, *long))
+                        .collect();
+                    if inside.is_empty() {
+                        return Err(format!(
+                            "scale {} (wavelengths {short} m to {}) holds no sinusoid term: move \
+                             scales.cutoffs between the terms' wavelengths",
+                            bands.len() - k,
+                            long.map_or("inf".into(), |l| format!("{l} m"))
+                        ));
+                    }
+                    let window = inside.iter().map(|t| t.1).fold(0.0, f64::max);
+                    if let Some(t) = inside.iter().find(|t| {
+                        let r = window / t.1;
+                        (r - r.round()).abs() > 1e-6 * r
+                    }) {
+                        return Err(format!(
+                            "scale {}: the wavelength {} m does not divide the band's longest {window} m \
+                             a whole number of times: its window would not be periodic",
+                            bands.len() - k,
+                            t.1
+                        ));
+                    }
+                    let short_term = inside.iter().map(|t| t.1).fold(f64::INFINITY, f64::min);
+                    out.push(ScaleWindow {
+                        profile: sinusoid_sum(&inside, window),
+                        longest_wavelength: window,
+                        shortest_wavelength: short_term,
+                        numerics: scene.numerics.clone(),
+                    });
+                }
+                out
+            }
             _ => {
                 let p = &scene.profile;
                 let short = scene
                     .scales
                     .shortest_wavelength
                     .unwrap_or_else(|| surface::default_shortest_wavelength(p.dx));
-                let waves = p.len() / short;
-                if waves > MAX_WAVELENGTHS_PER_WINDOW {
-                    return Err(format!(
-                        "the window ({:.3e} m) holds {waves:.0} shortest wavelengths ({short:.3e} m): more than \
-                         {MAX_WAVELENGTHS_PER_WINDOW} for one FE scale; set scales.cutoffs, a shorter \
-                         surface.window or a longer scales.shortest_wavelength",
-                        p.len()
-                    ));
+                let bands = split::bands(cut, short);
+                let mut out = Vec::new();
+                for (k, (short, long)) in bands.iter().enumerate() {
+                    let number = bands.len() - k;
+                    let length = match long {
+                        None => p.len(),
+                        Some(l) => (WAVELENGTHS_PER_FINE_WINDOW * l).min(p.len()),
+                    };
+                    if long.is_none() && *short >= p.len() {
+                        return Err(format!(
+                            "the cut-off {short} m is not shorter than the window {} m: the coarsest \
+                             scale would be flat; lower scales.cutoffs[0] or lengthen surface.window",
+                            p.len()
+                        ));
+                    }
+                    let waves = length / short;
+                    if waves > MAX_WAVELENGTHS_PER_WINDOW {
+                        return Err(format!(
+                            "scale {number}: the window ({length:.3e} m) holds {waves:.0} shortest \
+                             wavelengths ({short:.3e} m): more than {MAX_WAVELENGTHS_PER_WINDOW} for \
+                             one FE scale; add or move scales.cutoffs, shorten surface.window or \
+                             lengthen scales.shortest_wavelength"
+                        ));
+                    }
+                    let points = (waves * 16.0).ceil().max(64.0) as usize;
+                    let profile = surface::band_window(p, p.x0, length, *long, *short, points)
+                        .map_err(|e| format!("scale {number}: {e}"))?;
+                    out.push(ScaleWindow {
+                        profile,
+                        longest_wavelength: long.unwrap_or(length),
+                        shortest_wavelength: *short,
+                        numerics: rough_numerics(&scene.numerics),
+                    });
                 }
-                let points = ((p.len() / short) * 16.0).ceil().max(64.0) as usize;
-                let profile = surface::band_window(p, 0.0, p.len(), None, short, points)
-                    .map_err(|e| e.to_string())?;
-                ScaleWindow {
-                    profile,
-                    longest_wavelength: p.len(),
-                    shortest_wavelength: short,
-                }
+                out
             }
         };
-        Ok(Chain {
-            scene,
-            windows: vec![window],
+        Ok(Chain { scene, windows })
+    }
+
+    /// PHYSICS.md number of the window at `index` (coarsest first): 1 = finest.
+    fn number(&self, index: usize) -> usize {
+        self.windows.len() - index
+    }
+
+    fn problem(
+        &self,
+        index: usize,
+        pressure: f64,
+        velocity: f64,
+        law: Option<Arc<LocalLaw>>,
+    ) -> MicroProblem {
+        let w = &self.windows[index];
+        MicroProblem {
+            profile: w.profile.clone(),
+            material: self.scene.material.clone(),
+            temperature: self.scene.conditions.temperature,
+            pressure,
+            velocity,
+            shortest_wavelength: w.shortest_wavelength,
+            numerics: w.numerics.clone(),
+            local_law: law,
+        }
+    }
+
+    /// The local pressures `[lo, hi]` (Pa) window `index` visits at nominal pressure `pressure`:
+    /// the 2 % and 100 % quantiles of an elastic compression with `|G*(2 pi v / short)|`.
+    fn pressure_estimate(
+        &self,
+        index: usize,
+        pressure: f64,
+        velocity: f64,
+        cancel: &AtomicBool,
+    ) -> Result<[f64; 2], ChainError> {
+        let w = &self.windows[index];
+        let t = self.scene.conditions.temperature;
+        let m = &self.scene.material;
+        let omega = 2.0 * std::f64::consts::PI * velocity / w.shortest_wavelength;
+        let g = m.complex_shear_modulus(omega, t).norm();
+        let mut problem = self.problem(index, pressure, velocity, None);
+        problem.material = Material {
+            name: format!("{} (elastic at {omega:.3e} rad/s)", m.name),
+            shear_modulus: g,
+            bulk_modulus: m.bulk_modulus,
+            branches: Vec::new(),
+            wlf: m.wlf,
+            adhesion: None,
+        };
+        let r = solver::solve(&problem, &mut |_| {}, cancel)?;
+        let q = r.local_pressure_quantiles;
+        Ok([q[1], q[4]])
+    }
+
+    /// Solve one velocity through all scales. `on_progress(scale, progress)` (PHYSICS.md scale
+    /// number, 1 = finest) is called from whichever thread runs an FE point; table points run
+    /// in parallel.
+    pub fn solve_velocity_sync(
+        &self,
+        velocity: f64,
+        on_progress: &(dyn Fn(usize, &Progress) + Sync),
+        cancel: &AtomicBool,
+    ) -> Result<PointResult, ChainError> {
+        let p0 = self.scene.conditions.pressure;
+        let n = self.windows.len();
+        // 1. top-down: pressure ranges of the finer scales
+        let mut ranges: Vec<Option<[f64; 2]>> = vec![None; n];
+        let mut nominal = vec![p0];
+        for index in 0..n - 1 {
+            let est: Vec<[f64; 2]> = nominal
+                .par_iter()
+                .map(|&p| self.pressure_estimate(index, p, velocity, cancel))
+                .collect::<Result<_, _>>()?;
+            let hi = est.iter().map(|e| e[1]).fold(0.0, f64::max) * PRESSURE_RANGE_MARGIN;
+            if !(hi > 0.0 && hi.is_finite()) {
+                return Err(ChainError::Solver(format!(
+                    "scale {}: no contact in the pressure estimate",
+                    self.number(index)
+                )));
+            }
+            let lo = (est.iter().map(|e| e[0]).fold(f64::INFINITY, f64::min)
+                / PRESSURE_RANGE_MARGIN)
+                .max(hi * MIN_PRESSURE_RATIO);
+            ranges[index + 1] = Some([lo, hi]);
+            nominal = vec![lo, hi];
+        }
+        // 2. bottom-up tables
+        let mut law: Option<Arc<LocalLaw>> = None;
+        let mut tables: Vec<Option<Table>> = vec![None; n];
+        for index in (1..n).rev() {
+            let range = ranges[index].unwrap_or([p0, p0]);
+            let table =
+                self.build_table(index, velocity, range, law.clone(), on_progress, cancel)?;
+            law = Some(Arc::new(table.law()?));
+            tables[index] = Some(table);
+        }
+        // 3. the coarsest scale
+        let number = self.number(0);
+        let problem = self.problem(0, p0, velocity, law);
+        let r = solver::solve(&problem, &mut |p: &Progress| on_progress(number, p), cancel)?;
+        let q = r.local_pressure_quantiles;
+        let total_area = r.fine_contact_area_ratio.unwrap_or(r.contact_area_ratio);
+        let w = &self.windows[0];
+        let mut scales = vec![ScaleResult {
+            scale: number,
+            longest_wavelength: w.longest_wavelength,
+            shortest_wavelength: w.shortest_wavelength,
+            window_length: w.profile.len(),
+            pressure: p0,
+            mu_hys: r.mu_hys,
+            mu_energy: r.mu_energy,
+            contact_area_ratio: r.contact_area_ratio,
+            fine_contact_area_ratio: total_area,
+            table: Vec::new(),
+            table_check_error: 0.0,
+            visited_pressures: [q[1], q[4]],
+            newton_iterations: r.stats.newton_iterations,
+            cutbacks: r.stats.cutbacks,
+            runs: 1,
+        }];
+        // representative pressures of the finer scales: the coarser one's mean contact pressure
+        let mut p_rep = p0 / r.contact_area_ratio.max(1e-12);
+        for (index, table) in tables.iter().enumerate().skip(1) {
+            let Some(t) = table else { continue };
+            let w = &self.windows[index];
+            let s = t.result(self.number(index), w, p_rep);
+            p_rep = s.pressure / s.contact_area_ratio.max(1e-12);
+            scales.push(s);
+        }
+        Ok(PointResult {
+            mu_hys: r.mu_hys,
+            mu_energy: r.mu_energy,
+            contact_area_ratio: total_area,
+            scales,
+            timeseries: r.timeseries.clone(),
+            pressure_field: r.pressure.clone(),
+            fields: Some(Box::new(r)),
         })
     }
 
-    /// Solve one velocity through all scales.
+    /// [`Chain::solve_velocity_sync`] for a caller whose progress callback is not `Sync`: the
+    /// chain runs on a helper thread and the progress messages are forwarded to `on_progress`
+    /// on the calling thread as they arrive. (Called from inside a rayon task, prefer the sync
+    /// form: this one parks the calling thread while the chain runs.)
     pub fn solve_velocity(
         &self,
         velocity: f64,
         on_progress: &mut dyn FnMut(usize, &Progress),
         cancel: &AtomicBool,
     ) -> Result<PointResult, ChainError> {
+        if self.windows.len() == 1 {
+            let number = self.number(0);
+            return self.solve_single(velocity, &mut |p| on_progress(number, p), cancel);
+        }
+        let (tx, rx) = crossbeam_channel::unbounded::<(usize, Progress)>();
+        std::thread::scope(|s| {
+            let worker = s.spawn(move || {
+                let send = |k: usize, p: &Progress| {
+                    // the receiver lives until the worker ends: a send cannot fail
+                    let _ = tx.send((k, p.clone()));
+                };
+                self.solve_velocity_sync(velocity, &send, cancel)
+            });
+            for (k, p) in rx.iter() {
+                on_progress(k, &p);
+            }
+            worker
+                .join()
+                .unwrap_or_else(|_| Err(ChainError::Solver("the chain's thread panicked".into())))
+        })
+    }
+
+    /// A single-scale chain: one frictionless run.
+    fn solve_single(
+        &self,
+        velocity: f64,
+        on_progress: &mut dyn FnMut(&Progress),
+        cancel: &AtomicBool,
+    ) -> Result<PointResult, ChainError> {
+        let p0 = self.scene.conditions.pressure;
+        let problem = self.problem(0, p0, velocity, None);
+        let r = solver::solve(&problem, on_progress, cancel)?;
         let w = &self.windows[0];
-        let problem = MicroProblem {
-            profile: w.profile.clone(),
-            material: self.scene.material.clone(),
-            temperature: self.scene.conditions.temperature,
-            pressure: self.scene.conditions.pressure,
-            velocity,
-            shortest_wavelength: w.shortest_wavelength,
-            numerics: self.scene.numerics.clone(),
-            local_law: None,
-        };
-        let r = solver::solve(&problem, &mut |p: &Progress| on_progress(0, p), cancel)?;
+        let q = r.local_pressure_quantiles;
         let scale = ScaleResult {
             scale: 1,
             longest_wavelength: w.longest_wavelength,
             shortest_wavelength: w.shortest_wavelength,
             window_length: w.profile.len(),
+            pressure: p0,
             mu_hys: r.mu_hys,
             mu_energy: r.mu_energy,
             contact_area_ratio: r.contact_area_ratio,
+            fine_contact_area_ratio: r.contact_area_ratio,
+            table: Vec::new(),
+            table_check_error: 0.0,
+            visited_pressures: [q[1], q[4]],
             newton_iterations: r.stats.newton_iterations,
             cutbacks: r.stats.cutbacks,
+            runs: 1,
         };
         Ok(PointResult {
             mu_hys: r.mu_hys,
@@ -165,4 +529,237 @@ impl<'a> Chain<'a> {
             fields: Some(Box::new(r)),
         })
     }
+
+    /// One table point: window `index` at nominal pressure `p`.
+    fn table_point(
+        &self,
+        index: usize,
+        p: f64,
+        velocity: f64,
+        law: &Option<Arc<LocalLaw>>,
+        on_progress: &(dyn Fn(usize, &Progress) + Sync),
+        cancel: &AtomicBool,
+    ) -> Result<TablePoint, ChainError> {
+        let number = self.number(index);
+        let problem = self.problem(index, p, velocity, law.clone());
+        let r: MicroResult = solver::solve(
+            &problem,
+            &mut |pr: &Progress| on_progress(number, pr),
+            cancel,
+        )?;
+        Ok(TablePoint {
+            pressure: p,
+            mu_hys: r.mu_hys,
+            mu_energy: r.mu_energy,
+            contact_area_ratio: r.contact_area_ratio,
+            fine_contact_area_ratio: r.fine_contact_area_ratio.unwrap_or(r.contact_area_ratio),
+            local_pressure_quantiles: r.local_pressure_quantiles,
+            newton_iterations: r.stats.newton_iterations,
+            cutbacks: r.stats.cutbacks,
+            wall_seconds: r.stats.wall_seconds,
+        })
+    }
+
+    /// The adaptive table of window `index` over the local pressures `range` (see the module
+    /// doc).
+    fn build_table(
+        &self,
+        index: usize,
+        velocity: f64,
+        range: [f64; 2],
+        law: Option<Arc<LocalLaw>>,
+        on_progress: &(dyn Fn(usize, &Progress) + Sync),
+        cancel: &AtomicBool,
+    ) -> Result<Table, ChainError> {
+        let [lo, hi] = range;
+        let ratio = (hi / lo).max(1.0);
+        let n0 = ((ratio.ln() / 3f64.ln()).ceil() as usize + 1).clamp(3, 5);
+        let first: Vec<f64> = (0..n0)
+            .map(|i| lo * ratio.powf(i as f64 / (n0 - 1) as f64))
+            .collect();
+        let run = |ps: &[f64]| -> Result<Vec<TablePoint>, ChainError> {
+            ps.par_iter()
+                .map(|&p| self.table_point(index, p, velocity, &law, on_progress, cancel))
+                .collect()
+        };
+        let mut points = run(&first)?;
+        let mut check_error = 0.0f64;
+        while points.len() < MAX_TABLE_POINTS {
+            let flagged = flagged_intervals(&points);
+            if flagged.is_empty() {
+                break;
+            }
+            let room = MAX_TABLE_POINTS - points.len();
+            let mids: Vec<f64> = flagged
+                .iter()
+                .take(room)
+                .map(|&i| (points[i].pressure * points[i + 1].pressure).sqrt())
+                .collect();
+            let new = run(&mids)?;
+            for q in &new {
+                let (m, a) = interpolate(&points, q.pressure);
+                check_error = check_error
+                    .max(rel(m, q.mu_hys, &points, |t| t.mu_hys))
+                    .max(rel(a, q.fine_contact_area_ratio, &points, |t| {
+                        t.fine_contact_area_ratio
+                    }));
+            }
+            points.extend(new);
+            points.sort_by(|a, b| a.pressure.total_cmp(&b.pressure));
+        }
+        Ok(Table {
+            points,
+            check_error,
+        })
+    }
+}
+
+/// A finer scale's computed table.
+#[derive(Debug, Clone)]
+struct Table {
+    /// Sorted by pressure.
+    points: Vec<TablePoint>,
+    check_error: f64,
+}
+
+impl Table {
+    fn law(&self) -> Result<LocalLaw, ChainError> {
+        LocalLaw::new(
+            self.points.iter().map(|p| p.pressure).collect(),
+            self.points.iter().map(|p| p.mu_hys.max(0.0)).collect(),
+            self.points
+                .iter()
+                .map(|p| p.fine_contact_area_ratio.clamp(0.0, 1.0))
+                .collect(),
+        )
+        .map_err(ChainError::Solver)
+    }
+
+    /// The scale's values interpolated at the nominal pressure `p`.
+    fn result(&self, number: usize, w: &ScaleWindow, p: f64) -> ScaleResult {
+        let ps: Vec<f64> = self.points.iter().map(|t| t.pressure).collect();
+        let at = |f: &dyn Fn(&TablePoint) -> f64| {
+            let ys: Vec<f64> = self.points.iter().map(f).collect();
+            loglog(&ps, &ys, p)
+        };
+        let lo = self
+            .points
+            .iter()
+            .map(|t| t.local_pressure_quantiles[1])
+            .fold(f64::INFINITY, f64::min);
+        let hi = self
+            .points
+            .iter()
+            .map(|t| t.local_pressure_quantiles[4])
+            .fold(0.0, f64::max);
+        ScaleResult {
+            scale: number,
+            longest_wavelength: w.longest_wavelength,
+            shortest_wavelength: w.shortest_wavelength,
+            window_length: w.profile.len(),
+            pressure: p,
+            mu_hys: at(&|t| t.mu_hys),
+            mu_energy: at(&|t| t.mu_energy),
+            contact_area_ratio: at(&|t| t.contact_area_ratio).clamp(0.0, 1.0),
+            fine_contact_area_ratio: at(&|t| t.fine_contact_area_ratio).clamp(0.0, 1.0),
+            table: self.points.clone(),
+            table_check_error: self.check_error,
+            visited_pressures: [lo, hi],
+            newton_iterations: self.points.iter().map(|t| t.newton_iterations).sum(),
+            cutbacks: self.points.iter().map(|t| t.cutbacks).sum(),
+            runs: self.points.len(),
+        }
+    }
+}
+
+/// Log-log interpolation (lin-log where a value is `<= 0`), constant outside the table.
+fn loglog(ps: &[f64], ys: &[f64], p: f64) -> f64 {
+    let n = ps.len();
+    if p <= ps[0] {
+        return ys[0];
+    }
+    if p >= ps[n - 1] {
+        return ys[n - 1];
+    }
+    let k = ps.partition_point(|&q| q <= p).clamp(1, n - 1) - 1;
+    let t = (p / ps[k]).ln() / (ps[k + 1] / ps[k]).ln();
+    let (y0, y1) = (ys[k], ys[k + 1]);
+    if y0 > 0.0 && y1 > 0.0 {
+        y0 * (y1 / y0).powf(t)
+    } else {
+        y0 + (y1 - y0) * t
+    }
+}
+
+/// `(mu, a)` interpolated from the table points at `p`.
+fn interpolate(points: &[TablePoint], p: f64) -> (f64, f64) {
+    let ps: Vec<f64> = points.iter().map(|t| t.pressure).collect();
+    let mu: Vec<f64> = points.iter().map(|t| t.mu_hys).collect();
+    let a: Vec<f64> = points.iter().map(|t| t.fine_contact_area_ratio).collect();
+    (loglog(&ps, &mu, p), loglog(&ps, &a, p))
+}
+
+/// Relative difference of an interpolated value against the computed one, with a floor of
+/// `1e-3` of the table's largest value (so that a quantity that vanishes is not refined
+/// forever).
+fn rel(interp: f64, actual: f64, points: &[TablePoint], f: impl Fn(&TablePoint) -> f64) -> f64 {
+    let floor = 1e-3 * points.iter().map(|t| f(t).abs()).fold(0.0, f64::max);
+    (interp - actual).abs() / actual.abs().max(floor).max(1e-300)
+}
+
+/// Intervals `[i, i+1]` whose estimated log-log interpolation error exceeds
+/// [`TABLE_TOLERANCE`] in `mu` or `a`: the quadratic (in `ln p`) through three neighbouring
+/// points against the chord, at the interval's log-midpoint; the larger of the estimates from
+/// the triples on either side. Sorted by decreasing estimate.
+fn flagged_intervals(points: &[TablePoint]) -> Vec<usize> {
+    let n = points.len();
+    if n < 3 {
+        return Vec::new();
+    }
+    let x: Vec<f64> = points.iter().map(|t| t.pressure.ln()).collect();
+    let est = |ys: &[f64], i: usize, j: usize| -> f64 {
+        // triple j..j+3, interval i..i+1 inside it
+        let positive = ys[j..j + 3].iter().all(|y| *y > 0.0);
+        let floor = 1e-3 * ys.iter().map(|y| y.abs()).fold(0.0, f64::max);
+        let y: Vec<f64> = if positive {
+            ys[j..j + 3].iter().map(|v| v.ln()).collect()
+        } else {
+            ys[j..j + 3].to_vec()
+        };
+        let xs = &x[j..j + 3];
+        let xm = 0.5 * (x[i] + x[i + 1]);
+        let lag = |k: usize| {
+            let mut w = 1.0;
+            for m in 0..3 {
+                if m != k {
+                    w *= (xm - xs[m]) / (xs[k] - xs[m]);
+                }
+            }
+            w
+        };
+        let quad: f64 = (0..3).map(|k| lag(k) * y[k]).sum();
+        let (yi, yj) = (y[i - j], y[i + 1 - j]);
+        let chord = 0.5 * (yi + yj);
+        if positive {
+            (quad - chord).abs()
+        } else {
+            (quad - chord).abs() / chord.abs().max(floor).max(1e-300)
+        }
+    };
+    let mu: Vec<f64> = points.iter().map(|t| t.mu_hys).collect();
+    let a: Vec<f64> = points.iter().map(|t| t.fine_contact_area_ratio).collect();
+    let mut out: Vec<(usize, f64)> = Vec::new();
+    for i in 0..n - 1 {
+        let mut e = 0.0f64;
+        for j in [i.wrapping_sub(1), i] {
+            if j <= n - 3 {
+                e = e.max(est(&mu, i, j)).max(est(&a, i, j));
+            }
+        }
+        if e > TABLE_TOLERANCE {
+            out.push((i, e));
+        }
+    }
+    out.sort_by(|a, b| b.1.total_cmp(&a.1));
+    out.into_iter().map(|(i, _)| i).collect()
 }

@@ -73,7 +73,9 @@ impl LocalLaw {
                 return Err(format!("local law: pressures not increasing at point {i}"));
             }
             if !(m >= 0.0 && m.is_finite()) {
-                return Err(format!("local law: mu {i} = {m} is not a finite value >= 0"));
+                return Err(format!(
+                    "local law: mu {i} = {m} is not a finite value >= 0"
+                ));
             }
             if !((0.0..=1.0).contains(&a)) {
                 return Err(format!("local law: area {i} = {a} is not in [0, 1]"));
@@ -173,14 +175,24 @@ mod tests {
 
     #[test]
     fn derivative_matches_finite_difference() {
-        let law = LocalLaw::new(vec![1e5, 4e5, 9e5], vec![0.3, 0.2, 0.0], vec![0.1, 0.3, 0.5])
-            .unwrap();
+        let law = LocalLaw::new(
+            vec![1e5, 4e5, 9e5],
+            vec![0.3, 0.2, 0.0],
+            vec![0.1, 0.3, 0.5],
+        )
+        .unwrap();
         for p in [1.5e5, 6e5, 8e5, 1.2e6] {
             let h = p * 1e-6;
             let fd = (law.mu(p + h).0 - law.mu(p - h).0) / (2.0 * h);
-            assert!((law.mu(p).1 - fd).abs() <= 1e-6 * fd.abs().max(1e-12), "{p}");
+            assert!(
+                (law.mu(p).1 - fd).abs() <= 1e-6 * fd.abs().max(1e-12),
+                "{p}"
+            );
             let fd = (law.area(p + h).0 - law.area(p - h).0) / (2.0 * h);
-            assert!((law.area(p).1 - fd).abs() <= 1e-6 * fd.abs().max(1e-12), "{p}");
+            assert!(
+                (law.area(p).1 - fd).abs() <= 1e-6 * fd.abs().max(1e-12),
+                "{p}"
+            );
         }
     }
 

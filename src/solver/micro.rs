@@ -842,9 +842,7 @@ impl<'a> Solver<'a> {
         let l = self.mesh.length;
         let area = contact_length(&xs, l, &active, &gaps) / l;
         let fine_area = match &self.fric {
-            Some(fr) => {
-                contact_integral(&xs, l, &active, &gaps, &local, |p| fr.law.area(p).0) / l
-            }
+            Some(fr) => contact_integral(&xs, l, &active, &gaps, &local, |p| fr.law.area(p).0) / l,
             None => 0.0,
         };
         let pressures = local

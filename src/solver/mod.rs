@@ -23,6 +23,7 @@ pub use constitutive::MaterialPoint;
 pub use element::element_force_tangent;
 pub use law::LocalLaw;
 pub use micro::{
-    DeformedMesh, LOCAL_PRESSURE_FRACTIONS, MicroProblem, MicroResult, Phase, Progress, Sample, SolverError, Stats, solve,
+    DeformedMesh, LOCAL_PRESSURE_FRACTIONS, MicroProblem, MicroResult, Phase, Progress, Sample,
+    SolverError, Stats, solve,
 };
 pub use numerics::{Model, Numerics, Quality};

@@ -119,7 +119,7 @@ pub fn run_scene(
         .map(|&index| {
             let velocity = scene.conditions.velocities[index];
             let start = Instant::now();
-            let mut on_progress = |scale: usize, p: &Progress| {
+            let on_progress = |scale: usize, p: &Progress| {
                 observer(&SweepEvent::Progress {
                     index,
                     velocity,
@@ -128,7 +128,7 @@ pub fn run_scene(
                 })
             };
             let point = chain
-                .solve_velocity(velocity, &mut on_progress, cancel)
+                .solve_velocity_sync(velocity, &on_progress, cancel)
                 .map_err(|e| match e {
                     multiscale::ChainError::Cancelled => SweepError::Cancelled,
                     multiscale::ChainError::Solver(reason) => {
