@@ -289,6 +289,10 @@ struct Solver<'a> {
     e_ref: f64,
     y0: f64,
     fref: f64,
+    /// Largest element internal nodal force of the last assembly (N/m).
+    fint_max: f64,
+    /// Round-off level of the residual (N/m), see [`Solver::newton`].
+    floor: f64,
     lu: SparseLu,
     x: Vec<f64>,
     hist: Vec<f64>,
@@ -341,6 +345,7 @@ impl<'a> Solver<'a> {
         let gg = material.glassy_shear_modulus();
         let k = material.bulk_modulus;
         let e_ref = 4.0 * gg * (3.0 * k + gg) / (3.0 * k + 4.0 * gg);
+        let floor = 8.0 * f64::EPSILON * (k + e_ref) * (h + l * road.max_slope());
         let n = mesh.unknowns();
         let mut pairs = Vec::new();
         for d in &edofs {
@@ -373,6 +378,8 @@ impl<'a> Solver<'a> {
             e_ref,
             y0,
             fref: problem.pressure * h,
+            fint_max: 0.0,
+            floor,
             lu,
             x: vec![0.0; n],
             hist: vec![0.0; nh],
@@ -419,6 +426,7 @@ impl<'a> Solver<'a> {
         let mut vals = std::mem::take(&mut self.vals);
         r.iter_mut().for_each(|v| *v = 0.0);
         vals.clear();
+        let mut fint = 0.0f64;
         let hn = 4 * m.nstate();
         let nx = self.mesh.nx;
         for e in 0..self.edofs.len() {
@@ -428,6 +436,7 @@ impl<'a> Solver<'a> {
             let d = &self.edofs[e];
             if tangent {
                 let (f, k) = residual_tangent(geo, m, &u, hist);
+                fint = f.iter().fold(fint, |a, b| a.max(b.abs()));
                 for a in 0..8 {
                     if let Some(da) = d[a] {
                         r[da] += f[a];
@@ -440,6 +449,7 @@ impl<'a> Solver<'a> {
                 }
             } else {
                 let f = residual(geo, m, &u, hist, None);
+                fint = f.iter().fold(fint, |a, b| a.max(b.abs()));
                 for a in 0..8 {
                     if let Some(da) = d[a] {
                         r[da] += f[a];
@@ -473,16 +483,34 @@ impl<'a> Solver<'a> {
         }
         self.r = r;
         self.vals = vals;
+        self.fint_max = fint;
         active
     }
 
     /// Newton for one (sub)step; on success `self.x` holds the solution. Returns the relative
-    /// residual sequence.
+    /// residual sequence (`|R|_inf / (p0 h)`).
+    ///
+    /// Convergence, with the active set unchanged over the last iteration, when
+    /// * `|R|_inf <= max(tol * max(p0 h, f_int), R_floor)`: `f_int` is the largest internal
+    ///   nodal force of an element (the force scale of the step: local pressures on a rough road
+    ///   reach many times `p0`), `R_floor = 8 eps (K + E_ref) (h + L s_max)` the round-off level
+    ///   of the residual (an `eps` relative error of a node position moves the contact row by
+    ///   `E_ref eps L s_max`, the volumetric stress of an element by `K eps`), so that a tolerance
+    ///   below what double precision resolves (low `p0`, stiff `K`) cannot stall the run; or
+    /// * the residual stagnates at round-off: `|R|_inf <= 1000` times that tolerance while the
+    ///   last update was below `1e-10` of the displacements.
     ///
     /// With Jacobian reuse the last factorisation is kept (across iterations and steps) while it
     /// contracts the residual by at least 10x per iteration and the active set is the one it was
     /// factorised with; otherwise (and always without reuse) the exact tangent is refactorised,
     /// which makes the iteration quadratic.
+    ///
+    /// Semi-smooth steps: an iteration that changes the contact active set is accepted as it is
+    /// (no backtracking: the residual of the complementarity function is not smooth across the
+    /// change, and the full step is the one that predicts the new active set). The iteration
+    /// budget `max_newton_iterations` counts the iterations since the last active-set change, so
+    /// that a contact zone that grows node by node over a load step is not cut back while each
+    /// active set converges quadratically; at most `4 max_newton_iterations` in all.
     fn newton(&mut self, m: &MatStep, s: f64, load: f64) -> Result<Vec<f64>, NewtonFail> {
         let mut x = self.x.clone();
         let mut trace = Vec::new();
@@ -493,7 +521,13 @@ impl<'a> Solver<'a> {
         let mut stale = 0usize;
         let mut last_dx = f64::INFINITY;
         let mut force_fresh = !self.reuse;
-        for _ in 0..self.max_it {
+        let mut settled = 0usize;
+        let mut total = 0usize;
+        loop {
+            if settled >= self.max_it || total >= 4 * self.max_it {
+                break;
+            }
+            total += 1;
             if self.cancel.load(Ordering::Relaxed) {
                 return Err(NewtonFail::Cancelled);
             }
@@ -507,6 +541,7 @@ impl<'a> Solver<'a> {
             self.stats.assembly_seconds += ta.elapsed().as_secs_f64();
             let ninf = self.r.iter().fold(0.0f64, |a, b| a.max(b.abs()));
             let n2 = self.r.iter().map(|v| v * v).sum::<f64>().sqrt();
+            let same = prev_active.as_ref() == Some(&active);
             let grew = !ninf.is_finite() || prev.as_ref().is_some_and(|p| n2 > p.2);
             if grew && let Some((xp, dx, _, was_fresh)) = &prev {
                 if !*was_fresh {
@@ -516,7 +551,7 @@ impl<'a> Solver<'a> {
                     force_fresh = true;
                     continue;
                 }
-                if backtracks < 4 {
+                if (same || !ninf.is_finite()) && backtracks < 4 {
                     backtracks += 1;
                     let a = 0.5f64.powi(backtracks);
                     x = xp.iter().zip(dx).map(|(p, d)| p + a * d).collect();
@@ -530,10 +565,10 @@ impl<'a> Solver<'a> {
             last = ninf / self.fref;
             trace.push(last);
             self.stats.newton_iterations += 1;
-            // converged: residual below tolerance, or at the round-off floor (residual within
-            // 1000x the tolerance while the last update was below 1e-10 of the displacements)
-            let floor = last <= 1e3 * self.tol && last_dx <= 1e-10;
-            if (last <= self.tol || floor) && prev_active.as_ref() == Some(&active) {
+            settled = if same { settled + 1 } else { 0 };
+            let tol_abs = (self.tol * self.fref.max(self.fint_max)).max(self.floor);
+            let stagnated = ninf <= 1e3 * tol_abs && last_dx <= 1e-10;
+            if (ninf <= tol_abs || stagnated) && same {
                 self.x = x;
                 return Ok(trace);
             }
@@ -580,8 +615,7 @@ impl<'a> Solver<'a> {
         }
         self.lu_active = None;
         Err(NewtonFail::Failed(format!(
-            "{} iterations, relative residual {last:.3e}",
-            self.max_it
+            "{total} iterations ({settled} with a settled contact set), relative residual {last:.3e}"
         )))
     }
 

@@ -79,6 +79,13 @@ impl Road {
         (f, d, dd)
     }
 
+    /// Largest slope `|z'|` of the spline (at the samples and the interval midpoints).
+    pub fn max_slope(&self) -> f64 {
+        (0..2 * self.z.len())
+            .map(|k| self.eval(0.5 * k as f64 * self.dx).1.abs())
+            .fold(0.0, f64::max)
+    }
+
     /// Highest value of the spline at the points `x_i` (m).
     pub fn max_at(&self, xs: impl Iterator<Item = f64>) -> f64 {
         xs.map(|x| self.eval(x).0).fold(f64::NEG_INFINITY, f64::max)
