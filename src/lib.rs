@@ -4,6 +4,7 @@
 //! Data flows one way: `surface` -> `scene` -> `solver` -> `multiscale` -> `results` -> `app` | `cli`.
 
 pub mod material;
+pub mod plot;
 pub mod solver;
 pub mod surface;
 pub mod theory;
