@@ -350,6 +350,11 @@ pub fn load_master_curve(
     MasterCurve::parse(&text, &name, unit)
 }
 
+/// Most relaxation times the automatic grid of [`fit_prony`] may have: 20 per decade (the
+/// largest `terms_per_decade`) over 25 decades, more than any measured master curve spans. It
+/// bounds the NNLS problem (and the time of a fit) for absurd inputs.
+pub const MAX_RELAXATION_TIMES: usize = 500;
+
 /// Choices of the Prony fit.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PronyFitOptions {
@@ -487,6 +492,15 @@ pub fn fit_prony(
                 p.frequency
             )));
         }
+        // A subnormal frequency (1e-310 Hz) makes 1/(2 pi f) infinite, and with it the
+        // relaxation-time grid: refuse it here rather than fail building the grid.
+        let omega = 2.0 * PI * p.frequency;
+        if !(omega.is_finite() && (1.0 / omega).is_finite()) {
+            return Err(point_err(format!(
+                "frequency {} Hz is out of the computable range (1/(2 pi f) must be finite)",
+                p.frequency
+            )));
+        }
         if !(e.re.is_finite() && e.im.is_finite() && e.re > 0.0 && e.im >= 0.0) {
             return Err(point_err(format!(
                 "E* = {} + {} i Pa must have E' > 0 and E'' >= 0",
@@ -532,6 +546,19 @@ pub fn fit_prony(
             }
             let w_min = targets.iter().map(|t| t.0).fold(f64::INFINITY, f64::min);
             let w_max = targets.iter().map(|t| t.0).fold(0.0, f64::max);
+            let decades = w_max.log10() - w_min.log10() + 2.0 * ext;
+            let terms = decades * per;
+            if !(terms <= MAX_RELAXATION_TIMES as f64) {
+                return Err(FitError::Option {
+                    option: "terms_per_decade",
+                    problem: format!(
+                        "{per} per decade over the {decades:.1} decades of the data (with the \
+                         extension) makes {terms:.0} relaxation times, more than \
+                         {MAX_RELAXATION_TIMES}; fit a narrower frequency range or give \
+                         relaxation_times"
+                    ),
+                });
+            }
             relaxation_time_grid(w_min, w_max, per, ext)
         }
     };

@@ -41,6 +41,11 @@ pub const DEFAULT_MAX_GAP_FRACTION: f64 = 0.05;
 /// The abscissa counts as uniform when every `x_i` is within this fraction of the mean step of
 /// `x_0 + i dx`.
 pub const UNIFORM_TOLERANCE: f64 = 0.1;
+/// A non-uniform abscissa is resampled onto its median step; the new grid may hold at most this
+/// many times the data points (plus [`MIN_POINTS`]). More means that a few steps are far longer
+/// than the rest (an abscissa typo, or a gap in the record): interpolating across them would
+/// invent most of the profile, so the file is refused with the largest step named.
+pub const MAX_RESAMPLE_FACTOR: usize = 4;
 
 /// Plate detector: a sample is off the texture level when `|z - median| > PLATE_SIGMAS sigma`,
 /// `sigma = 1.4826 MAD` of the central half of the record.
@@ -509,7 +514,8 @@ pub(crate) fn prepare(
         i = j;
     }
     let first_line = line_at(&line, a);
-    drop(line);
+    line.truncate(b);
+    line.drain(..a);
     x.truncate(b);
     x.drain(..a);
     z.truncate(b);
@@ -530,7 +536,33 @@ pub(crate) fn prepare(
     } else {
         let mut steps: Vec<f64> = x.windows(2).map(|w| w[1] - w[0]).collect();
         let h = median_in_place(&mut steps).unwrap_or(dx_mean);
-        let count = ((x[m - 1] - x[0]) / h + 1e-9).floor() as usize + 1;
+        // The grid size in f64 first: an outlying abscissa (1e6 for 1e-3) or a tiny median step
+        // would otherwise overflow `usize` or allocate without bound.
+        let count_f = ((x[m - 1] - x[0]) / h + 1e-9).floor() + 1.0;
+        let max_count = MAX_RESAMPLE_FACTOR * m + MIN_POINTS;
+        if !(count_f <= max_count as f64) {
+            let (k, step) = x.windows(2).map(|w| w[1] - w[0]).enumerate().fold(
+                (0, f64::NEG_INFINITY),
+                |best, (k, s)| {
+                    if s > best.1 { (k, s) } else { best }
+                },
+            );
+            return Err(SurfaceError::parse(
+                name,
+                line_at(&line, k + 1),
+                format!(
+                    "the abscissa is far from uniform: resampling {m} points onto their median \
+                     step {h} m would need {count_f:.3e} points (at most {max_count} are \
+                     allowed); the largest step is {step} m, from x = {} m (line {}) to {} m \
+                     (line {}): check the x column, or choose a window without the gap",
+                    x[k],
+                    line_at(&line, k),
+                    x[k + 1],
+                    line_at(&line, k + 1)
+                ),
+            ));
+        }
+        let count = count_f as usize;
         if count < MIN_POINTS {
             return Err(SurfaceError::parse(
                 name,
@@ -542,6 +574,7 @@ pub(crate) fn prepare(
     };
     let x_range = [x[0], x[m - 1]];
     drop(x);
+    drop(line);
 
     // 8. Spikes.
     let spikes = opts.spike_slope.map_or(0, |s| remove_spikes(&mut z, dx, s));
