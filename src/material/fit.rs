@@ -548,7 +548,7 @@ pub fn fit_prony(
             let w_max = targets.iter().map(|t| t.0).fold(0.0, f64::max);
             let decades = w_max.log10() - w_min.log10() + 2.0 * ext;
             let terms = decades * per;
-            if !(terms <= MAX_RELAXATION_TIMES as f64) {
+            if terms.is_nan() || terms > MAX_RELAXATION_TIMES as f64 {
                 return Err(FitError::Option {
                     option: "terms_per_decade",
                     problem: format!(

@@ -540,7 +540,7 @@ pub(crate) fn prepare(
         // would otherwise overflow `usize` or allocate without bound.
         let count_f = ((x[m - 1] - x[0]) / h + 1e-9).floor() + 1.0;
         let max_count = MAX_RESAMPLE_FACTOR * m + MIN_POINTS;
-        if !(count_f <= max_count as f64) {
+        if count_f.is_nan() || count_f > max_count as f64 {
             let (k, step) = x.windows(2).map(|w| w[1] - w[0]).enumerate().fold(
                 (0, f64::NEG_INFINITY),
                 |best, (k, s)| {
