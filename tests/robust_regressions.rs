@@ -21,7 +21,9 @@ fn profile_with_outlier(x_last: &str) -> String {
 }
 
 /// An abscissa typo (1e6 m for about 4e-3 m) made the resampler allocate 1e10 points (80 GB):
-/// the process was killed for lack of memory.
+/// the process was killed for lack of memory. (Found by the proptest of `robust_parsers`; fixed
+/// in parallel on the surface branch: such a hole in the abscissa is now a gap longer than
+/// `max_gap`, and the resampled grid is bounded.)
 #[test]
 fn outlying_abscissa_allocated_unbounded_resampling_grid() {
     let text = profile_with_outlier("1e6");
@@ -29,9 +31,9 @@ fn outlying_abscissa_allocated_unbounded_resampling_grid() {
         .expect_err("a 1e6 m jump in a 4 mm record must be refused");
     let msg = err.to_string();
     assert!(msg.contains("outlier.csv"), "{msg}");
-    assert!(msg.contains("far from uniform"), "{msg}");
-    // The largest step is named, with its lines: the 40th point is on line 41, the outlier on 42.
+    // The jump is named with its lines: the 40th point is on line 41, the outlier on 42.
     assert!(msg.contains("line 41") && msg.contains("line 42"), "{msg}");
+    assert!(msg.contains("1000000"), "{msg}");
 }
 
 /// With `x = 1e30` the grid size overflowed `usize` ("attempt to add with overflow" panic).
@@ -40,7 +42,22 @@ fn huge_abscissa_overflowed_resampling_count() {
     let text = profile_with_outlier("1e30");
     let err = read_profile(Cursor::new(text), "huge.csv", &Default::default())
         .expect_err("must be refused");
-    assert!(err.to_string().contains("far from uniform"), "{err}");
+    assert!(err.to_string().contains("huge.csv"), "{err}");
+}
+
+/// Steps that each stay below `max_gap` but whose median is tiny (half the points 1e-12 m apart)
+/// would still ask for a huge grid: the grid bound refuses it.
+#[test]
+fn tiny_median_step_is_refused_by_the_grid_bound() {
+    let mut s = String::from("x,z\n");
+    let mut x = 0.0;
+    for i in 0..60 {
+        s.push_str(&format!("{x:e},{:e}\n", f64::from(i % 7) * 1e-6));
+        x += if i % 2 == 0 { 1e-12 } else { 1e-4 };
+    }
+    let err = read_profile(Cursor::new(s), "tiny.csv", &Default::default())
+        .expect_err("a 1e-12 m median step must not be resampled");
+    assert!(err.to_string().contains("tiny.csv"), "{err}");
 }
 
 /// A mildly non-uniform abscissa is still resampled (the bound is not a uniformity test).

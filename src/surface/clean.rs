@@ -1,5 +1,5 @@
 //! Cleaning a measured profile: reference plates, window, drop-outs, resampling, spikes, sign
-//! and trend. [`prepare`] runs the whole chain for the loader, in this order:
+//! and trend. The loader ([`super::load::load_profile`]) runs the whole chain, in this order:
 //!
 //! 1. sort by `x` if the file was not ascending (duplicate `x` is an error);
 //! 2. cut reference plates ([`detect_plates`]) when asked ([`PlateMode`]);
@@ -41,11 +41,6 @@ pub const DEFAULT_MAX_GAP_FRACTION: f64 = 0.05;
 /// The abscissa counts as uniform when every `x_i` is within this fraction of the mean step of
 /// `x_0 + i dx`.
 pub const UNIFORM_TOLERANCE: f64 = 0.1;
-/// A non-uniform abscissa is resampled onto its median step; the new grid may hold at most this
-/// many times the data points (plus [`MIN_POINTS`]). More means that a few steps are far longer
-/// than the rest (an abscissa typo, or a gap in the record): interpolating across them would
-/// invent most of the profile, so the file is refused with the largest step named.
-pub const MAX_RESAMPLE_FACTOR: usize = 4;
 
 /// Plate detector: a sample is off the texture level when `|z - median| > PLATE_SIGMAS sigma`,
 /// `sigma = 1.4826 MAD` of the central half of the record.
@@ -513,7 +508,6 @@ pub(crate) fn prepare(
         longest_gap = longest_gap.max(span);
         i = j;
     }
-    let first_line = line_at(&line, a);
     line.truncate(b);
     line.drain(..a);
     x.truncate(b);
@@ -534,39 +528,39 @@ pub(crate) fn prepare(
     let (dx, mut z) = if uniform {
         (dx_mean, z)
     } else {
-        let mut steps: Vec<f64> = x.windows(2).map(|w| w[1] - w[0]).collect();
-        let h = median_in_place(&mut steps).unwrap_or(dx_mean);
-        // The grid size in f64 first: an outlying abscissa (1e6 for 1e-3) or a tiny median step
-        // would otherwise overflow `usize` or allocate without bound.
-        let count_f = ((x[m - 1] - x[0]) / h + 1e-9).floor() + 1.0;
-        let max_count = MAX_RESAMPLE_FACTOR * m + MIN_POINTS;
-        if count_f.is_nan() || count_f > max_count as f64 {
-            let (k, step) = x.windows(2).map(|w| w[1] - w[0]).enumerate().fold(
-                (0, f64::NEG_INFINITY),
-                |best, (k, s)| {
-                    if s > best.1 { (k, s) } else { best }
-                },
-            );
+        // A hole in the abscissa (rows absent rather than marked missing) is a gap too.
+        if let Some(i) = (1..m).find(|&i| x[i] - x[i - 1] > max_gap) {
             return Err(SurfaceError::parse(
                 name,
-                line_at(&line, k + 1),
+                line_at(&line, i),
                 format!(
-                    "the abscissa is far from uniform: resampling {m} points onto their median \
-                     step {h} m would need {count_f:.3e} points (at most {max_count} are \
-                     allowed); the largest step is {step} m, from x = {} m (line {}) to {} m \
-                     (line {}): check the x column, or choose a window without the gap",
-                    x[k],
-                    line_at(&line, k),
-                    x[k + 1],
-                    line_at(&line, k + 1)
+                    "no data between x = {} m (line {}) and x = {} m: a gap of {}, longer than                      max_gap = {} (the longest gap bridged by linear interpolation); choose a                      window without it or raise max_gap",
+                    x[i - 1],
+                    line_at(&line, i - 1),
+                    x[i],
+                    mm(x[i] - x[i - 1]),
+                    mm(max_gap)
                 ),
             ));
         }
-        let count = count_f as usize;
+        let mut steps: Vec<f64> = x.windows(2).map(|w| w[1] - w[0]).collect();
+        let h = median_in_place(&mut steps).unwrap_or(dx_mean);
+        drop(steps);
+        let count = ((x[m - 1] - x[0]) / h + 1e-9).floor() + 1.0;
+        if count > (4 * m + 16) as f64 {
+            return Err(SurfaceError::parse(
+                name,
+                line_at(&line, 0),
+                format!(
+                    "the abscissa is too irregular to resample: its median step {h} m would turn                      {m} points into {count:.0}; resample the data before loading"
+                ),
+            ));
+        }
+        let count = count as usize;
         if count < MIN_POINTS {
             return Err(SurfaceError::parse(
                 name,
-                first_line,
+                line_at(&line, 0),
                 format!("resampling onto the median step {h} m leaves {count} points"),
             ));
         }

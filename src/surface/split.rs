@@ -17,7 +17,6 @@
 
 use num_complex::Complex;
 
-use super::clean::remove_linear_trend;
 use super::psd::{inverse_spectrum, spectrum};
 use super::{Profile, SurfaceError};
 
@@ -35,8 +34,13 @@ pub const DEFAULT_SHORTEST_STEPS: f64 = 6.0;
 /// represented by 6 samples, which a finite-element contact surface with a few elements per
 /// sample resolves; and it stays well below the texture wavelengths that drive hysteresis
 /// friction (macro-texture down to 0.5 mm, micro-texture below). For CAPTIF's 37.5 um step it
-/// gives 0.225 mm. It changes `mu_hys` and `A/A0` strongly, so it is always shown and is a
-/// user setting.
+/// gives 0.225 mm. On the CAPTIF station files the log-binned `C1` falls as `q^-2.7`
+/// (`H` about 0.85) from 14 mm down to about 0.7 mm, then flattens steadily (local exponent
+/// 2.2 at 0.45 mm, 1.7 at 0.18 mm, 1.3 at 0.11 mm): a noise floor. At 0.225 mm the measured PSD
+/// is about twice the extrapolated texture spectrum, i.e. noise and texture are comparable there,
+/// so 6 dx is the resolution limit rather than a safe margin; studies of the micro-scale should
+/// raise it. It changes `mu_hys` and `A/A0` strongly, so it is always shown and is a user
+/// setting.
 pub fn default_shortest_wavelength(dx: f64) -> f64 {
     DEFAULT_SHORTEST_STEPS * dx
 }
@@ -150,11 +154,17 @@ pub fn split_scales(
 }
 
 /// A periodic finite-element window for one scale: the samples of `p` from `x_start` (m, in
-/// `p`'s abscissa, wrapping periodically) over `length` (m, at most the period), their own
-/// least-squares linear trend removed, keeping only the Fourier modes of the sub-window with
+/// `p`'s abscissa, wrapping periodically) over `length` (m, at most the period), their linear
+/// trend removed by end matching, keeping only the Fourier modes of the sub-window with
 /// `short <= lambda < long` (`long = None`: no upper bound; the mean is dropped), resampled
 /// spectrally (trigonometric interpolation, exact for the kept band) to `points` samples of step
 /// `length_w / points`, where `length_w = round(length / dx) dx` is the window actually taken.
+///
+/// The trend removed is the chord from the window's first sample to the sample just after its
+/// end (the periodic continuation's next sample), not a least-squares line: a least-squares fit
+/// leaves a jump between the window's ends, whose periodic sawtooth leaks into every band with
+/// Fourier coefficients `~ 1/k`; end matching leaves only a kink (`~ 1/k^2`) and leaves a window
+/// that already holds whole periods of its modes untouched. A ramp is removed exactly.
 ///
 /// Errors when `points` cannot represent the band's shortest mode (it needs
 /// `points > 2 length_w / lambda`), when the window has fewer than 4 samples, or on bad values.
@@ -215,7 +225,13 @@ pub fn band_window(
     }
     let i0 = ((x_start - p.x0) / p.dx).round().rem_euclid(n as f64) as usize % n;
     let mut sub: Vec<f64> = (0..m).map(|j| p.z[(i0 + j) % n]).collect();
-    remove_linear_trend(&mut sub);
+    // End matching: remove the chord from the first sample to the sample that follows the
+    // window, so that the periodic continuation of the window has no jump.
+    let next = p.z[(i0 + m) % n];
+    let (z0, slope) = (sub[0], (next - sub[0]) / m as f64);
+    for (j, v) in sub.iter_mut().enumerate() {
+        *v -= z0 + slope * j as f64;
+    }
     let spec = spectrum(&sub);
     let lw = m as f64 * p.dx;
     let mut out = vec![Complex::new(0.0, 0.0); points / 2 + 1];
