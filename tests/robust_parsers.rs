@@ -1,6 +1,6 @@
-//! Robustness of the input parsers (issue 6): random bytes, random text in the parsers' own
-//! alphabet, and random edits of the real-format fuzz seeds must give `Ok` or an error with a
-//! message, never a panic. The long runs are the cargo-fuzz targets in `fuzz/` (see its
+//! Robustness of the input parsers (issue 6): profile files, master curves and scene files.
+//! Random bytes, random text in the parsers' own alphabet, and random edits of the real-format
+//! fuzz seeds must give `Ok` or an error with a message, never a panic. The long runs are the cargo-fuzz targets in `fuzz/` (see its
 //! README); this is the quick version that runs in CI in about a second.
 //!
 //! The seeds in `fuzz/corpus/<target>/seed_*` are also checked to load, so the fuzzer starts from
@@ -11,6 +11,7 @@ use std::path::{Path, PathBuf};
 
 use proptest::prelude::*;
 use rfx::material::{MasterCurve, ModulusUnit, PronyFitOptions, fit_prony};
+use rfx::scene::Scene;
 use rfx::surface::{LoadOptions, PlateMode, read_profile, surface_report};
 
 /// The seed files of one fuzz target, sorted.
@@ -79,6 +80,31 @@ fn exercise_master_curve(text: &str) {
     }
 }
 
+/// What the `scene_parser` fuzz target does with one input (the origin folder does not exist,
+/// so relative profile paths resolve to nothing).
+fn exercise_scene(text: &str) {
+    if let Err(e) = Scene::from_toml(text, Path::new("/nonexistent-rfx-fuzz/scene.toml")) {
+        assert!(!e.to_string().is_empty());
+    }
+}
+
+#[test]
+fn scene_seeds_parse() {
+    let files = seeds("scene_parser");
+    assert!(files.len() >= 4, "seeds: {files:?}");
+    for f in files {
+        let text = std::fs::read_to_string(&f).expect("read seed");
+        let result = Scene::from_toml(&text, Path::new("/nonexistent-rfx-fuzz/scene.toml"));
+        if f.to_string_lossy().contains("file_surface") {
+            // Everything valid but the profile file, which does not exist there.
+            let msg = result.expect_err("no profile file").to_string();
+            assert!(msg.contains("surface.path"), "{}: {msg}", f.display());
+        } else {
+            result.unwrap_or_else(|e| panic!("{}: {e}", f.display()));
+        }
+    }
+}
+
 #[test]
 fn profile_seeds_load() {
     let files = seeds("profile_parser");
@@ -139,8 +165,8 @@ fn mutate(seed: &[u8], edits: &[(usize, u8, u8)]) -> Vec<u8> {
 }
 
 /// Bytes that matter to the parsers: digits, signs, exponents, separators, NaN words, unit and
-/// header characters, comment starts, the CAPTIF marker's star.
-const ALPHABET: &[u8] = b"0123456789+-.eE,;\t \n\r#%*NaInfxzm()[]'\"uPaM:";
+/// header characters, comment starts, the CAPTIF marker's star, TOML's brackets and `=`.
+const ALPHABET: &[u8] = b"0123456789+-.eE,;\t \n\r#%*NaInfxzm()[]{}='\"uPaM:";
 
 fn alphabet_text(max: usize) -> impl Strategy<Value = Vec<u8>> {
     proptest::collection::vec(proptest::sample::select(ALPHABET), 0..max)
@@ -185,6 +211,20 @@ proptest! {
     #[test]
     fn master_curve_parser_survives_csv_like_text(data in alphabet_text(600)) {
         exercise_master_curve(&String::from_utf8_lossy(&data));
+    }
+
+    #[test]
+    fn scene_reader_survives_random_text(text in any::<String>()) {
+        exercise_scene(&text);
+    }
+
+    #[test]
+    fn scene_reader_survives_edited_seeds(which in 0usize..64, edits in edits()) {
+        let seeds = seed_bytes("scene_parser");
+        let seed = &seeds[which % seeds.len()];
+        if let Ok(text) = String::from_utf8(mutate(seed, &edits)) {
+            exercise_scene(&text);
+        }
     }
 
     #[test]

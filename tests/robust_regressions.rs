@@ -3,7 +3,10 @@
 
 use std::io::Cursor;
 
+use std::path::Path;
+
 use rfx::material::{MasterCurve, PronyFitOptions, fit_prony};
+use rfx::scene::Scene;
 use rfx::surface::read_profile;
 
 /// 40 points at a 0.1 mm step, then one outlying abscissa `x_last` (m).
@@ -100,4 +103,38 @@ fn absurd_frequency_span_is_refused_before_building_the_grid() {
         msg.contains("terms_per_decade") && msg.contains("902 relaxation times"),
         "{msg}"
     );
+}
+
+/// Two sinusoids of 1 m and 1e-9 m (both inside the accepted wavelength range, the short one
+/// dividing the long one) made the scene sample 1e9 x 1024 points: the process was killed for
+/// lack of memory while validating the scene.
+#[test]
+fn sinusoid_wavelength_ratio_allocated_unbounded_profile() {
+    let text = r#"
+[surface]
+kind = "sinusoid"
+amplitude = [1.0e-6, 1.0e-10]
+wavelength = [1.0, 1.0e-9]
+
+[material]
+preset = "filled_sbr"
+
+[conditions]
+pressure = 2.0e5
+velocities = [1.0e-3]
+temperature = 20.0
+wet = true
+"#;
+    let err = Scene::from_toml(text, Path::new("ratio.toml")).expect_err("must be refused");
+    let msg = err.to_string();
+    assert!(
+        msg.contains("ratio.toml") && msg.contains("surface.wavelength"),
+        "{msg}"
+    );
+    assert!(msg.contains("at most 4096"), "{msg}");
+    // A ratio of 4096 is still accepted.
+    let ok = text
+        .replace("1.0e-9]", "2.44140625e-4]")
+        .replace("1.0e-10]", "1.0e-7]");
+    Scene::from_toml(&ok, Path::new("ratio.toml")).expect("ratio 4096 is accepted");
 }

@@ -11,6 +11,9 @@ use crate::surface::Profile;
 /// Samples per wavelength used to tabulate an analytic sinusoid (the solver interpolates
 /// linearly between them: relative height error below `(pi/1024)^2/2 ~ 5e-6`).
 pub const SINUSOID_POINTS: usize = 1024;
+/// Largest ratio of the longest to the shortest wavelength of a sum of sinusoids: with
+/// [`SINUSOID_POINTS`] per shortest wavelength the window holds at most 2^22 samples.
+pub const MAX_SINUSOID_RATIO: usize = 4096;
 
 /// Where the surface comes from, validated.
 #[derive(Debug, Clone, PartialEq)]
@@ -224,6 +227,22 @@ fn validate_surface(cx: &Ctx, raw: &SceneFile) -> Result<SurfaceSpec, SceneError
                         ),
                     ));
                 }
+            }
+            // The window is sampled with SINUSOID_POINTS per shortest wavelength: bound the
+            // ratio so that the profile stays within the self-affine generator's 2^22 points
+            // (1e-9 m beside 10 m would otherwise ask for 1e13 samples).
+            let shortest = terms.iter().map(|t| t.1).fold(f64::INFINITY, f64::min);
+            let ratio = (window / shortest).round();
+            if ratio > MAX_SINUSOID_RATIO as f64 {
+                return Err(cx.err(
+                    "surface.wavelength",
+                    format!(
+                        "the longest wavelength {window} m is {ratio} times the shortest \
+                         {shortest} m; at most {MAX_SINUSOID_RATIO} (the window is sampled with \
+                         {SINUSOID_POINTS} points per shortest wavelength): split the scales with \
+                         [scales] cutoffs, or use a file or self_affine surface"
+                    ),
+                ));
             }
             Ok(SurfaceSpec::Sinusoid { terms })
         }
