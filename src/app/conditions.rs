@@ -1,0 +1,170 @@
+//! Conditions & numerics: pressure, velocity range, temperature, wet/dry, model, resolution.
+//! Each field is validated as typed (the message names the field, the range and the unit); valid
+//! values go straight into the scene document.
+
+use eframe::egui;
+use egui::Ui;
+
+use super::PanelOutput;
+use super::teaching::log_velocities;
+use super::widgets::{NumField, format_number, heading};
+use crate::scene::SceneFile;
+use crate::solver::{Model, Quality};
+
+pub struct ConditionsPanel {
+    pub pressure: NumField,
+    pub v_min: NumField,
+    pub v_max: NumField,
+    pub v_count: NumField,
+    pub temperature: NumField,
+    /// Run the velocity points in parallel (out of order) instead of one after the other.
+    pub parallel_points: bool,
+    range_error: Option<String>,
+}
+
+impl ConditionsPanel {
+    pub fn new(doc: &SceneFile) -> Self {
+        let c = &doc.conditions;
+        let lo = c.velocities.iter().cloned().fold(f64::INFINITY, f64::min);
+        let hi = c.velocities.iter().cloned().fold(0.0, f64::max);
+        let (lo, hi) = if lo.is_finite() { (lo, hi) } else { (1e-3, 1e-3) };
+        ConditionsPanel {
+            pressure: NumField::new("Nominal pressure p0", "kPa", 1e3, (1.0, 1e8), c.pressure),
+            v_min: NumField::new("Lowest velocity", "m/s", 1.0, (1e-12, 1e3), lo),
+            v_max: NumField::new("Highest velocity", "m/s", 1.0, (1e-12, 1e3), hi),
+            v_count: NumField::new(
+                "Velocity points",
+                "(log-spaced)",
+                1.0,
+                (1.0, 200.0),
+                c.velocities.len().max(1) as f64,
+            ),
+            temperature: NumField::new("Temperature T", "°C", 1.0, (-100.0, 300.0), c.temperature),
+            parallel_points: false,
+            range_error: None,
+        }
+    }
+
+    pub fn field_error(&self) -> Option<String> {
+        [
+            &self.pressure,
+            &self.v_min,
+            &self.v_max,
+            &self.v_count,
+            &self.temperature,
+        ]
+        .iter()
+        .find_map(|f| f.error().map(str::to_string))
+        .or_else(|| self.range_error.clone())
+    }
+
+    fn update_velocities(&mut self, doc: &mut SceneFile) -> bool {
+        let (Some(lo), Some(hi), Some(n)) =
+            (self.v_min.value(), self.v_max.value(), self.v_count.value())
+        else {
+            return false;
+        };
+        if n.fract() != 0.0 {
+            self.range_error = Some(format!(
+                "Velocity points: must be a whole number, got {}",
+                format_number(n)
+            ));
+            return false;
+        }
+        if hi < lo {
+            self.range_error = Some(format!(
+                "Highest velocity ({} m/s) is below the lowest ({} m/s)",
+                format_number(hi),
+                format_number(lo)
+            ));
+            return false;
+        }
+        self.range_error = None;
+        doc.conditions.velocities = log_velocities(lo, hi, n as usize);
+        true
+    }
+
+    pub fn ui(&mut self, ui: &mut Ui, doc: &mut SceneFile) -> PanelOutput {
+        let mut out = PanelOutput::default();
+        heading(ui, "Operating conditions");
+        if self.pressure.ui(ui)
+            && let Some(p) = self.pressure.value()
+        {
+            doc.conditions.pressure = p;
+            out.changed = true;
+        }
+        let mut v_changed = self.v_min.ui(ui);
+        v_changed |= self.v_max.ui(ui);
+        v_changed |= self.v_count.ui(ui);
+        if v_changed && self.update_velocities(doc) {
+            out.changed = true;
+        }
+        if let Some(e) = &self.range_error {
+            ui.colored_label(super::widgets::ERROR_COLOR, e);
+        }
+        ui.label(
+            egui::RichText::new(format!(
+                "velocities (m/s): {}",
+                doc.conditions
+                    .velocities
+                    .iter()
+                    .map(|v| format_number(*v))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ))
+            .small(),
+        );
+        if self.temperature.ui(ui)
+            && let Some(t) = self.temperature.value()
+        {
+            doc.conditions.temperature = t;
+            out.changed = true;
+        }
+        if ui
+            .checkbox(&mut doc.conditions.wet, "Wet road (no adhesion)")
+            .on_hover_text("A water-detergent film: mu_adh = 0, only hysteresis")
+            .changed()
+        {
+            out.changed = true;
+        }
+
+        heading(ui, "Numerics");
+        ui.horizontal(|ui| {
+            ui.label("Model");
+            let m = &mut doc.numerics.model;
+            let before = *m;
+            egui::ComboBox::from_id_salt("model")
+                .selected_text(model_name(*m))
+                .show_ui(ui, |ui| {
+                    ui.selectable_value(m, Model::FiniteStrain, model_name(Model::FiniteStrain));
+                    ui.selectable_value(m, Model::SmallStrain, model_name(Model::SmallStrain));
+                });
+            out.changed |= *m != before;
+        });
+        ui.horizontal(|ui| {
+            ui.label("Resolution");
+            let q = &mut doc.numerics.quality;
+            let before = *q;
+            for (v, name) in [
+                (Quality::Draft, "draft"),
+                (Quality::Standard, "standard"),
+                (Quality::Fine, "fine"),
+            ] {
+                ui.radio_value(q, v, name);
+            }
+            out.changed |= *q != before;
+        });
+        ui.checkbox(
+            &mut self.parallel_points,
+            "Run velocity points in parallel (faster on many cores; points finish out of order)",
+        );
+        out
+    }
+}
+
+fn model_name(m: Model) -> &'static str {
+    match m {
+        Model::FiniteStrain => "finite strain (Simo viscoelastic)",
+        Model::SmallStrain => "small strain (linear viscoelastic)",
+    }
+}

@@ -1,0 +1,597 @@
+//! The desktop explorer (egui/eframe).
+//!
+//! The app edits a scene document — the very [`SceneFile`] that `rfx run` reads — and shows what
+//! the library computes from it. It does no physics of its own: the profile, its statistics, PSD
+//! and scales come from [`crate::surface`], the moduli from [`crate::material`], the analytic
+//! curves from [`crate::theory`], the friction from [`crate::sweep::run_scene`] on a background
+//! thread ([`worker`]).
+//!
+//! Layout: a menu bar, a tool bar (Run / Cancel, progress), the input panels on the left (one
+//! file each: [`surface_panel`], [`material_panel`], [`conditions`]), the live results in the
+//! centre ([`results`]) and a message log at the bottom. [`RfxApp::show`] draws it all into any
+//! `egui::Ui`, which is what both the eframe window and the `egui_kittest` tests drive.
+
+pub mod conditions;
+pub mod export;
+pub mod files;
+pub mod material_panel;
+pub mod micro_view;
+pub mod results;
+pub mod surface_panel;
+pub mod teaching;
+pub mod widgets;
+pub mod worker;
+
+use eframe::egui;
+use std::collections::VecDeque;
+use std::path::{Path, PathBuf};
+
+use egui::{Color32, RichText, Ui};
+
+use crate::scene::{Scene, SceneFile};
+use export::Table;
+use files::{FileTarget, Files, Picker};
+use widgets::ERROR_COLOR;
+use worker::{RunHandle, WorkerMsg};
+
+/// Open the explorer window on `scene` (or the built-in default scene) and block until it is
+/// closed. The error names what failed (no display, no OpenGL).
+pub fn run_app(scene: Option<PathBuf>) -> Result<(), String> {
+    let options = eframe::NativeOptions {
+        viewport: egui::ViewportBuilder::default()
+            .with_inner_size([1400.0, 900.0])
+            .with_min_inner_size([900.0, 600.0])
+            .with_title("rfx: rubber friction explorer"),
+        ..Default::default()
+    };
+    eframe::run_native(
+        "rfx",
+        options,
+        Box::new(move |cc| {
+            let mut app = RfxApp::new(Picker::Dialog);
+            match &scene {
+                Some(p) => app.open_scene(p),
+                None => app.autostart = true,
+            }
+            app.ctx = Some(cc.egui_ctx.clone());
+            Ok(Box::new(Window(app)))
+        }),
+    )
+    .map_err(|e| format!("cannot open the window: {e}"))
+}
+
+/// The eframe wrapper: all state and drawing live in [`RfxApp`].
+struct Window(RfxApp);
+
+impl eframe::App for Window {
+    fn ui(&mut self, ui: &mut Ui, _frame: &mut eframe::Frame) {
+        self.0.show(ui);
+    }
+}
+
+/// Which input panel is shown.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Tab {
+    Surface,
+    Material,
+    Conditions,
+}
+
+/// A line of the message log.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Notice {
+    pub error: bool,
+    pub text: String,
+}
+
+/// The whole explorer state.
+pub struct RfxApp {
+    /// The scene being edited (what Save writes, what Run validates).
+    pub doc: SceneFile,
+    /// Where the scene file lives; relative profile paths are resolved against its folder.
+    pub origin: PathBuf,
+    /// The validated scene, or the validation message, for the current `doc`.
+    pub scene: Result<Scene, String>,
+    /// Incremented every time `scene` is re-validated (panels cache derived views on it).
+    pub generation: u64,
+    dirty: bool,
+    pub surface: surface_panel::SurfacePanel,
+    pub material: material_panel::MaterialPanel,
+    pub conditions: conditions::ConditionsPanel,
+    pub results: results::ResultsPanel,
+    pub files: Files,
+    pub run: Option<RunHandle>,
+    pub notices: Vec<Notice>,
+    pub tab: Tab,
+    /// Start a run on the first frame (the default scene gives plots at once).
+    pub autostart: bool,
+    /// The context, once known (to wake the UI from other threads).
+    pub ctx: Option<egui::Context>,
+    /// Scenes still to run in the current lesson, with their curve labels.
+    pub queue: VecDeque<(String, SceneFile)>,
+    /// Label of the running scene's curve in the comparison.
+    pub run_label: Option<String>,
+}
+
+impl RfxApp {
+    /// The explorer on the built-in default scene (see [`teaching::default_scene`]).
+    pub fn new(picker: Picker) -> Self {
+        let (doc, origin) = teaching::default_scene();
+        let mut app = RfxApp {
+            scene: Err("not validated yet".into()),
+            generation: 0,
+            dirty: true,
+            surface: surface_panel::SurfacePanel::new(&doc),
+            material: material_panel::MaterialPanel::new(&doc),
+            conditions: conditions::ConditionsPanel::new(&doc),
+            results: results::ResultsPanel::default(),
+            files: Files::new(picker),
+            run: None,
+            notices: Vec::new(),
+            tab: Tab::Surface,
+            autostart: false,
+            ctx: None,
+            queue: VecDeque::new(),
+            run_label: None,
+            doc,
+            origin,
+        };
+        app.revalidate();
+        app
+    }
+
+    /// Replace the document (scene opened, teaching scene chosen): panels reload their fields,
+    /// old results are cleared, a running job is cancelled.
+    pub fn set_doc(&mut self, doc: SceneFile, origin: PathBuf) {
+        self.cancel_run();
+        self.run = None;
+        self.surface = surface_panel::SurfacePanel::new(&doc);
+        self.material = material_panel::MaterialPanel::new(&doc);
+        self.conditions = conditions::ConditionsPanel::new(&doc);
+        self.results.clear_current();
+        self.doc = doc;
+        self.origin = origin;
+        self.dirty = true;
+        self.revalidate();
+    }
+
+    /// Open a scene file; a bad file leaves the current scene and logs the message.
+    pub fn open_scene(&mut self, path: &Path) {
+        match Scene::load(path) {
+            Ok(s) => {
+                let file = s.file.clone();
+                self.queue.clear();
+                self.run_label = None;
+                self.set_doc(file, path.to_path_buf());
+                self.info(format!("opened scene {}", path.display()));
+            }
+            Err(e) => self.error(e.to_string()),
+        }
+    }
+
+    /// Save the document as TOML, atomically.
+    pub fn save_scene(&mut self, path: &Path) {
+        let text = self.doc.to_toml();
+        match files::write_atomic(path, text.as_bytes()) {
+            Ok(()) => self.info(format!("saved scene {}", path.display())),
+            Err(e) => self.error(e.to_string()),
+        }
+    }
+
+    /// Mark the document changed; it is re-validated before the next frame is drawn.
+    pub fn touch(&mut self) {
+        self.dirty = true;
+    }
+
+    /// Validate the document into a scene if it changed.
+    pub fn revalidate(&mut self) {
+        if !self.dirty {
+            return;
+        }
+        self.dirty = false;
+        self.generation += 1;
+        let text = self.doc.to_toml();
+        self.scene = Scene::from_toml(&text, &self.origin).map_err(|e| e.to_string());
+    }
+
+    pub fn info(&mut self, text: String) {
+        self.notices.push(Notice { error: false, text });
+    }
+
+    pub fn error(&mut self, text: String) {
+        self.notices.push(Notice { error: true, text });
+    }
+
+    /// The last error message, if any (what the tests look for).
+    pub fn last_error(&self) -> Option<&str> {
+        self.notices
+            .iter()
+            .rev()
+            .find(|n| n.error)
+            .map(|n| n.text.as_str())
+    }
+
+    pub fn is_running(&self) -> bool {
+        self.run.as_ref().is_some_and(|r| !r.is_finished())
+    }
+
+    /// Validate and start a run of the current scene on the solver thread.
+    pub fn start_run(&mut self, ctx: &egui::Context) {
+        self.revalidate();
+        if self.is_running() {
+            return;
+        }
+        if let Some(e) = self.first_field_error() {
+            self.error(format!("cannot run: {e}"));
+            return;
+        }
+        let scene = match &self.scene {
+            Ok(s) => s.clone(),
+            Err(e) => {
+                let msg = format!("cannot run: {e}");
+                self.error(msg);
+                return;
+            }
+        };
+        self.results.begin(&scene, self.run_label.take());
+        self.run = Some(worker::start_run(
+            scene,
+            self.conditions.parallel_points,
+            ctx.clone(),
+        ));
+    }
+
+    /// Ask the running job to stop.
+    pub fn cancel_run(&mut self) {
+        if let Some(r) = &mut self.run
+            && !r.is_finished()
+        {
+            r.cancel();
+        }
+    }
+
+    /// The first invalid field of any panel.
+    pub fn first_field_error(&self) -> Option<String> {
+        self.surface
+            .field_error()
+            .or_else(|| self.material.field_error())
+            .or_else(|| self.conditions.field_error())
+    }
+
+    /// Take in the worker's messages (never blocks).
+    fn drain_worker(&mut self) {
+        let Some(run) = &mut self.run else {
+            return;
+        };
+        let msgs = run.drain();
+        let elapsed = run.elapsed();
+        for m in msgs {
+            match m {
+                WorkerMsg::Finished { wall_seconds } => {
+                    self.results.finish(true);
+                    self.info(format!(
+                        "run finished: {} point(s) in {wall_seconds:.1} s",
+                        self.results.points.len()
+                    ));
+                    self.next_in_queue();
+                }
+                WorkerMsg::Failed(e) => {
+                    self.results.finish(false);
+                    self.queue.clear();
+                    self.error(format!("run failed: {e}"));
+                }
+                WorkerMsg::Cancelled => {
+                    self.results.finish(false);
+                    self.queue.clear();
+                    self.info(format!("run cancelled after {elapsed:.1} s"));
+                }
+                other => self.results.receive(other),
+            }
+        }
+    }
+
+    /// Start a lesson: its first scene now, the others as each run finishes.
+    pub fn start_lesson(&mut self, lesson: teaching::Lesson) {
+        self.results.history.clear();
+        self.queue = lesson.scenes().into();
+        self.info(format!("{}: {}", lesson.title(), lesson.explanation()));
+        if lesson == teaching::Lesson::HysteresisPeak {
+            self.results.show_theory = true;
+        }
+        self.origin = lesson.origin();
+        self.next_in_queue();
+    }
+
+    /// Run the next queued scene, if any.
+    fn next_in_queue(&mut self) {
+        let Some((label, doc)) = self.queue.pop_front() else {
+            return;
+        };
+        let origin = self.origin.clone();
+        let queue = std::mem::take(&mut self.queue);
+        self.set_doc(doc, origin);
+        self.queue = queue;
+        self.run_label = Some(label);
+        if let Some(ctx) = self.ctx.clone() {
+            self.start_run(&ctx);
+        } else {
+            self.autostart = true;
+        }
+    }
+
+    /// Handle chosen paths (dialog answers or scripted ones).
+    fn handle_files(&mut self) {
+        for (target, path) in self.files.poll() {
+            let Some(path) = path else {
+                continue; // dialog cancelled
+            };
+            self.use_path(target, &path);
+        }
+    }
+
+    /// What a chosen path does. Public so that tests and scripts can feed paths directly.
+    pub fn use_path(&mut self, target: FileTarget, path: &Path) {
+        match target {
+            FileTarget::Profile => {
+                if let Err(e) = self.surface.load_file(&mut self.doc, path) {
+                    self.error(e);
+                } else {
+                    self.touch();
+                    self.revalidate();
+                    match &self.scene {
+                        Ok(_) => self.info(format!("loaded profile {}", path.display())),
+                        Err(e) => {
+                            let e = e.clone();
+                            self.error(e);
+                        }
+                    }
+                }
+            }
+            FileTarget::MasterCurve => match self.material.import_master_curve(&mut self.doc, path)
+            {
+                Ok(msg) => {
+                    self.touch();
+                    self.info(msg);
+                }
+                Err(e) => self.error(e),
+            },
+            FileTarget::OpenScene => self.open_scene(path),
+            FileTarget::SaveScene => self.save_scene(path),
+            FileTarget::ExportFolder => self.export_all(path),
+            FileTarget::ExportPlot(name) => {
+                let tables = self.tables();
+                match tables.iter().find(|t| t.name == name) {
+                    Some(t) => match t.write(path) {
+                        Ok(()) => self.info(format!(
+                            "wrote {} ({} rows)",
+                            path.display(),
+                            t.rows.len()
+                        )),
+                        Err(e) => self.error(e.to_string()),
+                    },
+                    None => self.error(format!("no data for plot {name} yet")),
+                }
+            }
+        }
+    }
+
+    /// Every plot's data.
+    pub fn tables(&self) -> Vec<Table> {
+        let mut t = Vec::new();
+        if let Ok(scene) = &self.scene {
+            t.extend(self.surface.tables(scene));
+            t.extend(self.material.tables(scene));
+        }
+        t.extend(self.results.tables());
+        t
+    }
+
+    /// Write every plot's data and the scene into `dir`.
+    pub fn export_all(&mut self, dir: &Path) {
+        if let Err(e) = std::fs::create_dir_all(dir) {
+            self.error(format!("{}: cannot create folder: {e}", dir.display()));
+            return;
+        }
+        let tables = self.tables();
+        match export::write_all(dir, &tables) {
+            Ok(paths) => {
+                let scene = dir.join("scene.toml");
+                match files::write_atomic(&scene, self.doc.to_toml().as_bytes()) {
+                    Ok(()) => self.info(format!(
+                        "exported {} CSV file(s) and scene.toml into {}",
+                        paths.len(),
+                        dir.display()
+                    )),
+                    Err(e) => self.error(e.to_string()),
+                }
+            }
+            Err(e) => self.error(e.to_string()),
+        }
+    }
+
+    /// Draw the whole explorer into `ui` (the eframe window's root, or a test harness).
+    pub fn show(&mut self, ui: &mut Ui) {
+        let ctx = ui.ctx().clone();
+        if self.ctx.is_none() {
+            self.ctx = Some(ctx.clone());
+        }
+        self.handle_files();
+        self.drain_worker();
+        self.revalidate();
+        if self.autostart {
+            self.autostart = false;
+            self.start_run(&ctx);
+        }
+
+        egui::Panel::top("menu").show(ui, |ui| self.menu_bar(ui));
+        egui::Panel::top("toolbar").show(ui, |ui| self.tool_bar(ui));
+        egui::Panel::bottom("log")
+            .resizable(true)
+            .default_size(70.0)
+            .show(ui, |ui| self.log(ui));
+        egui::Panel::left("inputs")
+            .resizable(true)
+            .default_size(460.0)
+            .min_size(320.0)
+            .show(ui, |ui| self.inputs(ui));
+        egui::CentralPanel::default_margins().show(ui, |ui| {
+            let mut export = None;
+            let scene = self.scene.as_ref().ok();
+            self.results.ui(ui, scene, &self.doc, &mut export);
+            if let Some(name) = export {
+                self.files.request(FileTarget::ExportPlot(name), &ctx);
+            }
+        });
+    }
+
+    fn menu_bar(&mut self, ui: &mut Ui) {
+        let ctx = ui.ctx().clone();
+        egui::MenuBar::new().ui(ui, |ui| {
+            ui.menu_button("File", |ui| {
+                if ui.button("Open scene…").clicked() {
+                    self.files.request(FileTarget::OpenScene, &ctx);
+                    ui.close();
+                }
+                if ui.button("Save scene…").clicked() {
+                    self.files.request(FileTarget::SaveScene, &ctx);
+                    ui.close();
+                }
+                if ui.button("Export all…").clicked() {
+                    self.files.request(FileTarget::ExportFolder, &ctx);
+                    ui.close();
+                }
+                if ui.button("Default scene").clicked() {
+                    let (doc, origin) = teaching::default_scene();
+                    self.queue.clear();
+                    self.set_doc(doc, origin);
+                    ui.close();
+                }
+            });
+            ui.menu_button("Teaching scenes", |ui| {
+                for lesson in teaching::ALL {
+                    if ui
+                        .button(lesson.title())
+                        .on_hover_text(lesson.explanation())
+                        .clicked()
+                    {
+                        self.start_lesson(lesson);
+                        ui.close();
+                    }
+                }
+            });
+        });
+    }
+
+    fn tool_bar(&mut self, ui: &mut Ui) {
+        let ctx = ui.ctx().clone();
+        ui.horizontal(|ui| {
+            let running = self.is_running();
+            if ui
+                .add_enabled(!running, egui::Button::new(RichText::new("Run").strong()))
+                .on_hover_text("Validate the scene and run the velocity sweep")
+                .clicked()
+            {
+                self.start_run(&ctx);
+            }
+            if ui.add_enabled(running, egui::Button::new("Cancel")).clicked() {
+                self.cancel_run();
+            }
+            if let Some(run) = &self.run {
+                let (done, total) = self.results.progress_counts();
+                let frac = self.results.overall_fraction();
+                let text = if running {
+                    if run.is_cancel_requested() {
+                        "cancelling…".to_string()
+                    } else {
+                        format!("point {}/{}  ({:.1} s)", (done + 1).min(total.max(1)), total, run.elapsed())
+                    }
+                } else {
+                    format!("{done}/{total} points")
+                };
+                ui.add(egui::ProgressBar::new(frac as f32).desired_width(260.0).text(text));
+            }
+            ui.separator();
+            match &self.scene {
+                Ok(s) => {
+                    ui.label(format!(
+                        "scene: {} · {} · {} velocities",
+                        s.profile.source,
+                        s.material.name,
+                        s.conditions.velocities.len()
+                    ));
+                }
+                Err(e) => {
+                    ui.label(RichText::new(format!("scene invalid: {e}")).color(ERROR_COLOR));
+                }
+            }
+        });
+    }
+
+    fn log(&mut self, ui: &mut Ui) {
+        egui::ScrollArea::vertical()
+            .stick_to_bottom(true)
+            .auto_shrink([false, false])
+            .show(ui, |ui| {
+                for n in &self.notices {
+                    let color = if n.error { ERROR_COLOR } else { Color32::GRAY };
+                    ui.label(RichText::new(&n.text).color(color));
+                }
+            });
+    }
+
+    fn inputs(&mut self, ui: &mut Ui) {
+        ui.horizontal(|ui| {
+            ui.selectable_value(&mut self.tab, Tab::Surface, "Surface");
+            ui.selectable_value(&mut self.tab, Tab::Material, "Material");
+            ui.selectable_value(&mut self.tab, Tab::Conditions, "Conditions & numerics");
+        });
+        ui.separator();
+        let ctx = ui.ctx().clone();
+        egui::ScrollArea::vertical()
+            .auto_shrink([false, false])
+            .show(ui, |ui| {
+                let scene = self.scene.as_ref().ok();
+                let out = match self.tab {
+                    Tab::Surface => self.surface.ui(ui, &mut self.doc, scene, self.generation),
+                    Tab::Material => self.material.ui(ui, &mut self.doc, scene, self.generation),
+                    Tab::Conditions => self.conditions.ui(ui, &mut self.doc),
+                };
+                if out.changed {
+                    self.touch();
+                }
+                if let Some(t) = out.request {
+                    self.files.request(t, &ctx);
+                }
+                if let Some(name) = out.export {
+                    self.files.request(FileTarget::ExportPlot(name), &ctx);
+                }
+                if let Some(e) = out.error {
+                    self.error(e);
+                }
+            });
+    }
+}
+
+/// What a panel's frame asks of the app.
+#[derive(Debug, Default)]
+pub struct PanelOutput {
+    /// The document changed.
+    pub changed: bool,
+    /// Open a file dialog for this.
+    pub request: Option<FileTarget>,
+    /// Save this plot's table.
+    pub export: Option<&'static str>,
+    /// A message to log.
+    pub error: Option<String>,
+}
+
+/// A small "CSV" button that asks to export the named plot's data.
+pub fn export_button(ui: &mut Ui, name: &'static str, out: &mut Option<&'static str>) {
+    if ui
+        .small_button(format!("CSV {name}"))
+        .on_hover_text("Save this plot's data as CSV")
+        .clicked()
+    {
+        *out = Some(name);
+    }
+}

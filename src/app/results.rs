@@ -1,0 +1,413 @@
+//! Live results: mu_hys, mu_adh, mu_total vs velocity growing point by point (with the analytic
+//! overlay and earlier runs for comparison), mu(t) and A/A0(t) of the running point, and the
+//! micro block of a finished point.
+
+use eframe::egui;
+use std::collections::BTreeMap;
+
+use egui::{Color32, RichText, Ui};
+use egui_plot::{Legend, Line, LineStyle, MarkerShape, Plot, PlotPoints, Points};
+
+use super::export::Table;
+use super::micro_view::MicroView;
+use super::widgets::{format_number, heading, log_x_plot};
+use super::worker::WorkerMsg;
+use crate::scene::{Scene, SceneFile};
+use crate::solver::Sample;
+use crate::sweep::VelocityResult;
+use crate::theory::TheoryPoint;
+
+/// The point being computed.
+#[derive(Debug, Clone, Default)]
+pub struct RunningPoint {
+    pub velocity: f64,
+    pub fraction: f64,
+    pub phase: String,
+    pub samples: Vec<Sample>,
+}
+
+/// A finished run kept for comparison.
+#[derive(Debug, Clone)]
+pub struct RunSeries {
+    pub label: String,
+    pub wet: bool,
+    pub points: Vec<VelocityResult>,
+}
+
+#[derive(Default)]
+pub struct ResultsPanel {
+    /// Finished points of the current run, ordered by velocity index.
+    pub points: Vec<VelocityResult>,
+    /// Number of points of the current run.
+    pub total: usize,
+    /// Points in progress (index -> state).
+    pub running: BTreeMap<usize, RunningPoint>,
+    /// Index of the point whose time series is shown.
+    pub shown: Option<usize>,
+    pub theory: Vec<TheoryPoint>,
+    pub show_theory: bool,
+    /// Earlier runs, for comparison.
+    pub history: Vec<RunSeries>,
+    /// Label of the current run.
+    pub label: String,
+    pub wet: bool,
+    pub active: bool,
+}
+
+const COLORS: [Color32; 6] = [
+    Color32::from_rgb(230, 159, 0),
+    Color32::from_rgb(86, 180, 233),
+    Color32::from_rgb(0, 158, 115),
+    Color32::from_rgb(204, 121, 167),
+    Color32::from_rgb(240, 228, 66),
+    Color32::from_rgb(213, 94, 0),
+];
+
+impl ResultsPanel {
+    /// A new run of `scene` begins.
+    pub fn begin(&mut self, scene: &Scene, label: Option<String>) {
+        self.points.clear();
+        self.running.clear();
+        self.theory.clear();
+        self.shown = None;
+        self.total = scene.conditions.velocities.len();
+        self.wet = scene.conditions.wet;
+        self.label = label.unwrap_or_else(|| {
+            format!(
+                "{}, {}",
+                scene.material.name,
+                if scene.conditions.wet { "wet" } else { "dry" }
+            )
+        });
+        self.active = true;
+    }
+
+    /// Forget the current run's results (a new scene was set); the comparison stays.
+    pub fn clear_current(&mut self) {
+        self.points.clear();
+        self.running.clear();
+        self.theory.clear();
+        self.shown = None;
+        self.total = 0;
+        self.active = false;
+    }
+
+    /// The run ended; a complete run joins the comparison.
+    pub fn finish(&mut self, complete: bool) {
+        self.active = false;
+        self.running.clear();
+        if complete && !self.points.is_empty() {
+            self.history.push(RunSeries {
+                label: self.label.clone(),
+                wet: self.wet,
+                points: self.points.clone(),
+            });
+            if self.history.len() > COLORS.len() {
+                self.history.remove(0);
+            }
+        }
+    }
+
+    pub fn receive(&mut self, m: WorkerMsg) {
+        match m {
+            WorkerMsg::Started { points } => self.total = points,
+            WorkerMsg::Theory(t) => self.theory = t,
+            WorkerMsg::Progress {
+                index,
+                velocity,
+                progress,
+                ..
+            } => {
+                let r = self.running.entry(index).or_default();
+                r.velocity = velocity;
+                r.fraction = progress.fraction;
+                r.phase = progress.phase.to_string();
+                if let Some(s) = &progress.sample {
+                    r.samples.push(s.clone());
+                }
+                self.shown = Some(index);
+            }
+            WorkerMsg::PointDone(r) => {
+                self.running.remove(&r.index);
+                let i = self.points.partition_point(|p| p.index < r.index);
+                self.points.insert(i, *r);
+            }
+            WorkerMsg::Finished { .. } | WorkerMsg::Failed(_) | WorkerMsg::Cancelled => {}
+        }
+    }
+
+    /// (finished, total) points.
+    pub fn progress_counts(&self) -> (usize, usize) {
+        (self.points.len(), self.total)
+    }
+
+    /// Fraction of the whole run done.
+    pub fn overall_fraction(&self) -> f64 {
+        if self.total == 0 {
+            return 0.0;
+        }
+        let running: f64 = self.running.values().map(|r| r.fraction.clamp(0.0, 1.0)).sum();
+        ((self.points.len() as f64 + running) / self.total as f64).min(1.0)
+    }
+
+    /// The time series of the shown point: live samples if running, else the finished result's.
+    fn shown_series(&self) -> Option<(f64, &[Sample])> {
+        let i = self.shown?;
+        if let Some(r) = self.running.get(&i) {
+            return Some((r.velocity, &r.samples));
+        }
+        self.points
+            .iter()
+            .find(|p| p.index == i)
+            .map(|p| (p.velocity, p.timeseries.as_slice()))
+    }
+
+    pub fn ui(
+        &mut self,
+        ui: &mut Ui,
+        scene: Option<&Scene>,
+        _doc: &SceneFile,
+        export: &mut Option<&'static str>,
+    ) {
+        let total_h = ui.available_height();
+        ui.horizontal(|ui| {
+            heading(ui, "Friction vs sliding velocity");
+            ui.checkbox(&mut self.show_theory, "theory overlay")
+                .on_hover_text("Persson (1D line form) and, for a sinusoid in full contact, the exact result");
+            super::export_button(ui, "mu_v", export);
+            if !self.history.is_empty() && ui.small_button("clear comparison").clicked() {
+                self.history.clear();
+            }
+        });
+        self.mu_plot(ui, (total_h * 0.42).max(200.0));
+
+        ui.columns(2, |cols| {
+            let h = (total_h * 0.22).max(120.0);
+            let title = match self.shown_series() {
+                Some((v, _)) => format!("Running point v = {} m/s", format_number(v)),
+                None => "Running point".into(),
+            };
+            cols[0].horizontal(|ui| {
+                heading(ui, &title);
+                super::export_button(ui, "timeseries", export);
+            });
+            self.series_plot(&mut cols[0], "mu_t", "μ", h, |s| s.mu);
+            cols[1].horizontal(|ui| {
+                heading(ui, "Real contact area");
+            });
+            self.series_plot(&mut cols[1], "area_t", "A/A0", h, |s| s.area);
+        });
+
+        ui.horizontal(|ui| {
+            heading(ui, "Micro block: dissipation density, road, contact pressure");
+            super::export_button(ui, "pressure", export);
+            if !self.points.is_empty() {
+                let current = self
+                    .shown
+                    .and_then(|i| self.points.iter().find(|p| p.index == i))
+                    .map_or("choose a point".to_string(), |p| {
+                        format!("v = {} m/s", format_number(p.velocity))
+                    });
+                egui::ComboBox::from_id_salt("micro_point")
+                    .selected_text(current)
+                    .show_ui(ui, |ui| {
+                        for p in &self.points {
+                            ui.selectable_value(
+                                &mut self.shown,
+                                Some(p.index),
+                                format!("v = {} m/s", format_number(p.velocity)),
+                            );
+                        }
+                    });
+            }
+        });
+        let shown_done = self
+            .shown
+            .and_then(|i| self.points.iter().find(|p| p.index == i))
+            .or(self.points.last());
+        match shown_done.and_then(|p| micro_view_of(p, scene)) {
+            Some(view) => {
+                let h = ui.available_height().max(160.0);
+                view.ui(ui, h, view.length * 0.5);
+            }
+            None => {
+                ui.label(
+                    RichText::new("the fields appear when a point is finished").italics(),
+                );
+            }
+        }
+    }
+
+    fn mu_plot(&self, ui: &mut Ui, height: f32) {
+        let lg = |v: f64| v.log10();
+        log_x_plot("mu_v_plot")
+            .height(height)
+            .x_axis_label("v (m/s)")
+            .y_axis_label("μ")
+            .legend(Legend::default())
+            .include_y(0.0)
+            .show(ui, |pu| {
+                for (k, run) in self.history.iter().enumerate() {
+                    let c = COLORS[k % COLORS.len()].gamma_multiply(0.7);
+                    let pts: Vec<[f64; 2]> =
+                        run.points.iter().map(|p| [lg(p.velocity), p.mu_total]).collect();
+                    pu.line(
+                        Line::new(format!("{} μ_total", run.label), PlotPoints::new(pts))
+                            .color(c)
+                            .style(LineStyle::dashed_dense()),
+                    );
+                }
+                let series = |f: &dyn Fn(&VelocityResult) -> f64| -> Vec<[f64; 2]> {
+                    self.points.iter().map(|p| [lg(p.velocity), f(p)]).collect()
+                };
+                let hys = series(&|p| p.mu_hys);
+                pu.line(Line::new("μ_hys", PlotPoints::new(hys.clone())).color(Color32::LIGHT_BLUE).width(2.0));
+                pu.points(Points::new("μ_hys", PlotPoints::new(hys)).color(Color32::LIGHT_BLUE).radius(3.5).shape(MarkerShape::Circle));
+                if !self.wet {
+                    let adh = series(&|p| p.mu_adh);
+                    pu.line(Line::new("μ_adh", PlotPoints::new(adh.clone())).color(Color32::LIGHT_GREEN).width(2.0));
+                    pu.points(Points::new("μ_adh", PlotPoints::new(adh)).color(Color32::LIGHT_GREEN).radius(3.5));
+                    let tot = series(&|p| p.mu_total);
+                    pu.line(Line::new("μ_total", PlotPoints::new(tot.clone())).color(Color32::WHITE).width(2.5));
+                    pu.points(Points::new("μ_total", PlotPoints::new(tot)).color(Color32::WHITE).radius(3.5));
+                }
+                if self.show_theory && !self.theory.is_empty() {
+                    let p1: Vec<[f64; 2]> =
+                        self.theory.iter().map(|t| [lg(t.velocity), t.mu_persson_1d]).collect();
+                    pu.line(
+                        Line::new("Persson 1D μ_hys", PlotPoints::new(p1))
+                            .color(Color32::GOLD)
+                            .style(LineStyle::dashed_loose()),
+                    );
+                    let ex: Vec<[f64; 2]> = self
+                        .theory
+                        .iter()
+                        .filter_map(|t| t.mu_exact.map(|m| [lg(t.velocity), m]))
+                        .collect();
+                    if !ex.is_empty() {
+                        pu.line(
+                            Line::new("exact (full contact)", PlotPoints::new(ex))
+                                .color(Color32::RED)
+                                .style(LineStyle::dotted_dense()),
+                        );
+                    }
+                }
+                // Where the running points are.
+                for r in self.running.values() {
+                    pu.vline(
+                        egui_plot::VLine::new("running", lg(r.velocity))
+                            .color(Color32::from_gray(120))
+                            .style(LineStyle::dotted_loose()),
+                    );
+                }
+            });
+    }
+
+    fn series_plot(&self, ui: &mut Ui, id: &str, name: &str, height: f32, f: fn(&Sample) -> f64) {
+        let pts: Vec<[f64; 2]> = self
+            .shown_series()
+            .map(|(_, s)| s.iter().map(|s| [s.sliding_distance * 1e3, f(s)]).collect())
+            .unwrap_or_default();
+        Plot::new(id.to_string())
+            .height(height)
+            .x_axis_label("sliding distance (mm)")
+            .y_axis_label(name)
+            .include_y(0.0)
+            .show(ui, |pu| {
+                pu.line(Line::new(name.to_string(), PlotPoints::new(pts)).color(Color32::LIGHT_BLUE));
+            });
+    }
+
+    /// The tables behind these plots.
+    pub fn tables(&self) -> Vec<Table> {
+        let mut out = Vec::new();
+        let mut mu = Table::new(
+            "mu_v",
+            &[
+                "velocity_m_per_s",
+                "pressure_pa",
+                "mu_hys",
+                "mu_adh",
+                "mu_total",
+                "contact_area_ratio",
+                "mu_energy",
+                "wall_seconds",
+            ],
+        );
+        for p in &self.points {
+            mu.push(vec![
+                p.velocity,
+                p.pressure,
+                p.mu_hys,
+                p.mu_adh,
+                p.mu_total,
+                p.contact_area_ratio,
+                p.mu_energy,
+                p.wall_seconds,
+            ]);
+        }
+        out.push(mu);
+        if !self.theory.is_empty() {
+            let mut t = Table::new(
+                "theory",
+                &[
+                    "velocity_m_per_s",
+                    "mu_persson_1d",
+                    "area_persson_1d",
+                    "mu_persson_2d",
+                    "area_persson_2d",
+                    "mu_exact",
+                ],
+            );
+            for p in &self.theory {
+                t.push(vec![
+                    p.velocity,
+                    p.mu_persson_1d,
+                    p.area_persson_1d,
+                    p.mu_persson_2d,
+                    p.area_persson_2d,
+                    p.mu_exact.unwrap_or(f64::NAN),
+                ]);
+            }
+            out.push(t);
+        }
+        if let Some((_, s)) = self.shown_series() {
+            let mut t = Table::new(
+                "timeseries",
+                &["time_s", "sliding_distance_m", "fx_n_per_m", "fz_n_per_m", "mu", "contact_area_ratio"],
+            );
+            for s in s {
+                t.push(vec![s.time, s.sliding_distance, s.fx, s.fz, s.mu, s.area]);
+            }
+            out.push(t);
+        }
+        let shown = self
+            .shown
+            .and_then(|i| self.points.iter().find(|p| p.index == i))
+            .or(self.points.last());
+        if let Some(p) = shown {
+            let mut t = Table::new("pressure", &["x_m", "pressure_pa"]);
+            for (x, pr) in &p.pressure_field {
+                t.push(vec![*x, *pr]);
+            }
+            out.push(t);
+        }
+        for (k, run) in self.history.iter().enumerate() {
+            let mut t = Table::new(
+                &format!("comparison_{}", k + 1),
+                &["velocity_m_per_s", "mu_hys", "mu_adh", "mu_total", "contact_area_ratio"],
+            );
+            for p in &run.points {
+                t.push(vec![p.velocity, p.mu_hys, p.mu_adh, p.mu_total, p.contact_area_ratio]);
+            }
+            out.push(t);
+        }
+        out
+    }
+}
+
+/// The micro view of a finished point, from the solver's fields.
+fn micro_view_of(p: &VelocityResult, _scene: Option<&Scene>) -> Option<MicroView> {
+    let f = p.fields.as_ref()?;
+    Some(MicroView::from_result(f))
+}

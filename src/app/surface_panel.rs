@@ -1,0 +1,711 @@
+//! Surface panel: where the profile comes from (bundled sample, file, sinusoid, generator),
+//! window and sign, statistics, the profile, its PSD with draggable cut-offs, and each scale.
+//!
+//! Everything shown is computed by [`crate::surface`] from the validated scene's profile; the
+//! panel caches it per scene generation so a frame only draws.
+
+use eframe::egui;
+use std::path::{Path, PathBuf};
+
+use egui::{Color32, RichText, Ui};
+use egui_plot::{Legend, Line, Plot, PlotPoints, VLine};
+
+use super::PanelOutput;
+use super::export::Table;
+use super::files::FileTarget;
+use super::teaching::surface_of;
+use super::widgets::{ERROR_COLOR, NumField, format_number, heading, log_xy_plot};
+use crate::scene::{Scene, SceneFile, SurfaceKind};
+use crate::surface::{self, Profile, Psd};
+
+/// Most points drawn per profile curve; longer profiles are shown as a min/max envelope.
+const MAX_DRAWN: usize = 4000;
+
+/// Source choice in the panel.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Source {
+    Sample,
+    File,
+    Sinusoid,
+    SelfAffine,
+}
+
+/// Derived views of one scene generation.
+struct Derived {
+    generation: u64,
+    report: Result<surface::SurfaceReport, String>,
+    psd: Psd,
+    scales: Result<Vec<Profile>, String>,
+}
+
+pub struct SurfacePanel {
+    pub source: Source,
+    /// Path typed or chosen for a file profile.
+    pub path_text: String,
+    pub amplitude: NumField,
+    pub wavelength: NumField,
+    pub hurst: NumField,
+    pub rms: NumField,
+    pub length: NumField,
+    pub points: NumField,
+    pub roll_off: NumField,
+    pub seed: NumField,
+    pub use_window: bool,
+    pub window_start: NumField,
+    pub window_length: NumField,
+    pub cutoffs: Vec<NumField>,
+    pub use_shortest: bool,
+    pub shortest: NumField,
+    /// Scale shown in the per-scale plot (index into the split, coarsest first).
+    pub scale_shown: usize,
+    /// Cut-off line being dragged in the PSD plot: index into `cutoffs`, or `usize::MAX` for
+    /// lambda_min.
+    dragging: Option<usize>,
+    /// Screen x of each draggable PSD line last frame (cut-offs in order, then lambda_min), for
+    /// tests that drag them.
+    pub line_screen: Vec<(usize, egui::Pos2)>,
+    derived: Option<Derived>,
+}
+
+fn len_field(label: &'static str, unit: &'static str, scale: f64, v: f64) -> NumField {
+    NumField::new(label, unit, scale, (1e-9, 10.0), v)
+}
+
+/// Bundled sample profiles: `sample_surfaces/*` beside the crate (or the working directory).
+pub fn bundled_samples() -> Vec<PathBuf> {
+    let mut dirs = vec![PathBuf::from(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/sample_surfaces"
+    ))];
+    dirs.push(PathBuf::from("sample_surfaces"));
+    for d in dirs {
+        if let Ok(rd) = std::fs::read_dir(&d) {
+            let mut v: Vec<PathBuf> = rd
+                .filter_map(|e| e.ok().map(|e| e.path()))
+                .filter(|p| {
+                    p.extension()
+                        .and_then(|e| e.to_str())
+                        .is_some_and(|e| matches!(e, "csv" | "dat" | "txt"))
+                })
+                .collect();
+            v.sort();
+            if !v.is_empty() {
+                return v;
+            }
+        }
+    }
+    Vec::new()
+}
+
+impl SurfacePanel {
+    pub fn new(doc: &SceneFile) -> Self {
+        let s = &doc.surface;
+        let samples = bundled_samples();
+        let source = match s.kind {
+            SurfaceKind::Sinusoid => Source::Sinusoid,
+            SurfaceKind::SelfAffine => Source::SelfAffine,
+            SurfaceKind::File => {
+                let p = s.path.clone().unwrap_or_default();
+                if samples.iter().any(|x| x.to_string_lossy() == p) {
+                    Source::Sample
+                } else {
+                    Source::File
+                }
+            }
+        };
+        let w = s.window.clone().unwrap_or_default();
+        let cutoffs = doc
+            .scales
+            .cutoffs
+            .iter()
+            .map(|&c| len_field("Cut-off wavelength", "mm", 1e-3, c))
+            .collect();
+        SurfacePanel {
+            source,
+            path_text: s.path.clone().unwrap_or_default(),
+            amplitude: len_field("Amplitude h0", "µm", 1e-6, s.amplitude.unwrap_or(10e-6)),
+            wavelength: len_field("Wavelength λ", "mm", 1e-3, s.wavelength.unwrap_or(1e-3)),
+            hurst: NumField::new("Hurst exponent H", "", 1.0, (0.0, 1.0), s.hurst.unwrap_or(0.8)),
+            rms: len_field("rms height Rq", "µm", 1e-6, s.rms.unwrap_or(20e-6)),
+            length: len_field("Length", "mm", 1e-3, s.length.unwrap_or(4e-3)),
+            points: NumField::new(
+                "Points",
+                "",
+                1.0,
+                (16.0, 4194304.0),
+                s.points.unwrap_or(512) as f64,
+            ),
+            roll_off: len_field("Roll-off wavelength", "mm", 1e-3, s.roll_off.unwrap_or(1e-3)),
+            seed: NumField::new("Seed", "", 1.0, (0.0, 1e15), s.seed.unwrap_or(1) as f64),
+            use_window: s.window.is_some(),
+            window_start: NumField::new(
+                "Window start",
+                "mm",
+                1e-3,
+                (0.0, 1e3),
+                w.first().copied().unwrap_or(0.0),
+            ),
+            window_length: len_field(
+                "Window length",
+                "mm",
+                1e-3,
+                w.get(1).copied().unwrap_or(0.1),
+            ),
+            cutoffs,
+            use_shortest: doc.scales.shortest_wavelength.is_some(),
+            shortest: len_field(
+                "Shortest wavelength λmin",
+                "µm",
+                1e-6,
+                doc.scales.shortest_wavelength.unwrap_or(100e-6),
+            ),
+            scale_shown: 0,
+            dragging: None,
+            line_screen: Vec::new(),
+            derived: None,
+        }
+    }
+
+    /// The first invalid field shown for the current source.
+    pub fn field_error(&self) -> Option<String> {
+        let mut fields: Vec<&NumField> = match self.source {
+            Source::Sinusoid => vec![&self.amplitude, &self.wavelength],
+            Source::SelfAffine => vec![
+                &self.hurst,
+                &self.rms,
+                &self.length,
+                &self.points,
+                &self.roll_off,
+                &self.seed,
+            ],
+            Source::File | Source::Sample => {
+                if self.use_window {
+                    vec![&self.window_start, &self.window_length]
+                } else {
+                    vec![]
+                }
+            }
+        };
+        fields.extend(self.cutoffs.iter());
+        if self.use_shortest {
+            fields.push(&self.shortest);
+        }
+        fields.iter().find_map(|f| f.error().map(str::to_string))
+    }
+
+    /// Load a profile file: the library's loader reads it first, so a bad file is refused with
+    /// its message and the document keeps its current surface.
+    pub fn load_file(&mut self, doc: &mut SceneFile, path: &Path) -> Result<(), String> {
+        let opts = surface::LoadOptions {
+            invert: doc.surface.invert.unwrap_or(false),
+            ..Default::default()
+        };
+        surface::load_profile(path, &opts).map_err(|e| e.to_string())?;
+        let invert = doc.surface.invert.filter(|&i| i);
+        doc.surface = crate::scene::SurfaceFile {
+            path: Some(path.to_string_lossy().into_owned()),
+            invert,
+            ..surface_of(SurfaceKind::File)
+        };
+        self.path_text = path.to_string_lossy().into_owned();
+        self.use_window = false;
+        if self.source != Source::Sample {
+            self.source = Source::File;
+        }
+        Ok(())
+    }
+
+    fn derived(&mut self, scene: &Scene, generation: u64) -> &Derived {
+        if self.derived.as_ref().is_none_or(|d| d.generation != generation) {
+            let p = &scene.profile;
+            let cut = &scene.scales.cutoffs;
+            let report = surface::surface_report(p, cut, scene.scales.shortest_wavelength)
+                .map_err(|e| e.to_string());
+            let psd = surface::psd(p);
+            let scales = surface::split_scales(p, cut).map_err(|e| e.to_string());
+            self.derived = Some(Derived {
+                generation,
+                report,
+                psd,
+                scales,
+            });
+        }
+        self.derived.as_ref().expect("just set")
+    }
+
+    /// Write the source fields into the document.
+    fn apply_source(&self, doc: &mut SceneFile) {
+        let s = &mut doc.surface;
+        match self.source {
+            Source::Sinusoid => {
+                if let (Some(a), Some(l)) = (self.amplitude.value(), self.wavelength.value()) {
+                    *s = crate::scene::SurfaceFile {
+                        amplitude: Some(a),
+                        wavelength: Some(l),
+                        ..surface_of(SurfaceKind::Sinusoid)
+                    };
+                }
+            }
+            Source::SelfAffine => {
+                if let (Some(h), Some(r), Some(l), Some(n), Some(ro), Some(seed)) = (
+                    self.hurst.value(),
+                    self.rms.value(),
+                    self.length.value(),
+                    self.points.value(),
+                    self.roll_off.value(),
+                    self.seed.value(),
+                ) {
+                    *s = crate::scene::SurfaceFile {
+                        hurst: Some(h),
+                        rms: Some(r),
+                        length: Some(l),
+                        points: Some(n as usize),
+                        roll_off: Some(ro),
+                        seed: Some(seed as u64),
+                        ..surface_of(SurfaceKind::SelfAffine)
+                    };
+                }
+            }
+            Source::File | Source::Sample => {
+                if s.kind == SurfaceKind::File {
+                    s.window = if self.use_window {
+                        match (self.window_start.value(), self.window_length.value()) {
+                            (Some(a), Some(b)) => Some(vec![a, b]),
+                            _ => s.window.clone(),
+                        }
+                    } else {
+                        None
+                    };
+                }
+            }
+        }
+    }
+
+    fn apply_scales(&self, doc: &mut SceneFile) {
+        let cut: Option<Vec<f64>> = self.cutoffs.iter().map(|f| f.value()).collect();
+        if let Some(mut c) = cut {
+            c.sort_by(|a, b| b.total_cmp(a));
+            doc.scales.cutoffs = c;
+        }
+        doc.scales.shortest_wavelength = if self.use_shortest {
+            self.shortest.value().or(doc.scales.shortest_wavelength)
+        } else {
+            None
+        };
+    }
+
+    pub fn ui(
+        &mut self,
+        ui: &mut Ui,
+        doc: &mut SceneFile,
+        scene: Option<&Scene>,
+        generation: u64,
+    ) -> PanelOutput {
+        let mut out = PanelOutput::default();
+        heading(ui, "Profile source");
+        let before = self.source;
+        ui.horizontal(|ui| {
+            ui.radio_value(&mut self.source, Source::Sample, "Bundled sample");
+            ui.radio_value(&mut self.source, Source::File, "Profile file");
+            ui.radio_value(&mut self.source, Source::Sinusoid, "Sinusoid");
+            ui.radio_value(&mut self.source, Source::SelfAffine, "Self-affine");
+        });
+        let mut changed = self.source != before
+            && matches!(self.source, Source::Sinusoid | Source::SelfAffine);
+        match self.source {
+            Source::Sample => {
+                let samples = bundled_samples();
+                if samples.is_empty() {
+                    ui.colored_label(ERROR_COLOR, "no bundled samples found (sample_surfaces/)");
+                }
+                let current = doc.surface.path.clone().unwrap_or_default();
+                let shown = Path::new(&current)
+                    .file_name()
+                    .map(|f| f.to_string_lossy().into_owned())
+                    .unwrap_or_else(|| "choose…".into());
+                let mut chosen = None;
+                egui::ComboBox::from_label("Sample")
+                    .selected_text(shown)
+                    .show_ui(ui, |ui| {
+                        for p in &samples {
+                            let name = p.file_name().unwrap_or_default().to_string_lossy();
+                            if ui
+                                .selectable_label(p.to_string_lossy() == current, name)
+                                .clicked()
+                            {
+                                chosen = Some(p.clone());
+                            }
+                        }
+                    });
+                if let Some(p) = chosen {
+                    match self.load_file(doc, &p) {
+                        Ok(()) => changed = true,
+                        Err(e) => out.error = Some(e),
+                    }
+                }
+            }
+            Source::File => {
+                ui.horizontal(|ui| {
+                    let l = ui.label("Path");
+                    ui.add(egui::TextEdit::singleline(&mut self.path_text).desired_width(220.0))
+                        .labelled_by(l.id);
+                    if ui.button("Load").clicked() {
+                        let p = PathBuf::from(self.path_text.trim());
+                        match self.load_file(doc, &p) {
+                            Ok(()) => changed = true,
+                            Err(e) => out.error = Some(e),
+                        }
+                    }
+                    if ui.button("Browse…").clicked() {
+                        out.request = Some(FileTarget::Profile);
+                    }
+                });
+            }
+            Source::Sinusoid => {
+                changed |= self.amplitude.ui(ui);
+                changed |= self.wavelength.ui(ui);
+            }
+            Source::SelfAffine => {
+                for f in [
+                    &mut self.hurst,
+                    &mut self.rms,
+                    &mut self.length,
+                    &mut self.points,
+                    &mut self.roll_off,
+                    &mut self.seed,
+                ] {
+                    changed |= f.ui(ui);
+                }
+            }
+        }
+        if matches!(self.source, Source::File | Source::Sample)
+            && doc.surface.kind == SurfaceKind::File
+        {
+            let mut inv = doc.surface.invert.unwrap_or(false);
+            if ui
+                .checkbox(&mut inv, "Invert heights (file gives depth)")
+                .changed()
+            {
+                doc.surface.invert = inv.then_some(true);
+                changed = true;
+            }
+            changed |= ui
+                .checkbox(&mut self.use_window, "Use a window of the record")
+                .changed();
+            if self.use_window {
+                changed |= self.window_start.ui(ui);
+                changed |= self.window_length.ui(ui);
+            }
+        }
+        if changed {
+            self.apply_source(doc);
+            out.changed = true;
+        }
+
+        heading(ui, "Scales");
+        let mut scales_changed = false;
+        let mut remove = None;
+        for (i, f) in self.cutoffs.iter_mut().enumerate() {
+            ui.horizontal(|ui| {
+                scales_changed |= f.ui(ui);
+                if ui.small_button("Remove").on_hover_text("remove this cut-off").clicked() {
+                    remove = Some(i);
+                }
+            });
+        }
+        if let Some(i) = remove {
+            self.cutoffs.remove(i);
+            scales_changed = true;
+        }
+        if ui.button("Add cut-off").clicked() {
+            let len = scene.map_or(1e-3, |s| s.profile.len());
+            let smallest = self
+                .cutoffs
+                .iter()
+                .filter_map(|f| f.value())
+                .fold(len, f64::min);
+            self.cutoffs
+                .push(len_field("Cut-off wavelength", "mm", 1e-3, smallest / 4.0));
+            scales_changed = true;
+        }
+        scales_changed |= ui
+            .checkbox(&mut self.use_shortest, "Set the shortest wavelength kept")
+            .on_hover_text("lambda_min: shorter wavelengths are sensor noise; default a few steps")
+            .changed();
+        if self.use_shortest {
+            scales_changed |= self.shortest.ui(ui);
+        }
+        if scales_changed {
+            self.apply_scales(doc);
+            out.changed = true;
+        }
+
+        let Some(scene) = scene else {
+            ui.colored_label(ERROR_COLOR, "the scene is invalid: see the tool bar");
+            return out;
+        };
+        self.views(ui, doc, scene, generation, &mut out);
+        out
+    }
+
+    fn views(
+        &mut self,
+        ui: &mut Ui,
+        doc: &mut SceneFile,
+        scene: &Scene,
+        generation: u64,
+        out: &mut PanelOutput,
+    ) {
+        let p = scene.profile.clone();
+        let d = self.derived(scene, generation);
+        heading(ui, "Statistics");
+        match &d.report {
+            Ok(r) => stats_grid(ui, r),
+            Err(e) => {
+                ui.colored_label(ERROR_COLOR, e);
+            }
+        }
+        let n_scales = d.scales.as_ref().map_or(0, |s| s.len());
+        let scales = d.scales.clone();
+        let psd = d.psd.clone();
+
+        ui.horizontal(|ui| {
+            heading(ui, "Profile");
+            super::export_button(ui, "profile", &mut out.export);
+        });
+        Plot::new("profile_plot")
+            .height(150.0)
+            .x_axis_label("x (mm)")
+            .y_axis_label("z (µm)")
+            .show(ui, |pu| {
+                pu.line(Line::new("profile", profile_points(&p)).color(Color32::LIGHT_BLUE));
+            });
+
+        ui.horizontal(|ui| {
+            heading(ui, "PSD C1(q)");
+            super::export_button(ui, "psd", &mut out.export);
+        });
+        ui.label(
+            RichText::new("drag the dashed lines: cut-offs (orange), λmin (red)")
+                .small()
+                .italics(),
+        );
+        self.psd_plot(ui, doc, scene, &psd, out);
+
+        if n_scales > 1 {
+            ui.horizontal(|ui| {
+                heading(ui, "Scale profiles");
+                egui::ComboBox::from_id_salt("scale_shown")
+                    .selected_text(format!("scale {}", n_scales - self.scale_shown.min(n_scales - 1)))
+                    .show_ui(ui, |ui| {
+                        for i in 0..n_scales {
+                            ui.selectable_value(&mut self.scale_shown, i, format!("scale {}", n_scales - i));
+                        }
+                    });
+                super::export_button(ui, "scales", &mut out.export);
+            });
+        }
+        match &scales {
+            Ok(s) if s.len() > 1 => {
+                let i = self.scale_shown.min(s.len() - 1);
+                Plot::new("scale_plot")
+                    .height(130.0)
+                    .x_axis_label("x (mm)")
+                    .y_axis_label("z (µm)")
+                    .legend(Legend::default())
+                    .show(ui, |pu| {
+                        pu.line(
+                            Line::new("whole profile", profile_points(&p))
+                                .color(Color32::from_gray(110)),
+                        );
+                        pu.line(
+                            Line::new(format!("scale {}", s.len() - i), profile_points(&s[i]))
+                                .color(Color32::GOLD),
+                        );
+                    });
+            }
+            Ok(_) => {}
+            Err(e) => {
+                ui.colored_label(ERROR_COLOR, e);
+            }
+        }
+    }
+
+    fn psd_plot(
+        &mut self,
+        ui: &mut Ui,
+        doc: &mut SceneFile,
+        scene: &Scene,
+        psd: &Psd,
+        out: &mut PanelOutput,
+    ) {
+        let pts: Vec<[f64; 2]> = psd
+            .q
+            .iter()
+            .zip(&psd.c1)
+            .filter(|(q, c)| **q > 0.0 && **c > 0.0)
+            .map(|(q, c)| [q.log10(), c.log10()])
+            .collect();
+        // Lines: (index, log10 q) with usize::MAX for lambda_min.
+        let mut lines: Vec<(usize, f64)> = self
+            .cutoffs
+            .iter()
+            .enumerate()
+            .filter_map(|(i, f)| f.value().map(|l| (i, (2.0 * std::f64::consts::PI / l).log10())))
+            .collect();
+        let lmin = scene
+            .scales
+            .shortest_wavelength
+            .unwrap_or_else(|| surface::default_shortest_wavelength(scene.profile.dx));
+        lines.push((usize::MAX, (2.0 * std::f64::consts::PI / lmin).log10()));
+
+        let dragging = self.dragging;
+        let resp = log_xy_plot("psd_plot")
+            .height(170.0)
+            .x_axis_label("q (rad/m)")
+            .y_axis_label("C1 (m³)")
+            .allow_drag(false)
+            .show(ui, |pu| {
+                pu.line(Line::new("C1(q)", PlotPoints::new(pts)).color(Color32::LIGHT_GREEN));
+                for (i, x) in &lines {
+                    let (name, color) = if *i == usize::MAX {
+                        ("λmin".to_string(), Color32::RED)
+                    } else {
+                        (format!("cut-off {}", i + 1), Color32::ORANGE)
+                    };
+                    let w = if dragging == Some(*i) { 3.0 } else { 1.5 };
+                    pu.vline(
+                        VLine::new(name, *x)
+                            .color(color)
+                            .width(w)
+                            .style(egui_plot::LineStyle::dashed_loose()),
+                    );
+                }
+                pu.pointer_coordinate()
+            });
+        let r = &resp.response;
+        let tf = &resp.transform;
+        self.line_screen = lines
+            .iter()
+            .map(|(i, x)| {
+                let pos = tf.position_from_point(&egui_plot::PlotPoint::new(*x, tf.bounds().center().y));
+                (*i, pos)
+            })
+            .collect();
+        if r.drag_started()
+            && let Some(pos) = ui.input(|i| i.pointer.press_origin())
+        {
+            self.dragging = self
+                .line_screen
+                .iter()
+                .map(|(i, p)| (*i, (p.x - pos.x).abs()))
+                .filter(|(_, d)| *d < 10.0)
+                .min_by(|a, b| a.1.total_cmp(&b.1))
+                .map(|(i, _)| i);
+        }
+        if let Some(i) = self.dragging {
+            if let Some(coord) = resp.inner {
+                let lambda = 2.0 * std::f64::consts::PI / 10f64.powf(coord.x);
+                if i == usize::MAX {
+                    self.use_shortest = true;
+                    self.shortest.set_si(lambda);
+                } else if let Some(f) = self.cutoffs.get_mut(i) {
+                    f.set_si(lambda);
+                }
+            }
+            if r.drag_stopped() || !r.dragged() {
+                self.dragging = None;
+                self.apply_scales(doc);
+                out.changed = true;
+            }
+        }
+    }
+
+    /// The tables behind this panel's plots.
+    pub fn tables(&self, scene: &Scene) -> Vec<Table> {
+        let p = &scene.profile;
+        let mut prof = Table::new("profile", &["x_m", "z_m"]);
+        for (i, z) in p.z.iter().enumerate() {
+            prof.push(vec![p.x0 + i as f64 * p.dx, *z]);
+        }
+        let mut out = vec![prof];
+        if let Some(d) = &self.derived {
+            let mut psd = Table::new("psd", &["q_rad_per_m", "c1_m3"]);
+            for (q, c) in d.psd.q.iter().zip(&d.psd.c1) {
+                psd.push(vec![*q, *c]);
+            }
+            out.push(psd);
+            if let Ok(s) = &d.scales
+                && s.len() > 1
+            {
+                let mut header = vec!["x_m".to_string()];
+                header.extend((0..s.len()).map(|i| format!("z_scale{}_m", s.len() - i)));
+                let mut t = Table {
+                    name: "scales".into(),
+                    header,
+                    rows: Vec::new(),
+                };
+                for i in 0..p.points() {
+                    let mut row = vec![p.x0 + i as f64 * p.dx];
+                    row.extend(s.iter().map(|sp| sp.z.get(i).copied().unwrap_or(f64::NAN)));
+                    t.rows.push(row);
+                }
+                out.push(t);
+            }
+        }
+        out
+    }
+}
+
+/// A profile as plot points in mm / µm, decimated to a min/max envelope past [`MAX_DRAWN`].
+fn profile_points(p: &Profile) -> PlotPoints<'static> {
+    let n = p.points();
+    let x = |i: usize| (p.x0 + i as f64 * p.dx) * 1e3;
+    if n <= MAX_DRAWN {
+        return PlotPoints::new((0..n).map(|i| [x(i), p.z[i] * 1e6]).collect());
+    }
+    let bins = MAX_DRAWN / 2;
+    let mut v = Vec::with_capacity(2 * bins);
+    for b in 0..bins {
+        let (a, e) = (b * n / bins, ((b + 1) * n / bins).max(b * n / bins + 1));
+        let (mut lo, mut hi) = ((a, p.z[a]), (a, p.z[a]));
+        for i in a..e.min(n) {
+            if p.z[i] < lo.1 {
+                lo = (i, p.z[i]);
+            }
+            if p.z[i] > hi.1 {
+                hi = (i, p.z[i]);
+            }
+        }
+        let (first, second) = if lo.0 <= hi.0 { (lo, hi) } else { (hi, lo) };
+        v.push([x(first.0), first.1 * 1e6]);
+        v.push([x(second.0), second.1 * 1e6]);
+    }
+    PlotPoints::new(v)
+}
+
+fn stats_grid(ui: &mut Ui, r: &surface::SurfaceReport) {
+    egui::Grid::new("stats").num_columns(4).striped(true).show(ui, |ui| {
+        let um = |v: f64| format!("{} µm", format_number(v * 1e6));
+        ui.label("points");
+        ui.label(r.points.to_string());
+        ui.label("step dx");
+        ui.label(um(r.spacing));
+        ui.end_row();
+        ui.label("length");
+        ui.label(format!("{} mm", format_number(r.length * 1e3)));
+        ui.label("dropouts filled");
+        ui.label(r.dropouts.to_string());
+        ui.end_row();
+        ui.label("Rq");
+        ui.label(um(r.rq));
+        ui.label("Ra");
+        ui.label(um(r.ra));
+        ui.end_row();
+        ui.label("Rz");
+        ui.label(um(r.rz));
+        ui.label("rms slope");
+        ui.label(format_number(r.rms_slope));
+        ui.end_row();
+    });
+}

@@ -1,0 +1,217 @@
+//! Small shared widgets: validated number fields with units, log-axis helpers, colour maps.
+
+use eframe::egui;
+use egui::{Color32, RichText, Ui};
+use egui_plot::{GridMark, Plot};
+
+/// Colour of validation and error messages.
+pub const ERROR_COLOR: Color32 = Color32::from_rgb(220, 60, 50);
+
+/// A number the user types, shown in a display unit, stored in SI.
+///
+/// The field keeps the text as typed; `value()` is `Some` only while the text parses and lies in
+/// `[min, max]`. The message under the field says what is wrong, with the unit.
+#[derive(Debug, Clone)]
+pub struct NumField {
+    /// Label shown before the field; also its accessibility label.
+    pub label: &'static str,
+    /// Unit shown after the field (the display unit).
+    pub unit: &'static str,
+    /// SI value of one display unit (e.g. 1e3 for kPa, 1e-3 for mm, 1 for m/s).
+    pub scale: f64,
+    /// Allowed SI range, inclusive.
+    pub min: f64,
+    pub max: f64,
+    pub text: String,
+    error: Option<String>,
+}
+
+impl NumField {
+    pub fn new(
+        label: &'static str,
+        unit: &'static str,
+        scale: f64,
+        range: (f64, f64),
+        si: f64,
+    ) -> Self {
+        let mut f = NumField {
+            label,
+            unit,
+            scale,
+            min: range.0,
+            max: range.1,
+            text: String::new(),
+            error: None,
+        };
+        f.set_si(si);
+        f
+    }
+
+    /// Set the SI value (rewrites the text).
+    pub fn set_si(&mut self, si: f64) {
+        self.text = format_number(si / self.scale);
+        self.validate();
+    }
+
+    /// The SI value, when the text is valid.
+    pub fn value(&self) -> Option<f64> {
+        if self.error.is_some() {
+            None
+        } else {
+            parse_number(&self.text).map(|v| v * self.scale)
+        }
+    }
+
+    pub fn error(&self) -> Option<&str> {
+        self.error.as_deref()
+    }
+
+    fn validate(&mut self) {
+        self.error = match parse_number(&self.text) {
+            None => Some(format!(
+                "{}: '{}' is not a number (in {})",
+                self.label,
+                self.text.trim(),
+                self.unit
+            )),
+            Some(v) => {
+                let si = v * self.scale;
+                if si < self.min || si > self.max {
+                    Some(format!(
+                        "{}: must be between {} and {} {}, got {}",
+                        self.label,
+                        format_number(self.min / self.scale),
+                        format_number(self.max / self.scale),
+                        self.unit,
+                        self.text.trim()
+                    ))
+                } else {
+                    None
+                }
+            }
+        };
+    }
+
+    /// Show label, text box, unit and (if any) the message; returns true when the value changed.
+    pub fn ui(&mut self, ui: &mut Ui) -> bool {
+        let mut changed = false;
+        ui.horizontal(|ui| {
+            let label = ui.label(self.label);
+            let edit = egui::TextEdit::singleline(&mut self.text).desired_width(80.0);
+            let r = ui.add(edit).labelled_by(label.id);
+            ui.label(self.unit);
+            if r.changed() {
+                self.validate();
+                changed = true;
+            }
+        });
+        if let Some(e) = &self.error {
+            ui.label(RichText::new(e).color(ERROR_COLOR).small());
+        }
+        changed
+    }
+}
+
+/// Parse a number as typed: accepts `1e-3`, `0.001`, surrounding blanks, a decimal comma.
+pub fn parse_number(text: &str) -> Option<f64> {
+    let t = text.trim().replace(',', ".");
+    t.parse::<f64>().ok().filter(|v| v.is_finite())
+}
+
+/// A compact, round-trippable number for display.
+pub fn format_number(v: f64) -> String {
+    if v == 0.0 {
+        return "0".into();
+    }
+    let a = v.abs();
+    if (1e-3..1e5).contains(&a) {
+        let s = format!("{v:.6}");
+        let s = s.trim_end_matches('0').trim_end_matches('.');
+        s.to_string()
+    } else {
+        format!("{v:e}")
+    }
+}
+
+/// Format a log10 axis mark as the number it stands for (`1e-3`, `0.01`, `100`).
+pub fn log_axis_label(mark: GridMark) -> String {
+    let v = mark.value;
+    if (v - v.round()).abs() < 1e-9 {
+        let e = v.round() as i32;
+        if (-2..=3).contains(&e) {
+            format_number(10f64.powi(e))
+        } else {
+            format!("1e{e}")
+        }
+    } else {
+        String::new()
+    }
+}
+
+/// A plot whose x axis shows log10 values as decades.
+pub fn log_x_plot(id: &str) -> Plot<'static> {
+    Plot::new(id.to_string())
+        .x_grid_spacer(egui_plot::log_grid_spacer(10))
+        .x_axis_formatter(|m, _| log_axis_label(m))
+}
+
+/// A plot whose x and y axes both show log10 values as decades.
+pub fn log_xy_plot(id: &str) -> Plot<'static> {
+    log_x_plot(id)
+        .y_grid_spacer(egui_plot::log_grid_spacer(10))
+        .y_axis_formatter(|m, _| log_axis_label(m))
+}
+
+/// Viridis-like perceptual colour map, `t` in [0, 1].
+pub fn colormap(t: f64) -> Color32 {
+    // Five control points of viridis, linearly interpolated.
+    const C: [[f32; 3]; 5] = [
+        [68.0, 1.0, 84.0],
+        [59.0, 82.0, 139.0],
+        [33.0, 145.0, 140.0],
+        [94.0, 201.0, 98.0],
+        [253.0, 231.0, 37.0],
+    ];
+    let t = if t.is_finite() { t.clamp(0.0, 1.0) } else { 0.0 } as f32 * 4.0;
+    let i = (t.floor() as usize).min(3);
+    let f = t - i as f32;
+    let c = |k: usize| C[i][k] + (C[i + 1][k] - C[i][k]) * f;
+    Color32::from_rgb(c(0) as u8, c(1) as u8, c(2) as u8)
+}
+
+/// A headline with a tooltip.
+pub fn heading(ui: &mut Ui, text: &str) {
+    ui.add_space(4.0);
+    ui.label(RichText::new(text).strong());
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn number_parsing_and_range() {
+        let mut f = NumField::new("Pressure p0", "kPa", 1e3, (1.0, 1e8), 2e5);
+        assert_eq!(f.text, "200");
+        assert_eq!(f.value(), Some(2e5));
+        f.text = "abc".into();
+        f.validate();
+        assert!(f.value().is_none());
+        assert!(f.error().unwrap().contains("kPa"));
+        f.text = "-5".into();
+        f.validate();
+        assert!(f.error().unwrap().contains("between"));
+        f.text = " 1,5e2 ".into();
+        f.validate();
+        assert_eq!(f.value(), Some(1.5e5));
+    }
+
+    #[test]
+    fn format_round_trips() {
+        for v in [1e-9, 3.5e-6, 0.25, 1.0, 42.0, 123456.0, -2e7] {
+            let s = format_number(v);
+            let back: f64 = s.parse().unwrap();
+            assert!((back - v).abs() <= 1e-6 * v.abs(), "{v} -> {s}");
+        }
+    }
+}

@@ -1,0 +1,289 @@
+//! The background solver thread.
+//!
+//! The UI never blocks on physics: a run is a job on its own thread that reports what happens as
+//! [`WorkerMsg`] values over a crossbeam channel and calls `ctx.request_repaint()` after each send,
+//! so the UI wakes up, drains the channel with `try_recv` once per frame and repaints. Cancellation
+//! is an `Arc<AtomicBool>` that the job (and the solver it calls) checks between steps; the flag is
+//! also checked by [`Reporter::send`], so a job that only reports still stops at its next message.
+
+use eframe::egui;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::thread::JoinHandle;
+use std::time::Instant;
+
+use crossbeam_channel::{Receiver, Sender, TryRecvError};
+
+use crate::scene::Scene;
+use crate::sweep::{SweepError, SweepEvent};
+
+use crate::solver::Progress;
+use crate::sweep::VelocityResult;
+use crate::theory::TheoryPoint;
+
+/// Everything a run can tell the UI.
+#[derive(Debug, Clone)]
+pub enum WorkerMsg {
+    /// The run started with this many velocity points.
+    Started { points: usize },
+    /// The analytic reference curves of the scene (Persson, exact sinusoid), one per velocity.
+    Theory(Vec<TheoryPoint>),
+    /// Solver progress of one point (`index` into the scene's velocities) on one scale.
+    Progress {
+        index: usize,
+        velocity: f64,
+        scale: usize,
+        progress: Progress,
+    },
+    /// A velocity point finished.
+    PointDone(Box<VelocityResult>),
+    /// All points finished.
+    Finished { wall_seconds: f64 },
+    /// The run stopped on an error (the message names what failed).
+    Failed(String),
+    /// The run stopped because the user cancelled it.
+    Cancelled,
+}
+
+impl WorkerMsg {
+    /// Whether this message ends the run.
+    pub fn is_final(&self) -> bool {
+        matches!(
+            self,
+            WorkerMsg::Finished { .. } | WorkerMsg::Failed(_) | WorkerMsg::Cancelled
+        )
+    }
+}
+
+/// What a job uses to talk to the UI.
+pub struct Reporter {
+    tx: Sender<WorkerMsg>,
+    cancel: Arc<AtomicBool>,
+    wake: Box<dyn Fn() + Send + Sync>,
+}
+
+impl Reporter {
+    /// Send a message and wake the UI. Returns `false` once the run is cancelled or the UI is
+    /// gone, which tells the job to stop.
+    pub fn send(&self, msg: WorkerMsg) -> bool {
+        let delivered = self.tx.send(msg).is_ok();
+        (self.wake)();
+        delivered && !self.cancelled()
+    }
+
+    /// Whether the user asked to stop.
+    pub fn cancelled(&self) -> bool {
+        self.cancel.load(Ordering::Relaxed)
+    }
+
+    /// The shared cancel flag (handed on to the solver so it stops between time steps).
+    pub fn cancel_flag(&self) -> &Arc<AtomicBool> {
+        &self.cancel
+    }
+}
+
+/// Why a job ended early.
+#[derive(Debug, Clone, PartialEq)]
+pub enum JobStop {
+    Cancelled,
+    Failed(String),
+}
+
+/// A running job: the receiving end of its channel and its cancel flag.
+pub struct RunHandle {
+    rx: Receiver<WorkerMsg>,
+    cancel: Arc<AtomicBool>,
+    thread: Option<JoinHandle<()>>,
+    started: Instant,
+    cancel_requested: Option<Instant>,
+    finished: bool,
+}
+
+impl RunHandle {
+    /// Start `job` on a new thread. `wake` is called after every message (the app passes
+    /// `ctx.request_repaint()`). The job's return value becomes the final message: `Ok` gives
+    /// `Finished`, `Err(JobStop::Cancelled)` gives `Cancelled`, `Err(JobStop::Failed)` gives
+    /// `Failed`. A panic inside the job is caught and reported as `Failed`.
+    pub fn spawn<F>(wake: impl Fn() + Send + Sync + 'static, job: F) -> RunHandle
+    where
+        F: FnOnce(&Reporter) -> Result<(), JobStop> + Send + 'static,
+    {
+        let (tx, rx) = crossbeam_channel::unbounded();
+        let cancel = Arc::new(AtomicBool::new(false));
+        let reporter = Reporter {
+            tx,
+            cancel: Arc::clone(&cancel),
+            wake: Box::new(wake),
+        };
+        let started = Instant::now();
+        let thread = std::thread::Builder::new()
+            .name("rfx-solver".into())
+            .spawn(move || {
+                let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                    job(&reporter)
+                }));
+                let last = match outcome {
+                    Ok(Ok(())) => WorkerMsg::Finished {
+                        wall_seconds: started.elapsed().as_secs_f64(),
+                    },
+                    Ok(Err(JobStop::Cancelled)) => WorkerMsg::Cancelled,
+                    Ok(Err(JobStop::Failed(m))) => WorkerMsg::Failed(m),
+                    Err(p) => WorkerMsg::Failed(format!(
+                        "internal error in the solver thread: {}",
+                        panic_text(&p)
+                    )),
+                };
+                // A cancelled run always ends as Cancelled, whatever the job returned.
+                let last = if reporter.cancelled() && !matches!(last, WorkerMsg::Failed(_)) {
+                    WorkerMsg::Cancelled
+                } else {
+                    last
+                };
+                let _ = reporter.tx.send(last);
+                (reporter.wake)();
+            });
+        match thread {
+            Ok(t) => RunHandle {
+                rx,
+                cancel,
+                thread: Some(t),
+                started,
+                cancel_requested: None,
+                finished: false,
+            },
+            Err(e) => {
+                // No thread: report the failure through a channel of our own.
+                let (tx, rx) = crossbeam_channel::unbounded();
+                let _ = tx.send(WorkerMsg::Failed(format!("cannot start solver thread: {e}")));
+                RunHandle {
+                    rx,
+                    cancel,
+                    thread: None,
+                    started,
+                    cancel_requested: None,
+                    finished: false,
+                }
+            }
+        }
+    }
+
+    /// All messages that arrived since the last call; never blocks.
+    pub fn drain(&mut self) -> Vec<WorkerMsg> {
+        let mut out = Vec::new();
+        loop {
+            match self.rx.try_recv() {
+                Ok(m) => {
+                    if m.is_final() {
+                        self.finished = true;
+                    }
+                    out.push(m);
+                }
+                Err(TryRecvError::Empty) => break,
+                Err(TryRecvError::Disconnected) => {
+                    if !self.finished {
+                        self.finished = true;
+                        out.push(WorkerMsg::Failed(
+                            "the solver thread ended without a result".into(),
+                        ));
+                    }
+                    break;
+                }
+            }
+        }
+        if self.finished
+            && let Some(t) = self.thread.take()
+        {
+            let _ = t.join();
+        }
+        out
+    }
+
+    /// Ask the job to stop; it ends with `Cancelled` at its next check.
+    pub fn cancel(&mut self) {
+        self.cancel.store(true, Ordering::Relaxed);
+        self.cancel_requested.get_or_insert_with(Instant::now);
+    }
+
+    pub fn is_cancel_requested(&self) -> bool {
+        self.cancel_requested.is_some()
+    }
+
+    /// Whether the final message has been drained.
+    pub fn is_finished(&self) -> bool {
+        self.finished
+    }
+
+    /// Seconds since the run started.
+    pub fn elapsed(&self) -> f64 {
+        self.started.elapsed().as_secs_f64()
+    }
+}
+
+impl Drop for RunHandle {
+    fn drop(&mut self) {
+        // A run that is dropped (app closed, new run started) must not keep computing.
+        self.cancel.store(true, Ordering::Relaxed);
+    }
+}
+
+/// Start a run of `scene` on the solver thread: the analytic reference curves first
+/// ([`crate::theory::for_scene`]), then the library's velocity sweep ([`crate::sweep::run_scene`]),
+/// whose events are forwarded as messages.
+///
+/// With `parallel_points == false` the sweep runs in a one-thread rayon pool, so the points finish
+/// in order of the velocity list and the running point's time series is that of a single point;
+/// with `true` it uses the global pool (faster on many cores, points finish out of order).
+pub fn start_run(scene: Scene, parallel_points: bool, ctx: egui::Context) -> RunHandle {
+    RunHandle::spawn(
+        move || ctx.request_repaint(),
+        move |rep| {
+            let theory = crate::theory::for_scene(&scene);
+            if !rep.send(WorkerMsg::Theory(theory)) {
+                return Err(JobStop::Cancelled);
+            }
+            let observer = |e: &SweepEvent| {
+                let msg = match e {
+                    SweepEvent::Started { points } => WorkerMsg::Started { points: *points },
+                    SweepEvent::Progress {
+                        index,
+                        velocity,
+                        scale,
+                        progress,
+                    } => WorkerMsg::Progress {
+                        index: *index,
+                        velocity: *velocity,
+                        scale: *scale,
+                        progress: progress.clone(),
+                    },
+                    SweepEvent::PointDone(r) => WorkerMsg::PointDone(r.clone()),
+                };
+                rep.send(msg);
+            };
+            let sweep = || crate::sweep::run_scene(&scene, None, &observer, rep.cancel_flag());
+            let outcome = if parallel_points {
+                sweep()
+            } else {
+                let pool = rayon::ThreadPoolBuilder::new()
+                    .num_threads(1)
+                    .build()
+                    .map_err(|e| JobStop::Failed(format!("cannot start solver pool: {e}")))?;
+                pool.install(sweep)
+            };
+            match outcome {
+                Ok(_) => Ok(()),
+                Err(SweepError::Cancelled) => Err(JobStop::Cancelled),
+                Err(e) => Err(JobStop::Failed(e.to_string())),
+            }
+        },
+    )
+}
+
+fn panic_text(p: &Box<dyn std::any::Any + Send>) -> String {
+    if let Some(s) = p.downcast_ref::<&str>() {
+        (*s).to_string()
+    } else if let Some(s) = p.downcast_ref::<String>() {
+        s.clone()
+    } else {
+        "unknown panic".into()
+    }
+}
