@@ -9,6 +9,7 @@
 //! the angular frequency `w = q v` (rad/s).
 //!
 //! * [`exact_sinusoid_mu`]: `z = h0 cos(k x)` in full contact, `mu = k^2 h0^2 Im E*(k v)/(4 p0)`.
+//! * [`exact_full_contact_mu`]: a sum of sinusoids (a PSD) in full contact, term by term.
 //! * [`westergaard_area`]: the elastic sinusoid, `A/A0 = (2/pi) arcsin(sqrt(p0/p*))`.
 //! * [`persson`]: Persson's theory, line (1D) and isotropic (2D) forms.
 
@@ -99,6 +100,42 @@ pub fn exact_sinusoid_mu(
     Some(k * k * amplitude * amplitude * e.im / (4.0 * pressure))
 }
 
+/// The exact full-contact friction of a sum of sinusoids given by its line PSD: each mode `k`
+/// (amplitude `h_k = 2 sqrt(C1_k w_k)`, `w_k` the cell width of [`quadrature_weights`]) is an exact
+/// sinusoid, and in full contact the small-strain problem is linear, so
+/// `mu = sum_k q_k^2 h_k^2 Im E*(q_k v) / (4 p0) = sum_k w_k q_k^2 C1_k Im E*(q_k v) / p0`.
+///
+/// The PSD carries no phases, so full contact is only certain when the pressure can nowhere drop
+/// below zero for any phases: `p0 >= sum_k (q_k h_k / 2) |E*(q_k v)|` (sufficient, conservative).
+/// `None` otherwise, or for invalid input.
+pub fn exact_full_contact_mu(
+    psd: &Psd,
+    material: &Material,
+    pressure: f64,
+    velocity: f64,
+    temperature: f64,
+) -> Option<f64> {
+    if psd.q.is_empty()
+        || psd.q.len() != psd.c1.len()
+        || !(pressure.is_finite() && pressure > 0.0)
+        || !(velocity.is_finite() && velocity >= 0.0)
+    {
+        return None;
+    }
+    let w = quadrature_weights(&psd.q);
+    let (mut mu, mut amplitude_sum) = (0.0, 0.0);
+    for ((&q, &c), &wk) in psd.q.iter().zip(&psd.c1).zip(&w) {
+        if !(q.is_finite() && q > 0.0 && c.is_finite() && c >= 0.0) {
+            return None;
+        }
+        let e = material.plane_strain_modulus(q * velocity, temperature);
+        let h = 2.0 * (c * wk).sqrt();
+        amplitude_sum += 0.5 * q * h * e.norm();
+        mu += wk * q * q * c * e.im / pressure;
+    }
+    (amplitude_sum <= pressure && mu.is_finite()).then_some(mu)
+}
+
 /// A sinusoidal roughness `z = amplitude cos(2 pi x / wavelength)` (m), for the exact result.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Sinusoid {
@@ -121,6 +158,10 @@ pub struct TheoryPoint {
     pub area_persson_2d: f64,
     /// Exact full-contact sinusoid result, where the scene is a sinusoid in full contact.
     pub mu_exact: Option<f64>,
+    /// Exact `A/A0` of a sinusoid scene where there is one: 1 in full contact (when `mu_exact` is
+    /// given); Westergaard's elastic result with the relaxed plane-strain modulus `E*(0)` at
+    /// `v = 0` or for an elastic material; `None` for viscoelastic partial contact.
+    pub area_exact: Option<f64>,
 }
 
 /// Persson's 1D and 2D curves (and the exact sinusoid value when `sinusoid` is given) for each
@@ -158,7 +199,88 @@ pub fn theory_curve(
                         temperature,
                     )
                 }),
+                area_exact: sinusoid
+                    .and_then(|s| exact_sinusoid_area(material, s, pressure, v, temperature)),
             })
         })
         .collect()
+}
+
+/// The exact contact area of a sinusoid where one is known (see [`TheoryPoint::area_exact`]).
+fn exact_sinusoid_area(
+    material: &Material,
+    s: Sinusoid,
+    pressure: f64,
+    velocity: f64,
+    temperature: f64,
+) -> Option<f64> {
+    if exact_sinusoid_mu(
+        material,
+        s.amplitude,
+        s.wavelength,
+        pressure,
+        velocity,
+        temperature,
+    )
+    .is_some()
+    {
+        return Some(1.0);
+    }
+    if velocity == 0.0 || material.is_elastic() {
+        let e = material.plane_strain_modulus(0.0, temperature).re;
+        return Some(westergaard_area(e, s.amplitude, s.wavelength, pressure));
+    }
+    None
+}
+
+/// The part of a PSD with `q_min <= q <= q_max` (rad/m; bounds widened by 1e-12 relative so a
+/// grid point on the bound stays).
+pub fn band(psd: &Psd, q_min: f64, q_max: f64) -> Psd {
+    let (lo, hi) = (q_min * (1.0 - 1e-12), q_max * (1.0 + 1e-12));
+    let (q, c1) = psd
+        .q
+        .iter()
+        .zip(&psd.c1)
+        .filter(|(q, _)| **q >= lo && **q <= hi)
+        .map(|(q, c)| (*q, *c))
+        .unzip();
+    Psd { q, c1 }
+}
+
+/// The theory curves of a scene's surface: the PSD of `profile` ([`crate::surface::psd::psd`],
+/// or exactly [`sinusoid_psd`] when `sinusoid` is given), cut at `q1 = 2 pi / shortest_wavelength`
+/// when one is given (pass the `lambda_min` the FE model uses; `None` keeps the PSD up to the
+/// Nyquist wavenumber), then [`theory_curve`] with default [`PerssonOptions`] (`H` estimated).
+pub fn theory_for_profile(
+    profile: &crate::surface::Profile,
+    sinusoid: Option<Sinusoid>,
+    shortest_wavelength: Option<f64>,
+    material: &Material,
+    pressure: f64,
+    temperature: f64,
+    velocities: &[f64],
+) -> Result<Vec<TheoryPoint>, TheoryError> {
+    let full = match sinusoid {
+        Some(s) => sinusoid_psd(s.amplitude, s.wavelength),
+        None => crate::surface::psd::psd(profile),
+    };
+    let psd = match shortest_wavelength {
+        Some(l) if l > 0.0 => band(&full, 0.0, 2.0 * PI / l),
+        _ => full,
+    };
+    if psd.q.is_empty() {
+        return Err(TheoryError::Psd(format!(
+            "has no wavenumber below q1 = 2 pi / {} m",
+            shortest_wavelength.unwrap_or(f64::NAN)
+        )));
+    }
+    theory_curve(
+        &psd,
+        material,
+        pressure,
+        temperature,
+        velocities,
+        sinusoid,
+        &PerssonOptions::default(),
+    )
 }
