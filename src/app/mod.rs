@@ -513,12 +513,14 @@ impl RfxApp {
             ui.separator();
             match &self.scene {
                 Ok(s) => {
+                    let src: String = s.profile.source.chars().take(60).collect();
                     ui.label(format!(
-                        "scene: {} · {} · {} velocities",
-                        s.profile.source,
+                        "scene: {src} · {} · {} · {} velocities",
                         s.material.name,
+                        if s.conditions.wet { "wet" } else { "dry" },
                         s.conditions.velocities.len()
-                    ));
+                    ))
+                    .on_hover_text(&s.profile.source);
                 }
                 Err(e) => {
                     ui.label(RichText::new(format!("scene invalid: {e}")).color(ERROR_COLOR));

@@ -52,6 +52,8 @@ pub struct ResultsPanel {
     pub label: String,
     pub wet: bool,
     pub active: bool,
+    /// The current run is also the last entry of `history` (drawn once, as the current run).
+    archived: bool,
 }
 
 const COLORS: [Color32; 6] = [
@@ -80,10 +82,12 @@ impl ResultsPanel {
             )
         });
         self.active = true;
+        self.archived = false;
     }
 
     /// Forget the current run's results (a new scene was set); the comparison stays.
     pub fn clear_current(&mut self) {
+        self.archived = false;
         self.points.clear();
         self.running.clear();
         self.theory.clear();
@@ -97,6 +101,7 @@ impl ResultsPanel {
         self.active = false;
         self.running.clear();
         if complete && !self.points.is_empty() {
+            self.archived = true;
             self.history.push(RunSeries {
                 label: self.label.clone(),
                 wet: self.wet,
@@ -247,7 +252,11 @@ impl ResultsPanel {
             .legend(Legend::default())
             .include_y(0.0)
             .show(ui, |pu| {
+                let skip = if self.archived { self.history.len().checked_sub(1) } else { None };
                 for (k, run) in self.history.iter().enumerate() {
+                    if Some(k) == skip {
+                        continue;
+                    }
                     let c = COLORS[k % COLORS.len()].gamma_multiply(0.7);
                     let pts: Vec<[f64; 2]> =
                         run.points.iter().map(|p| [lg(p.velocity), p.mu_total]).collect();

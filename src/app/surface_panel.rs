@@ -14,7 +14,7 @@ use super::PanelOutput;
 use super::export::Table;
 use super::files::FileTarget;
 use super::teaching::surface_of;
-use super::widgets::{ERROR_COLOR, NumField, format_number, heading, log_xy_plot};
+use super::widgets::{ERROR_COLOR, NumField, heading, log_xy_plot, sig};
 use crate::scene::{Scene, SceneFile, SurfaceKind};
 use crate::surface::{self, Profile, Psd};
 
@@ -222,7 +222,8 @@ impl SurfacePanel {
             let report = surface::surface_report(p, cut, scene.scales.shortest_wavelength)
                 .map_err(|e| e.to_string());
             let psd = surface::psd(p);
-            let scales = surface::split_scales(p, cut).map_err(|e| e.to_string());
+            let scales = surface::split_scales(p, cut, scene.scales.shortest_wavelength)
+                .map_err(|e| e.to_string());
             self.derived = Some(Derived {
                 generation,
                 report,
@@ -684,16 +685,17 @@ fn profile_points(p: &Profile) -> PlotPoints<'static> {
     PlotPoints::new(v)
 }
 
-fn stats_grid(ui: &mut Ui, r: &surface::SurfaceReport) {
+fn stats_grid(ui: &mut Ui, rep: &surface::SurfaceReport) {
+    let r = &rep.stats;
     egui::Grid::new("stats").num_columns(4).striped(true).show(ui, |ui| {
-        let um = |v: f64| format!("{} µm", format_number(v * 1e6));
+        let um = |v: f64| format!("{} µm", sig(v * 1e6, 4));
         ui.label("points");
         ui.label(r.points.to_string());
         ui.label("step dx");
         ui.label(um(r.spacing));
         ui.end_row();
         ui.label("length");
-        ui.label(format!("{} mm", format_number(r.length * 1e3)));
+        ui.label(format!("{} mm", sig(r.length * 1e3, 4)));
         ui.label("dropouts filled");
         ui.label(r.dropouts.to_string());
         ui.end_row();
@@ -705,7 +707,26 @@ fn stats_grid(ui: &mut Ui, r: &surface::SurfaceReport) {
         ui.label("Rz");
         ui.label(um(r.rz));
         ui.label("rms slope");
-        ui.label(format_number(r.rms_slope));
+        ui.label(sig(r.rms_slope, 4));
         ui.end_row();
+        ui.label("rms curvature");
+        ui.label(format!("{} 1/m", sig(r.rms_curvature, 4)));
+        ui.label("λmin");
+        ui.label(um(rep.shortest_wavelength));
+        ui.end_row();
+        let n = rep.scales.len();
+        if n > 1 {
+            for s in &rep.scales {
+                ui.label(format!("scale {} Rq", n - s.index));
+                ui.label(um(s.rq));
+                ui.label("band");
+                ui.label(format!(
+                    "{} .. {} mm",
+                    sig(s.shortest_wavelength * 1e3, 3),
+                    sig(s.longest_wavelength * 1e3, 3)
+                ));
+                ui.end_row();
+            }
+        }
     });
 }

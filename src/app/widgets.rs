@@ -133,6 +133,20 @@ pub fn format_number(v: f64) -> String {
     }
 }
 
+/// `v` with `digits` significant digits, for read-only display (`15.96`, `0.2723`, `4.013e4`).
+pub fn sig(v: f64, digits: usize) -> String {
+    if v == 0.0 || !v.is_finite() {
+        return format!("{v}");
+    }
+    let e = v.abs().log10().floor() as i32;
+    if (-3..5).contains(&e) {
+        let decimals = (digits as i32 - 1 - e).max(0) as usize;
+        format!("{v:.decimals$}")
+    } else {
+        format!("{v:.prec$e}", prec = digits.saturating_sub(1))
+    }
+}
+
 /// Format a log10 axis mark as the number it stands for (`1e-3`, `0.01`, `100`).
 pub fn log_axis_label(mark: GridMark) -> String {
     let v = mark.value;
@@ -204,6 +218,15 @@ mod tests {
         f.text = " 1,5e2 ".into();
         f.validate();
         assert_eq!(f.value(), Some(1.5e5));
+    }
+
+    #[test]
+    fn significant_digits() {
+        assert_eq!(sig(15.956583, 4), "15.96");
+        assert_eq!(sig(0.272328, 4), "0.2723");
+        assert_eq!(sig(40127.635, 4), "40128");
+        assert_eq!(sig(401276.35, 4), "4.013e5");
+        assert_eq!(sig(2.0, 3), "2.00");
     }
 
     #[test]

@@ -227,7 +227,7 @@ impl Drop for RunHandle {
 }
 
 /// Start a run of `scene` on the solver thread: the analytic reference curves first
-/// ([`crate::theory::for_scene`]), then the library's velocity sweep ([`crate::sweep::run_scene`]),
+/// ([`crate::sweep::theory_for_scene`]), then the library's velocity sweep ([`crate::sweep::run_scene`]),
 /// whose events are forwarded as messages.
 ///
 /// With `parallel_points == false` the sweep runs in a one-thread rayon pool, so the points finish
@@ -237,7 +237,7 @@ pub fn start_run(scene: Scene, parallel_points: bool, ctx: egui::Context) -> Run
     RunHandle::spawn(
         move || ctx.request_repaint(),
         move |rep| {
-            let theory = crate::theory::for_scene(&scene);
+            let theory = crate::sweep::theory_for_scene(&scene);
             if !rep.send(WorkerMsg::Theory(theory)) {
                 return Err(JobStop::Cancelled);
             }
