@@ -7,7 +7,7 @@ use eframe::egui;
 use egui::epaint::{Mesh, Vertex};
 use egui::{Align2, Color32, FontId, Pos2, Rect, Sense, Shape, Stroke, Ui, Vec2, pos2};
 
-use super::widgets::{colormap, format_number};
+use super::widgets::{colormap, format_number, sig};
 
 /// What the view draws, in metres (the solver's reference frame: x along the road, y up).
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -27,22 +27,21 @@ pub struct MicroView {
 }
 
 impl MicroView {
-    /// Bounding box of the nodes and the road: (x_min, x_max, y_min, y_max).
-    fn bounds(&self) -> (f64, f64, f64, f64) {
-        let mut b = (0.0, self.length, f64::INFINITY, f64::NEG_INFINITY);
-        for p in self.nodes.iter().chain(&self.road) {
-            b.2 = b.2.min(p[1]);
-            b.3 = b.3.max(p[1]);
-        }
-        if !b.2.is_finite() {
-            b.2 = 0.0;
-            b.3 = self.length.max(1e-9);
-        }
-        b
+    /// Lowest height of the nodes and the road (m).
+    fn lowest(&self) -> f64 {
+        let lo = self
+            .nodes
+            .iter()
+            .chain(&self.road)
+            .map(|p| p[1])
+            .fold(f64::INFINITY, f64::min);
+        if lo.is_finite() { lo } else { 0.0 }
     }
 
-    /// Draw into a rect `height` points high: block and road above, p(x) strip beneath.
-    pub fn ui(&self, ui: &mut Ui, height: f32, block_height_shown: f64) {
+    /// Draw into a rect `height` points high: block and road above, p(x) strip beneath. The
+    /// block is drawn to true scale (equal x and y scales), from just below the road up as far as
+    /// the rect allows: the boundary layer where the dissipation happens.
+    pub fn ui(&self, ui: &mut Ui, height: f32) {
         let width = ui.available_width();
         let (rect, _) = ui.allocate_exact_size(Vec2::new(width, height), Sense::hover());
         let painter = ui.painter_at(rect);
@@ -57,11 +56,11 @@ impl MicroView {
             pos2(plot.max.x, rect.max.y - 14.0),
         );
         painter.rect_filled(rect, 2.0, ui.visuals().extreme_bg_color);
-        let (x0, x1, y_lo, y_hi) = self.bounds();
-        // Show the bottom of the block (the interesting boundary layer) and the road.
-        let y_top = (y_lo + block_height_shown).min(y_hi);
-        let sx = plot.width() as f64 / (x1 - x0).max(1e-30);
-        let sy = plot.height() as f64 / (y_top - y_lo).max(1e-30);
+        let (x0, x1) = (0.0, self.length.max(1e-30));
+        let sx = plot.width() as f64 / (x1 - x0);
+        let sy = sx;
+        let y_lo = self.lowest() - 0.02 * plot.height() as f64 / sy;
+        let y_top = y_lo + plot.height() as f64 / sy;
         let to_screen = |p: [f64; 2]| -> Pos2 {
             pos2(
                 plot.min.x + ((p[0] - x0) * sx) as f32,
@@ -136,7 +135,7 @@ impl MicroView {
         painter.text(
             pos2(rect.min.x + 2.0, plot.min.y),
             Align2::LEFT_TOP,
-            format!("{} µm", format_number((y_top - y_lo) * 1e6)),
+            format!("{} µm\n(true scale)", sig((y_top - y_lo) * 1e6, 3)),
             font.clone(),
             text,
         );
@@ -158,7 +157,7 @@ impl MicroView {
         painter.text(
             pos2(bar.max.x + 3.0, bar.min.y),
             Align2::LEFT_TOP,
-            format!("{:.2e}", dmax),
+            sig(dmax, 3),
             font.clone(),
             text,
         );
@@ -205,7 +204,7 @@ impl MicroView {
         painter.text(
             pos2(rect.min.x + 2.0, p_rect.min.y),
             Align2::LEFT_TOP,
-            format!("p max\n{} MPa", format_number(pmax * 1e-6)),
+            format!("p max\n{} MPa", sig(pmax * 1e-6, 3)),
             font.clone(),
             text,
         );
@@ -220,7 +219,21 @@ impl MicroView {
 }
 
 impl MicroView {
-    pub fn from_result(_r: &crate::solver::MicroResult) -> MicroView {
-        MicroView::default()
+    /// The view of a finished micro run: its deformed mesh, dissipation and road at the end of the
+    /// run, and the contact pressure.
+    pub fn from_result(r: &crate::solver::MicroResult) -> MicroView {
+        let m = &r.mesh;
+        let (lo, hi) = m
+            .reference
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| (a.min(p[0]), b.max(p[0])));
+        MicroView {
+            length: if hi > lo { hi - lo } else { 0.0 },
+            nodes: m.nodes.clone(),
+            quads: m.quads.clone(),
+            dissipation: m.dissipation.clone(),
+            road: m.road.clone(),
+            pressure: r.pressure.clone(),
+        }
     }
 }

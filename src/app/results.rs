@@ -127,9 +127,16 @@ impl ResultsPanel {
                 r.velocity = velocity;
                 r.fraction = progress.fraction;
                 r.phase = progress.phase.to_string();
-                if let Some(s) = &progress.sample {
-                    r.samples.push(s.clone());
-                }
+                // The running point's trace, from the instantaneous values of each step (the
+                // forces themselves arrive with the finished point).
+                r.samples.push(Sample {
+                    time: progress.time,
+                    sliding_distance: progress.sliding_distance,
+                    fx: f64::NAN,
+                    fz: f64::NAN,
+                    mu: progress.mu,
+                    area: progress.area,
+                });
                 self.shown = Some(index);
             }
             WorkerMsg::PointDone(r) => {
@@ -184,10 +191,10 @@ impl ResultsPanel {
                 self.history.clear();
             }
         });
-        self.mu_plot(ui, (total_h * 0.42).max(200.0));
+        self.mu_plot(ui, (total_h * 0.34).max(180.0));
 
         ui.columns(2, |cols| {
-            let h = (total_h * 0.22).max(120.0);
+            let h = (total_h * 0.18).max(110.0);
             let title = match self.shown_series() {
                 Some((v, _)) => format!("Running point v = {} m/s", format_number(v)),
                 None => "Running point".into(),
@@ -196,11 +203,11 @@ impl ResultsPanel {
                 heading(ui, &title);
                 super::export_button(ui, "timeseries", export);
             });
-            self.series_plot(&mut cols[0], "mu_t", "μ", h, |s| s.mu);
+            self.series_plot(&mut cols[0], "mu_t", "μ(t)", h, |s| s.mu);
             cols[1].horizontal(|ui| {
                 heading(ui, "Real contact area");
             });
-            self.series_plot(&mut cols[1], "area_t", "A/A0", h, |s| s.area);
+            self.series_plot(&mut cols[1], "area_t", "A/A0(t)", h, |s| s.area);
         });
 
         ui.horizontal(|ui| {
@@ -233,7 +240,7 @@ impl ResultsPanel {
         match shown_done.and_then(|p| micro_view_of(p, scene)) {
             Some(view) => {
                 let h = ui.available_height().max(160.0);
-                view.ui(ui, h, view.length * 0.5);
+                view.ui(ui, h);
             }
             None => {
                 ui.label(
@@ -315,11 +322,11 @@ impl ResultsPanel {
     fn series_plot(&self, ui: &mut Ui, id: &str, name: &str, height: f32, f: fn(&Sample) -> f64) {
         let pts: Vec<[f64; 2]> = self
             .shown_series()
-            .map(|(_, s)| s.iter().map(|s| [s.sliding_distance * 1e3, f(s)]).collect())
+            .map(|(_, s)| s.iter().map(|s| [s.time, f(s)]).collect())
             .unwrap_or_default();
         Plot::new(id.to_string())
             .height(height)
-            .x_axis_label("sliding distance (mm)")
+            .x_axis_label("t (s)")
             .y_axis_label(name)
             .include_y(0.0)
             .show(ui, |pu| {

@@ -2,7 +2,7 @@
 
 use eframe::egui;
 use egui::{Color32, RichText, Ui};
-use egui_plot::{GridMark, Plot};
+use egui_plot::{GridInput, GridMark, Plot};
 
 /// Colour of validation and error messages.
 pub const ERROR_COLOR: Color32 = Color32::from_rgb(220, 60, 50);
@@ -150,7 +150,7 @@ pub fn sig(v: f64, digits: usize) -> String {
 /// Format a log10 axis mark as the number it stands for (`1e-3`, `0.01`, `100`).
 pub fn log_axis_label(mark: GridMark) -> String {
     let v = mark.value;
-    if (v - v.round()).abs() < 1e-9 {
+    if mark.step_size >= 1.0 && (v - v.round()).abs() < 1e-9 {
         let e = v.round() as i32;
         if (-2..=3).contains(&e) {
             format_number(10f64.powi(e))
@@ -162,17 +162,56 @@ pub fn log_axis_label(mark: GridMark) -> String {
     }
 }
 
+/// Grid of a log10 axis: lines at 2..9 times each decade (thin), at each decade, and stronger
+/// every `k` decades with `k` in 1, 2, 5, 10, ... chosen so that about six decades are labelled.
+pub fn decade_marks(input: GridInput) -> Vec<GridMark> {
+    let (lo, hi) = input.bounds;
+    if !(lo.is_finite() && hi.is_finite()) || hi <= lo {
+        return Vec::new();
+    }
+    let span = hi - lo;
+    let k = [1.0, 2.0, 5.0, 10.0, 20.0, 50.0]
+        .into_iter()
+        .find(|k| span / k <= 6.0)
+        .unwrap_or(100.0);
+    let mut marks = Vec::new();
+    let (first, last) = (lo.floor() as i64, hi.ceil() as i64);
+    if last - first > 400 {
+        return marks;
+    }
+    for d in first..=last {
+        let v = d as f64;
+        let major = (v / k).round() * k == v;
+        marks.push(GridMark {
+            value: v,
+            step_size: if major { k } else { 1.0 },
+        });
+        if span <= 8.0 {
+            for m in 2..10 {
+                let x = v + (m as f64).log10();
+                if x > lo && x < hi {
+                    marks.push(GridMark {
+                        value: x,
+                        step_size: 0.1,
+                    });
+                }
+            }
+        }
+    }
+    marks
+}
+
 /// A plot whose x axis shows log10 values as decades.
 pub fn log_x_plot(id: &str) -> Plot<'static> {
     Plot::new(id.to_string())
-        .x_grid_spacer(egui_plot::log_grid_spacer(10))
+        .x_grid_spacer(decade_marks)
         .x_axis_formatter(|m, _| log_axis_label(m))
 }
 
 /// A plot whose x and y axes both show log10 values as decades.
 pub fn log_xy_plot(id: &str) -> Plot<'static> {
     log_x_plot(id)
-        .y_grid_spacer(egui_plot::log_grid_spacer(10))
+        .y_grid_spacer(decade_marks)
         .y_axis_formatter(|m, _| log_axis_label(m))
 }
 
