@@ -1,0 +1,251 @@
+//! Error against run time (`rfx convergence`): the scene at rising resolution, mesh and time step
+//! refined together, with a Richardson error estimate.
+//!
+//! The levels refine the scene's own numerics by [`LEVEL_FACTORS`] (surface elements per
+//! wavelength and time steps per wavelength together); [`richardson`] estimates the error of
+//! each level from the last three. The study runs the scene's first velocity.
+
+use std::path::Path;
+use std::sync::atomic::AtomicBool;
+use std::time::Instant;
+
+use serde::Serialize;
+
+use crate::scene::Scene;
+use crate::solver::Numerics;
+
+/// One resolution level.
+#[derive(Debug, Clone, Serialize)]
+pub struct Level {
+    pub level: usize,
+    /// Refinement factor relative to level 0 (mesh and steps).
+    pub refinement: f64,
+    pub wall_seconds: f64,
+    pub mu_hys: f64,
+    pub contact_area_ratio: f64,
+    /// Estimated relative error of `mu_hys`.
+    pub error_estimate: f64,
+    /// Relative error against the exact solution, where the scene has one.
+    pub exact_error: Option<f64>,
+    pub dofs: usize,
+}
+
+/// Richardson analysis of a sequence.
+#[derive(Debug, Clone, Serialize)]
+pub struct Richardson {
+    pub observed_order: Option<f64>,
+    pub extrapolated: f64,
+    /// Relative error estimate per level.
+    pub estimates: Vec<f64>,
+}
+
+/// Richardson extrapolation of `values[l]` computed at spacings `h[l]` (decreasing).
+///
+/// From the last three levels, the order `p` solves
+/// `(m1 - m2) / (m2 - m3) = (h1^p - h2^p) / (h2^p - h3^p)` (bisection; for a constant ratio
+/// `r` this is `r^p`), and `m* = m3 + (m3 - m2) h3^p / (h2^p - h3^p)`. Without an asymptotic
+/// range (differences not shrinking monotonically), no order is claimed and the estimate falls
+/// back to the distance to the finest value, the finest level's to the last difference.
+pub fn richardson(h: &[f64], values: &[f64]) -> Richardson {
+    let n = values.len();
+    let last = values.last().copied().unwrap_or(f64::NAN);
+    let rel = |x: f64, r: f64| x.abs() / r.abs().max(f64::MIN_POSITIVE);
+    let fallback = |d_last: f64| Richardson {
+        observed_order: None,
+        extrapolated: last,
+        estimates: values
+            .iter()
+            .enumerate()
+            .map(|(i, v)| {
+                if i + 1 == n {
+                    rel(d_last, last)
+                } else {
+                    rel(v - last, last)
+                }
+            })
+            .collect(),
+    };
+    if n < 3 {
+        return fallback(if n == 2 {
+            values[1] - values[0]
+        } else {
+            f64::NAN
+        });
+    }
+    let (m1, m2, m3) = (values[n - 3], values[n - 2], values[n - 1]);
+    let (h1, h2, h3) = (h[n - 3], h[n - 2], h[n - 1]);
+    if m1 == m2 && m2 == m3 {
+        return Richardson {
+            observed_order: None,
+            extrapolated: m3,
+            estimates: vec![0.0; n],
+        };
+    }
+    let ratio = (m1 - m2) / (m2 - m3);
+    let g = |p: f64| (h1.powf(p) - h2.powf(p)) / (h2.powf(p) - h3.powf(p));
+    let (lo, hi) = (0.25, 8.0);
+    if !(ratio.is_finite() && ratio > g(lo) && ratio < g(hi)) {
+        return fallback(m3 - m2);
+    }
+    let (mut a, mut b) = (lo, hi);
+    for _ in 0..100 {
+        let mid = 0.5 * (a + b);
+        if g(mid) < ratio { a = mid } else { b = mid }
+    }
+    let p = 0.5 * (a + b);
+    let ext = m3 + (m3 - m2) * h3.powf(p) / (h2.powf(p) - h3.powf(p));
+    Richardson {
+        observed_order: Some(p),
+        extrapolated: ext,
+        estimates: values.iter().map(|v| rel(v - ext, ext)).collect(),
+    }
+}
+
+/// Refinement factors of the levels, relative to the scene's own numerics: a factor sqrt(2) in
+/// mesh density and in time steps per level, the scene's resolution in the middle.
+pub const LEVEL_FACTORS: [f64; 5] = [
+    0.5,
+    std::f64::consts::FRAC_1_SQRT_2,
+    1.0,
+    std::f64::consts::SQRT_2,
+    2.0,
+];
+
+/// The scene's numerics refined by `factor` (mesh and steps together).
+pub fn refined(n: &Numerics, factor: f64) -> Numerics {
+    let mut r = n.clone();
+    r.elements_per_wavelength = Some(
+        ((n.elements_per_wavelength() as f64) * factor)
+            .round()
+            .max(4.0) as usize,
+    );
+    r.steps_per_wavelength = Some(
+        ((n.steps_per_wavelength() as f64) * factor)
+            .round()
+            .max(4.0) as usize,
+    );
+    r
+}
+
+/// The work-precision study of a scene at its first velocity.
+#[derive(Debug, Clone, Serialize)]
+pub struct Study {
+    pub velocity: f64,
+    pub levels: Vec<Level>,
+    pub observed_order: Option<f64>,
+    pub extrapolated_mu_hys: f64,
+    /// The exact mu where the scene has one (a sinusoid in full contact).
+    pub exact_mu_hys: Option<f64>,
+}
+
+/// Run the study: every level of [`LEVEL_FACTORS`], coarsest first.
+pub fn study(
+    scene: &Scene,
+    on_level: &mut dyn FnMut(&Level),
+    cancel: &AtomicBool,
+) -> Result<Study, ConvergenceError> {
+    let velocity = scene.conditions.velocities[0];
+    let exact = crate::sweep::theory_points(scene)
+        .ok()
+        .and_then(|t| t.first().and_then(|p| p.mu_exact));
+    let mut levels: Vec<Level> = Vec::new();
+    let mut h = Vec::new();
+    for (level, &f) in LEVEL_FACTORS.iter().enumerate() {
+        let mut s = scene.clone();
+        s.numerics = refined(&scene.numerics, f);
+        let e = s.numerics.elements_per_wavelength() as f64;
+        let chain = crate::multiscale::Chain::new(&s).map_err(ConvergenceError::Solver)?;
+        let start = Instant::now();
+        let r = chain
+            .solve_velocity(velocity, &mut |_, _| {}, cancel)
+            .map_err(|e| {
+                ConvergenceError::Solver(format!("level {level} (x{f:.2} resolution): {e}"))
+            })?;
+        let lv = Level {
+            level,
+            refinement: f,
+            wall_seconds: start.elapsed().as_secs_f64(),
+            mu_hys: r.mu_hys,
+            contact_area_ratio: r.contact_area_ratio,
+            error_estimate: f64::NAN,
+            exact_error: exact.map(|x| ((r.mu_hys - x) / x).abs()),
+            dofs: r.fields.as_ref().map_or(0, |m| m.stats.dofs),
+        };
+        on_level(&lv);
+        levels.push(lv);
+        h.push(1.0 / e);
+    }
+    let mu: Vec<f64> = levels.iter().map(|l| l.mu_hys).collect();
+    let rich = richardson(&h, &mu);
+    for (l, e) in levels.iter_mut().zip(&rich.estimates) {
+        l.error_estimate = *e;
+    }
+    Ok(Study {
+        velocity,
+        levels,
+        observed_order: rich.observed_order,
+        extrapolated_mu_hys: rich.extrapolated,
+        exact_mu_hys: exact,
+    })
+}
+
+/// `rfx convergence`: run the study and write `convergence.csv` and `convergence.json`.
+pub fn run_and_write(
+    scene: &Scene,
+    out: &Path,
+    quiet: bool,
+    cancel: &AtomicBool,
+) -> Result<(), ConvergenceError> {
+    let mut on_level = |l: &Level| {
+        if !quiet {
+            eprintln!(
+                "rfx: level {} (x{:.2} resolution): mu_hys = {:.6}, A/A0 = {:.5}, {:.2} s",
+                l.level, l.refinement, l.mu_hys, l.contact_area_ratio, l.wall_seconds
+            );
+        }
+    };
+    let st = study(scene, &mut on_level, cancel)?;
+    let io =
+        |e: std::io::Error| ConvergenceError::Io(format!("{}: cannot write: {e}", out.display()));
+    let csv = crate::results::csv_text(
+        &[
+            "level",
+            "refinement",
+            "wall_seconds",
+            "mu_hys",
+            "contact_area_ratio",
+            "error_estimate",
+            "exact_error",
+            "dofs",
+        ],
+        st.levels.iter().map(|l| {
+            vec![
+                Some(l.level as f64),
+                Some(l.refinement),
+                Some(l.wall_seconds),
+                Some(l.mu_hys),
+                Some(l.contact_area_ratio),
+                Some(l.error_estimate),
+                l.exact_error,
+                Some(l.dofs as f64),
+            ]
+        }),
+    );
+    let json = serde_json::to_string_pretty(&st).unwrap_or_default();
+    let mut staging = crate::results::Staging::new(out).map_err(io)?;
+    staging
+        .write("convergence.csv", csv.as_bytes())
+        .map_err(io)?;
+    staging
+        .write("convergence.json", json.as_bytes())
+        .map_err(io)?;
+    staging.commit().map_err(io)
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum ConvergenceError {
+    #[error("{0}")]
+    Io(String),
+    #[error("{0}")]
+    Solver(String),
+}
