@@ -14,6 +14,8 @@
 //! ```
 //! `theory` holds the analytic references (exact sinusoid, Westergaard, Persson).
 
+#[cfg(feature = "gui")]
+pub mod app;
 pub mod cli;
 pub mod convergence;
 pub mod material;

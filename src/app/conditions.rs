@@ -17,8 +17,6 @@ pub struct ConditionsPanel {
     pub v_max: NumField,
     pub v_count: NumField,
     pub temperature: NumField,
-    /// Run the velocity points in parallel (out of order) instead of one after the other.
-    pub parallel_points: bool,
     range_error: Option<String>,
 }
 
@@ -27,7 +25,11 @@ impl ConditionsPanel {
         let c = &doc.conditions;
         let lo = c.velocities.iter().cloned().fold(f64::INFINITY, f64::min);
         let hi = c.velocities.iter().cloned().fold(0.0, f64::max);
-        let (lo, hi) = if lo.is_finite() { (lo, hi) } else { (1e-3, 1e-3) };
+        let (lo, hi) = if lo.is_finite() {
+            (lo, hi)
+        } else {
+            (1e-3, 1e-3)
+        };
         ConditionsPanel {
             pressure: NumField::new("Nominal pressure p0", "kPa", 1e3, (1.0, 1e8), c.pressure),
             v_min: NumField::new("Lowest velocity", "m/s", 1.0, (1e-12, 1e3), lo),
@@ -40,7 +42,6 @@ impl ConditionsPanel {
                 c.velocities.len().max(1) as f64,
             ),
             temperature: NumField::new("Temperature T", "°C", 1.0, (-100.0, 300.0), c.temperature),
-            parallel_points: false,
             range_error: None,
         }
     }
@@ -154,10 +155,6 @@ impl ConditionsPanel {
             }
             out.changed |= *q != before;
         });
-        ui.checkbox(
-            &mut self.parallel_points,
-            "Run velocity points in parallel (faster on many cores; points finish out of order)",
-        );
         out
     }
 }

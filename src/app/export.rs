@@ -36,7 +36,13 @@ impl Table {
         for r in &self.rows {
             let cells: Vec<String> = r
                 .iter()
-                .map(|v| if v.is_nan() { String::new() } else { v.to_string() })
+                .map(|v| {
+                    if v.is_nan() {
+                        String::new()
+                    } else {
+                        v.to_string()
+                    }
+                })
                 .collect();
             let _ = w.write_record(&cells);
         }

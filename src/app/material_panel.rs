@@ -15,17 +15,21 @@ use super::PanelOutput;
 use super::export::Table;
 use super::files::FileTarget;
 use super::widgets::{ERROR_COLOR, NumField, format_number, heading, log_x_plot, log_xy_plot};
-use crate::material::{self, AdhesionLaw, Branch, Material, MasterCurve, Wlf};
+use crate::material::{self, AdhesionLaw, Branch, MasterCurve, Material, Wlf};
 use crate::scene::{AdhesionFile, MaterialFile, Scene, SceneFile};
 
 /// Frequencies of the modulus plots: 1e-4 .. 1e10 Hz, 10 per decade.
 fn frequencies() -> Vec<f64> {
-    (0..=140).map(|i| 10f64.powf(-4.0 + i as f64 / 10.0)).collect()
+    (0..=140)
+        .map(|i| 10f64.powf(-4.0 + i as f64 / 10.0))
+        .collect()
 }
 
 /// Velocities of the adhesion plot: 1e-8 .. 1e2 m/s, 10 per decade.
 fn velocities() -> Vec<f64> {
-    (0..=100).map(|i| 10f64.powf(-8.0 + i as f64 / 10.0)).collect()
+    (0..=100)
+        .map(|i| 10f64.powf(-8.0 + i as f64 / 10.0))
+        .collect()
 }
 
 /// One editable Prony branch.
@@ -89,7 +93,13 @@ impl MaterialPanel {
             bulk: NumField::new("K (bulk)", "MPa", 1e6, (1e-3, 1e13), k),
             c1: NumField::new("WLF C1", "", 1.0, (0.0, 1e3), wlf.c1),
             c2: NumField::new("WLF C2", "K", 1.0, (1e-6, 1e4), wlf.c2),
-            t_ref: NumField::new("T_ref", "°C", 1.0, (-150.0, 300.0), wlf.reference_temperature),
+            t_ref: NumField::new(
+                "T_ref",
+                "°C",
+                1.0,
+                (-150.0, 300.0),
+                wlf.reference_temperature,
+            ),
             rows: branches.iter().map(BranchRow::new).collect(),
             override_adhesion: doc.adhesion.is_some(),
             tau0: NumField::new(
@@ -183,7 +193,11 @@ impl MaterialPanel {
 
     /// Import a master curve (f, E', E'') and fit a Prony series with the library; the fit
     /// becomes the custom material. Returns a summary line.
-    pub fn import_master_curve(&mut self, doc: &mut SceneFile, path: &Path) -> Result<String, String> {
+    pub fn import_master_curve(
+        &mut self,
+        doc: &mut SceneFile,
+        path: &Path,
+    ) -> Result<String, String> {
         let curve = material::load_master_curve(path, None).map_err(|e| e.to_string())?;
         let k = self.bulk.value().unwrap_or(2e9);
         let fit = material::fit_prony(&curve, k, &material::PronyFitOptions::default())
@@ -224,7 +238,11 @@ impl MaterialPanel {
         heading(ui, "Rubber compound");
         let before = self.preset.clone();
         egui::ComboBox::from_label("Compound")
-            .selected_text(self.preset.clone().unwrap_or_else(|| "custom (Prony table)".into()))
+            .selected_text(
+                self.preset
+                    .clone()
+                    .unwrap_or_else(|| "custom (Prony table)".into()),
+            )
             .show_ui(ui, |ui| {
                 for name in material::PRESET_NAMES {
                     ui.selectable_value(&mut self.preset, Some(name.to_string()), *name);
@@ -274,7 +292,11 @@ impl MaterialPanel {
                             changed |= r.modulus.ui(ui);
                             changed |= r.tau.ui(ui);
                         });
-                        if ui.small_button("Remove").on_hover_text("remove branch").clicked() {
+                        if ui
+                            .small_button("Remove")
+                            .on_hover_text("remove branch")
+                            .clicked()
+                        {
                             remove = Some(i);
                         }
                     });
@@ -305,7 +327,9 @@ impl MaterialPanel {
         ui.horizontal(|ui| {
             if ui
                 .button("Import master curve…")
-                .on_hover_text("CSV with f (Hz), E' (Pa), E'' (Pa) at T_ref; a Prony series is fitted")
+                .on_hover_text(
+                    "CSV with f (Hz), E' (Pa), E'' (Pa) at T_ref; a Prony series is fitted",
+                )
                 .clicked()
             {
                 out.request = Some(FileTarget::MasterCurve);
@@ -317,7 +341,10 @@ impl MaterialPanel {
 
         heading(ui, "Adhesion τ(v) = τ0 exp(-c log10²(v aT / v0))");
         if ui
-            .checkbox(&mut self.override_adhesion, "Override the compound's adhesion law")
+            .checkbox(
+                &mut self.override_adhesion,
+                "Override the compound's adhesion law",
+            )
             .changed()
         {
             self.apply_adhesion(doc);
@@ -369,10 +396,24 @@ impl MaterialPanel {
                 if let Some(c) = &self.master {
                     // Data are at T_ref: shift them to T for the comparison (f_T = f / a_T).
                     let a = m.shift_factor(t);
-                    let p1 = c.points.iter().map(|p| [(p.frequency / a).log10(), lg(p.storage)]);
-                    let p2 = c.points.iter().map(|p| [(p.frequency / a).log10(), lg(p.loss)]);
-                    pu.points(Points::new("data E'", PlotPoints::new(p1.collect())).radius(2.5).color(Color32::LIGHT_BLUE));
-                    pu.points(Points::new("data E''", PlotPoints::new(p2.collect())).radius(2.5).color(Color32::LIGHT_RED));
+                    let p1 = c
+                        .points
+                        .iter()
+                        .map(|p| [(p.frequency / a).log10(), lg(p.storage)]);
+                    let p2 = c
+                        .points
+                        .iter()
+                        .map(|p| [(p.frequency / a).log10(), lg(p.loss)]);
+                    pu.points(
+                        Points::new("data E'", PlotPoints::new(p1.collect()))
+                            .radius(2.5)
+                            .color(Color32::LIGHT_BLUE),
+                    );
+                    pu.points(
+                        Points::new("data E''", PlotPoints::new(p2.collect()))
+                            .radius(2.5)
+                            .color(Color32::LIGHT_RED),
+                    );
                 }
             });
         ui.horizontal(|ui| {
@@ -386,7 +427,11 @@ impl MaterialPanel {
                 pu.line(
                     Line::new(
                         "tan δ",
-                        PlotPoints::new((0..f.len()).map(|i| [f[i].log10(), e[i].im / e[i].re]).collect()),
+                        PlotPoints::new(
+                            (0..f.len())
+                                .map(|i| [f[i].log10(), e[i].im / e[i].re])
+                                .collect(),
+                        ),
                     )
                     .color(Color32::GOLD),
                 );
@@ -400,7 +445,11 @@ impl MaterialPanel {
                 let a = m.shift_factor(t);
                 let v = velocities();
                 if scene.conditions.wet {
-                    ui.label(RichText::new("wet road: adhesion is not used").small().italics());
+                    ui.label(
+                        RichText::new("wet road: adhesion is not used")
+                            .small()
+                            .italics(),
+                    );
                 }
                 log_x_plot("adhesion_plot")
                     .height(130.0)
@@ -411,7 +460,9 @@ impl MaterialPanel {
                             Line::new(
                                 "τ(v)",
                                 PlotPoints::new(
-                                    v.iter().map(|v| [v.log10(), law.shear_stress(*v, a) * 1e-6]).collect(),
+                                    v.iter()
+                                        .map(|v| [v.log10(), law.shear_stress(*v, a) * 1e-6])
+                                        .collect(),
                                 ),
                             )
                             .color(Color32::LIGHT_GREEN),
@@ -446,7 +497,12 @@ impl MaterialPanel {
         let t = scene.conditions.temperature;
         let mut moduli = Table::new(
             "moduli",
-            &["frequency_hz", "storage_modulus_pa", "loss_modulus_pa", "tan_delta"],
+            &[
+                "frequency_hz",
+                "storage_modulus_pa",
+                "loss_modulus_pa",
+                "tan_delta",
+            ],
         );
         for f in frequencies() {
             let e = m.complex_youngs_modulus(2.0 * std::f64::consts::PI * f, t);

@@ -113,7 +113,10 @@ impl MicroView {
         // The road, filled below.
         if self.road.len() > 1 {
             let line: Vec<Pos2> = self.road.iter().map(|p| to_screen(*p)).collect();
-            clip.add(Shape::line(line, Stroke::new(2.0, Color32::from_rgb(200, 120, 60))));
+            clip.add(Shape::line(
+                line,
+                Stroke::new(2.0, Color32::from_rgb(200, 120, 60)),
+            ));
         }
         // Axes labels.
         let text = ui.visuals().text_color();
@@ -226,7 +229,9 @@ impl MicroView {
         let (lo, hi) = m
             .reference
             .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| (a.min(p[0]), b.max(p[0])));
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+                (a.min(p[0]), b.max(p[0]))
+            });
         MicroView {
             length: if hi > lo { hi - lo } else { 0.0 },
             nodes: m.nodes.clone(),

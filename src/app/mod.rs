@@ -234,11 +234,7 @@ impl RfxApp {
             }
         };
         self.results.begin(&scene, self.run_label.take());
-        self.run = Some(worker::start_run(
-            scene,
-            self.conditions.parallel_points,
-            ctx.clone(),
-        ));
+        self.run = Some(worker::start_run(scene, ctx.clone()));
     }
 
     /// Ask the running job to stop.
@@ -285,6 +281,7 @@ impl RfxApp {
                     self.queue.clear();
                     self.info(format!("run cancelled after {elapsed:.1} s"));
                 }
+                WorkerMsg::Notice(t) => self.info(t),
                 other => self.results.receive(other),
             }
         }
@@ -362,11 +359,9 @@ impl RfxApp {
                 let tables = self.tables();
                 match tables.iter().find(|t| t.name == name) {
                     Some(t) => match t.write(path) {
-                        Ok(()) => self.info(format!(
-                            "wrote {} ({} rows)",
-                            path.display(),
-                            t.rows.len()
-                        )),
+                        Ok(()) => {
+                            self.info(format!("wrote {} ({} rows)", path.display(), t.rows.len()))
+                        }
                         Err(e) => self.error(e.to_string()),
                     },
                     None => self.error(format!("no data for plot {name} yet")),
@@ -436,8 +431,7 @@ impl RfxApp {
             .show(ui, |ui| self.inputs(ui));
         egui::CentralPanel::default_margins().show(ui, |ui| {
             let mut export = None;
-            let scene = self.scene.as_ref().ok();
-            self.results.ui(ui, scene, &self.doc, &mut export);
+            self.results.ui(ui, &mut export);
             if let Some(name) = export {
                 self.files.request(FileTarget::ExportPlot(name), &ctx);
             }
@@ -493,7 +487,10 @@ impl RfxApp {
             {
                 self.start_run(&ctx);
             }
-            if ui.add_enabled(running, egui::Button::new("Cancel")).clicked() {
+            if ui
+                .add_enabled(running, egui::Button::new("Cancel"))
+                .clicked()
+            {
                 self.cancel_run();
             }
             if let Some(run) = &self.run {
@@ -503,12 +500,21 @@ impl RfxApp {
                     if run.is_cancel_requested() {
                         "cancelling…".to_string()
                     } else {
-                        format!("point {}/{}  ({:.1} s)", (done + 1).min(total.max(1)), total, run.elapsed())
+                        format!(
+                            "point {}/{}  ({:.1} s)",
+                            (done + 1).min(total.max(1)),
+                            total,
+                            run.elapsed()
+                        )
                     }
                 } else {
                     format!("{done}/{total} points")
                 };
-                ui.add(egui::ProgressBar::new(frac as f32).desired_width(260.0).text(text));
+                ui.add(
+                    egui::ProgressBar::new(frac as f32)
+                        .desired_width(260.0)
+                        .text(text),
+                );
             }
             ui.separator();
             match &self.scene {

@@ -12,7 +12,7 @@ use super::export::Table;
 use super::micro_view::MicroView;
 use super::widgets::{format_number, heading, log_x_plot};
 use super::worker::WorkerMsg;
-use crate::scene::{Scene, SceneFile};
+use crate::scene::Scene;
 use crate::solver::Sample;
 use crate::sweep::VelocityResult;
 use crate::theory::TheoryPoint;
@@ -52,6 +52,8 @@ pub struct ResultsPanel {
     pub label: String,
     pub wet: bool,
     pub active: bool,
+    /// The micro view of each finished point (by velocity index).
+    pub fields: BTreeMap<usize, MicroView>,
     /// The current run is also the last entry of `history` (drawn once, as the current run).
     archived: bool,
 }
@@ -71,6 +73,7 @@ impl ResultsPanel {
         self.points.clear();
         self.running.clear();
         self.theory.clear();
+        self.fields.clear();
         self.shown = None;
         self.total = scene.conditions.velocities.len();
         self.wet = scene.conditions.wet;
@@ -91,6 +94,7 @@ impl ResultsPanel {
         self.points.clear();
         self.running.clear();
         self.theory.clear();
+        self.fields.clear();
         self.shown = None;
         self.total = 0;
         self.active = false;
@@ -139,12 +143,18 @@ impl ResultsPanel {
                 });
                 self.shown = Some(index);
             }
-            WorkerMsg::PointDone(r) => {
-                self.running.remove(&r.index);
-                let i = self.points.partition_point(|p| p.index < r.index);
-                self.points.insert(i, *r);
+            WorkerMsg::PointDone { result, fields } => {
+                self.running.remove(&result.index);
+                if let Some(f) = fields {
+                    self.fields.insert(result.index, MicroView::from_result(&f));
+                }
+                let i = self.points.partition_point(|p| p.index < result.index);
+                self.points.insert(i, *result);
             }
-            WorkerMsg::Finished { .. } | WorkerMsg::Failed(_) | WorkerMsg::Cancelled => {}
+            WorkerMsg::Finished { .. }
+            | WorkerMsg::Failed(_)
+            | WorkerMsg::Cancelled
+            | WorkerMsg::Notice(_) => {}
         }
     }
 
@@ -158,7 +168,11 @@ impl ResultsPanel {
         if self.total == 0 {
             return 0.0;
         }
-        let running: f64 = self.running.values().map(|r| r.fraction.clamp(0.0, 1.0)).sum();
+        let running: f64 = self
+            .running
+            .values()
+            .map(|r| r.fraction.clamp(0.0, 1.0))
+            .sum();
         ((self.points.len() as f64 + running) / self.total as f64).min(1.0)
     }
 
@@ -174,18 +188,14 @@ impl ResultsPanel {
             .map(|p| (p.velocity, p.timeseries.as_slice()))
     }
 
-    pub fn ui(
-        &mut self,
-        ui: &mut Ui,
-        scene: Option<&Scene>,
-        _doc: &SceneFile,
-        export: &mut Option<&'static str>,
-    ) {
+    pub fn ui(&mut self, ui: &mut Ui, export: &mut Option<&'static str>) {
         let total_h = ui.available_height();
         ui.horizontal(|ui| {
             heading(ui, "Friction vs sliding velocity");
             ui.checkbox(&mut self.show_theory, "theory overlay")
-                .on_hover_text("Persson (1D line form) and, for a sinusoid in full contact, the exact result");
+                .on_hover_text(
+                    "Persson (1D line form) and, for a sinusoid in full contact, the exact result",
+                );
             super::export_button(ui, "mu_v", export);
             if !self.history.is_empty() && ui.small_button("clear comparison").clicked() {
                 self.history.clear();
@@ -211,7 +221,10 @@ impl ResultsPanel {
         });
 
         ui.horizontal(|ui| {
-            heading(ui, "Micro block: dissipation density, road, contact pressure");
+            heading(
+                ui,
+                "Micro block: dissipation density, road, contact pressure",
+            );
             super::export_button(ui, "pressure", export);
             if !self.points.is_empty() {
                 let current = self
@@ -237,15 +250,13 @@ impl ResultsPanel {
             .shown
             .and_then(|i| self.points.iter().find(|p| p.index == i))
             .or(self.points.last());
-        match shown_done.and_then(|p| micro_view_of(p, scene)) {
+        match shown_done.and_then(|p| self.fields.get(&p.index)) {
             Some(view) => {
                 let h = ui.available_height().max(160.0);
                 view.ui(ui, h);
             }
             None => {
-                ui.label(
-                    RichText::new("the fields appear when a point is finished").italics(),
-                );
+                ui.label(RichText::new("the fields appear when a point is finished").italics());
             }
         }
     }
@@ -259,14 +270,21 @@ impl ResultsPanel {
             .legend(Legend::default())
             .include_y(0.0)
             .show(ui, |pu| {
-                let skip = if self.archived { self.history.len().checked_sub(1) } else { None };
+                let skip = if self.archived {
+                    self.history.len().checked_sub(1)
+                } else {
+                    None
+                };
                 for (k, run) in self.history.iter().enumerate() {
                     if Some(k) == skip {
                         continue;
                     }
                     let c = COLORS[k % COLORS.len()].gamma_multiply(0.7);
-                    let pts: Vec<[f64; 2]> =
-                        run.points.iter().map(|p| [lg(p.velocity), p.mu_total]).collect();
+                    let pts: Vec<[f64; 2]> = run
+                        .points
+                        .iter()
+                        .map(|p| [lg(p.velocity), p.mu_total])
+                        .collect();
                     pu.line(
                         Line::new(format!("{} μ_total", run.label), PlotPoints::new(pts))
                             .color(c)
@@ -277,19 +295,47 @@ impl ResultsPanel {
                     self.points.iter().map(|p| [lg(p.velocity), f(p)]).collect()
                 };
                 let hys = series(&|p| p.mu_hys);
-                pu.line(Line::new("μ_hys", PlotPoints::new(hys.clone())).color(Color32::LIGHT_BLUE).width(2.0));
-                pu.points(Points::new("μ_hys", PlotPoints::new(hys)).color(Color32::LIGHT_BLUE).radius(3.5).shape(MarkerShape::Circle));
+                pu.line(
+                    Line::new("μ_hys", PlotPoints::new(hys.clone()))
+                        .color(Color32::LIGHT_BLUE)
+                        .width(2.0),
+                );
+                pu.points(
+                    Points::new("μ_hys", PlotPoints::new(hys))
+                        .color(Color32::LIGHT_BLUE)
+                        .radius(3.5)
+                        .shape(MarkerShape::Circle),
+                );
                 if !self.wet {
                     let adh = series(&|p| p.mu_adh);
-                    pu.line(Line::new("μ_adh", PlotPoints::new(adh.clone())).color(Color32::LIGHT_GREEN).width(2.0));
-                    pu.points(Points::new("μ_adh", PlotPoints::new(adh)).color(Color32::LIGHT_GREEN).radius(3.5));
+                    pu.line(
+                        Line::new("μ_adh", PlotPoints::new(adh.clone()))
+                            .color(Color32::LIGHT_GREEN)
+                            .width(2.0),
+                    );
+                    pu.points(
+                        Points::new("μ_adh", PlotPoints::new(adh))
+                            .color(Color32::LIGHT_GREEN)
+                            .radius(3.5),
+                    );
                     let tot = series(&|p| p.mu_total);
-                    pu.line(Line::new("μ_total", PlotPoints::new(tot.clone())).color(Color32::WHITE).width(2.5));
-                    pu.points(Points::new("μ_total", PlotPoints::new(tot)).color(Color32::WHITE).radius(3.5));
+                    pu.line(
+                        Line::new("μ_total", PlotPoints::new(tot.clone()))
+                            .color(Color32::WHITE)
+                            .width(2.5),
+                    );
+                    pu.points(
+                        Points::new("μ_total", PlotPoints::new(tot))
+                            .color(Color32::WHITE)
+                            .radius(3.5),
+                    );
                 }
                 if self.show_theory && !self.theory.is_empty() {
-                    let p1: Vec<[f64; 2]> =
-                        self.theory.iter().map(|t| [lg(t.velocity), t.mu_persson_1d]).collect();
+                    let p1: Vec<[f64; 2]> = self
+                        .theory
+                        .iter()
+                        .map(|t| [lg(t.velocity), t.mu_persson_1d])
+                        .collect();
                     pu.line(
                         Line::new("Persson 1D μ_hys", PlotPoints::new(p1))
                             .color(Color32::GOLD)
@@ -330,7 +376,9 @@ impl ResultsPanel {
             .y_axis_label(name)
             .include_y(0.0)
             .show(ui, |pu| {
-                pu.line(Line::new(name.to_string(), PlotPoints::new(pts)).color(Color32::LIGHT_BLUE));
+                pu.line(
+                    Line::new(name.to_string(), PlotPoints::new(pts)).color(Color32::LIGHT_BLUE),
+                );
             });
     }
 
@@ -390,7 +438,14 @@ impl ResultsPanel {
         if let Some((_, s)) = self.shown_series() {
             let mut t = Table::new(
                 "timeseries",
-                &["time_s", "sliding_distance_m", "fx_n_per_m", "fz_n_per_m", "mu", "contact_area_ratio"],
+                &[
+                    "time_s",
+                    "sliding_distance_m",
+                    "fx_n_per_m",
+                    "fz_n_per_m",
+                    "mu",
+                    "contact_area_ratio",
+                ],
             );
             for s in s {
                 t.push(vec![s.time, s.sliding_distance, s.fx, s.fz, s.mu, s.area]);
@@ -411,19 +466,25 @@ impl ResultsPanel {
         for (k, run) in self.history.iter().enumerate() {
             let mut t = Table::new(
                 &format!("comparison_{}", k + 1),
-                &["velocity_m_per_s", "mu_hys", "mu_adh", "mu_total", "contact_area_ratio"],
+                &[
+                    "velocity_m_per_s",
+                    "mu_hys",
+                    "mu_adh",
+                    "mu_total",
+                    "contact_area_ratio",
+                ],
             );
             for p in &run.points {
-                t.push(vec![p.velocity, p.mu_hys, p.mu_adh, p.mu_total, p.contact_area_ratio]);
+                t.push(vec![
+                    p.velocity,
+                    p.mu_hys,
+                    p.mu_adh,
+                    p.mu_total,
+                    p.contact_area_ratio,
+                ]);
             }
             out.push(t);
         }
         out
     }
-}
-
-/// The micro view of a finished point, from the solver's fields.
-fn micro_view_of(p: &VelocityResult, _scene: Option<&Scene>) -> Option<MicroView> {
-    let f = p.fields.as_ref()?;
-    Some(MicroView::from_result(f))
 }

@@ -15,7 +15,7 @@ use super::export::Table;
 use super::files::FileTarget;
 use super::teaching::surface_of;
 use super::widgets::{ERROR_COLOR, NumField, heading, log_xy_plot, sig};
-use crate::scene::{Scene, SceneFile, SurfaceKind};
+use crate::scene::{Numbers, Scene, SceneFile, SurfaceKind};
 use crate::surface::{self, Profile, Psd};
 
 /// Most points drawn per profile curve; longer profiles are shown as a min/max envelope.
@@ -71,6 +71,11 @@ fn len_field(label: &'static str, unit: &'static str, scale: f64, v: f64) -> Num
     NumField::new(label, unit, scale, (1e-9, 10.0), v)
 }
 
+/// The first number of a one-or-many value (a sum of sinusoids is edited by its first term).
+fn first(n: &Option<Numbers>) -> Option<f64> {
+    n.as_ref().and_then(|n| n.to_vec().first().copied())
+}
+
 /// Bundled sample profiles: `sample_surfaces/*` beside the crate (or the working directory).
 pub fn bundled_samples() -> Vec<PathBuf> {
     let mut dirs = vec![PathBuf::from(concat!(
@@ -123,9 +128,25 @@ impl SurfacePanel {
         SurfacePanel {
             source,
             path_text: s.path.clone().unwrap_or_default(),
-            amplitude: len_field("Amplitude h0", "µm", 1e-6, s.amplitude.unwrap_or(10e-6)),
-            wavelength: len_field("Wavelength λ", "mm", 1e-3, s.wavelength.unwrap_or(1e-3)),
-            hurst: NumField::new("Hurst exponent H", "", 1.0, (0.0, 1.0), s.hurst.unwrap_or(0.8)),
+            amplitude: len_field(
+                "Amplitude h0",
+                "µm",
+                1e-6,
+                first(&s.amplitude).unwrap_or(10e-6),
+            ),
+            wavelength: len_field(
+                "Wavelength λ",
+                "mm",
+                1e-3,
+                first(&s.wavelength).unwrap_or(1e-3),
+            ),
+            hurst: NumField::new(
+                "Hurst exponent H",
+                "",
+                1.0,
+                (0.0, 1.0),
+                s.hurst.unwrap_or(0.8),
+            ),
             rms: len_field("rms height Rq", "µm", 1e-6, s.rms.unwrap_or(20e-6)),
             length: len_field("Length", "mm", 1e-3, s.length.unwrap_or(4e-3)),
             points: NumField::new(
@@ -135,7 +156,12 @@ impl SurfacePanel {
                 (16.0, 4194304.0),
                 s.points.unwrap_or(512) as f64,
             ),
-            roll_off: len_field("Roll-off wavelength", "mm", 1e-3, s.roll_off.unwrap_or(1e-3)),
+            roll_off: len_field(
+                "Roll-off wavelength",
+                "mm",
+                1e-3,
+                s.roll_off.unwrap_or(1e-3),
+            ),
             seed: NumField::new("Seed", "", 1.0, (0.0, 1e15), s.seed.unwrap_or(1) as f64),
             use_window: s.window.is_some(),
             window_start: NumField::new(
@@ -216,7 +242,11 @@ impl SurfacePanel {
     }
 
     fn derived(&mut self, scene: &Scene, generation: u64) -> &Derived {
-        if self.derived.as_ref().is_none_or(|d| d.generation != generation) {
+        if self
+            .derived
+            .as_ref()
+            .is_none_or(|d| d.generation != generation)
+        {
             let p = &scene.profile;
             let cut = &scene.scales.cutoffs;
             let report = surface::surface_report(p, cut, scene.scales.shortest_wavelength)
@@ -241,8 +271,8 @@ impl SurfacePanel {
             Source::Sinusoid => {
                 if let (Some(a), Some(l)) = (self.amplitude.value(), self.wavelength.value()) {
                     *s = crate::scene::SurfaceFile {
-                        amplitude: Some(a),
-                        wavelength: Some(l),
+                        amplitude: Some(Numbers::One(a)),
+                        wavelength: Some(Numbers::One(l)),
                         ..surface_of(SurfaceKind::Sinusoid)
                     };
                 }
@@ -311,8 +341,8 @@ impl SurfacePanel {
             ui.radio_value(&mut self.source, Source::Sinusoid, "Sinusoid");
             ui.radio_value(&mut self.source, Source::SelfAffine, "Self-affine");
         });
-        let mut changed = self.source != before
-            && matches!(self.source, Source::Sinusoid | Source::SelfAffine);
+        let mut changed =
+            self.source != before && matches!(self.source, Source::Sinusoid | Source::SelfAffine);
         match self.source {
             Source::Sample => {
                 let samples = bundled_samples();
@@ -409,7 +439,11 @@ impl SurfacePanel {
         for (i, f) in self.cutoffs.iter_mut().enumerate() {
             ui.horizontal(|ui| {
                 scales_changed |= f.ui(ui);
-                if ui.small_button("Remove").on_hover_text("remove this cut-off").clicked() {
+                if ui
+                    .small_button("Remove")
+                    .on_hover_text("remove this cut-off")
+                    .clicked()
+                {
                     remove = Some(i);
                 }
             });
@@ -497,10 +531,17 @@ impl SurfacePanel {
             ui.horizontal(|ui| {
                 heading(ui, "Scale profiles");
                 egui::ComboBox::from_id_salt("scale_shown")
-                    .selected_text(format!("scale {}", n_scales - self.scale_shown.min(n_scales - 1)))
+                    .selected_text(format!(
+                        "scale {}",
+                        n_scales - self.scale_shown.min(n_scales - 1)
+                    ))
                     .show_ui(ui, |ui| {
                         for i in 0..n_scales {
-                            ui.selectable_value(&mut self.scale_shown, i, format!("scale {}", n_scales - i));
+                            ui.selectable_value(
+                                &mut self.scale_shown,
+                                i,
+                                format!("scale {}", n_scales - i),
+                            );
                         }
                     });
                 super::export_button(ui, "scales", &mut out.export);
@@ -552,7 +593,10 @@ impl SurfacePanel {
             .cutoffs
             .iter()
             .enumerate()
-            .filter_map(|(i, f)| f.value().map(|l| (i, (2.0 * std::f64::consts::PI / l).log10())))
+            .filter_map(|(i, f)| {
+                f.value()
+                    .map(|l| (i, (2.0 * std::f64::consts::PI / l).log10()))
+            })
             .collect();
         let lmin = scene
             .scales
@@ -589,7 +633,8 @@ impl SurfacePanel {
         self.line_screen = lines
             .iter()
             .map(|(i, x)| {
-                let pos = tf.position_from_point(&egui_plot::PlotPoint::new(*x, tf.bounds().center().y));
+                let pos =
+                    tf.position_from_point(&egui_plot::PlotPoint::new(*x, tf.bounds().center().y));
                 (*i, pos)
             })
             .collect();
@@ -687,46 +732,49 @@ fn profile_points(p: &Profile) -> PlotPoints<'static> {
 
 fn stats_grid(ui: &mut Ui, rep: &surface::SurfaceReport) {
     let r = &rep.stats;
-    egui::Grid::new("stats").num_columns(4).striped(true).show(ui, |ui| {
-        let um = |v: f64| format!("{} µm", sig(v * 1e6, 4));
-        ui.label("points");
-        ui.label(r.points.to_string());
-        ui.label("step dx");
-        ui.label(um(r.spacing));
-        ui.end_row();
-        ui.label("length");
-        ui.label(format!("{} mm", sig(r.length * 1e3, 4)));
-        ui.label("dropouts filled");
-        ui.label(r.dropouts.to_string());
-        ui.end_row();
-        ui.label("Rq");
-        ui.label(um(r.rq));
-        ui.label("Ra");
-        ui.label(um(r.ra));
-        ui.end_row();
-        ui.label("Rz");
-        ui.label(um(r.rz));
-        ui.label("rms slope");
-        ui.label(sig(r.rms_slope, 4));
-        ui.end_row();
-        ui.label("rms curvature");
-        ui.label(format!("{} 1/m", sig(r.rms_curvature, 4)));
-        ui.label("λmin");
-        ui.label(um(rep.shortest_wavelength));
-        ui.end_row();
-        let n = rep.scales.len();
-        if n > 1 {
-            for s in &rep.scales {
-                ui.label(format!("scale {} Rq", n - s.index));
-                ui.label(um(s.rq));
-                ui.label("band");
-                ui.label(format!(
-                    "{} .. {} mm",
-                    sig(s.shortest_wavelength * 1e3, 3),
-                    sig(s.longest_wavelength * 1e3, 3)
-                ));
-                ui.end_row();
+    egui::Grid::new("stats")
+        .num_columns(4)
+        .striped(true)
+        .show(ui, |ui| {
+            let um = |v: f64| format!("{} µm", sig(v * 1e6, 4));
+            ui.label("points");
+            ui.label(r.points.to_string());
+            ui.label("step dx");
+            ui.label(um(r.spacing));
+            ui.end_row();
+            ui.label("length");
+            ui.label(format!("{} mm", sig(r.length * 1e3, 4)));
+            ui.label("dropouts filled");
+            ui.label(r.dropouts.to_string());
+            ui.end_row();
+            ui.label("Rq");
+            ui.label(um(r.rq));
+            ui.label("Ra");
+            ui.label(um(r.ra));
+            ui.end_row();
+            ui.label("Rz");
+            ui.label(um(r.rz));
+            ui.label("rms slope");
+            ui.label(sig(r.rms_slope, 4));
+            ui.end_row();
+            ui.label("rms curvature");
+            ui.label(format!("{} 1/m", sig(r.rms_curvature, 4)));
+            ui.label("λmin");
+            ui.label(um(rep.shortest_wavelength));
+            ui.end_row();
+            let n = rep.scales.len();
+            if n > 1 {
+                for s in &rep.scales {
+                    ui.label(format!("scale {} Rq", n - s.index));
+                    ui.label(um(s.rq));
+                    ui.label("band");
+                    ui.label(format!(
+                        "{} .. {} mm",
+                        sig(s.shortest_wavelength * 1e3, 3),
+                        sig(s.longest_wavelength * 1e3, 3)
+                    ));
+                    ui.end_row();
+                }
             }
-        }
-    });
+        });
 }

@@ -5,7 +5,9 @@
 
 use std::path::PathBuf;
 
-use crate::scene::{ConditionsFile, MaterialFile, ScalesFile, SceneFile, SurfaceFile, SurfaceKind};
+use crate::scene::{
+    ConditionsFile, MaterialFile, Numbers, ScalesFile, SceneFile, SurfaceFile, SurfaceKind,
+};
 use crate::solver::{Numerics, Quality};
 
 /// `n` log-spaced velocities from `lo` to `hi` (m/s), both included.
@@ -46,8 +48,8 @@ pub fn surface_of(kind: SurfaceKind) -> SurfaceFile {
 
 fn sinusoid(amplitude: f64, wavelength: f64) -> SurfaceFile {
     SurfaceFile {
-        amplitude: Some(amplitude),
-        wavelength: Some(wavelength),
+        amplitude: Some(Numbers::One(amplitude)),
+        wavelength: Some(Numbers::One(wavelength)),
         ..surface_of(SurfaceKind::Sinusoid)
     }
 }
@@ -101,7 +103,12 @@ fn here() -> PathBuf {
 /// decades of velocity at draft resolution so that the first curve appears within seconds.
 pub fn default_scene() -> (SceneFile, PathBuf) {
     (
-        scene(rough_road(), "filled_sbr", log_velocities(1e-4, 1e-1, 7), false),
+        scene(
+            rough_road(),
+            "filled_sbr",
+            log_velocities(1e-4, 1e-1, 7),
+            false,
+        ),
         here(),
     )
 }
@@ -172,7 +179,10 @@ impl Lesson {
             Lesson::WetDry => {
                 let v = log_velocities(1e-4, 1e-1, 5);
                 vec![
-                    ("dry".into(), scene(rough_road(), "filled_sbr", v.clone(), false)),
+                    (
+                        "dry".into(),
+                        scene(rough_road(), "filled_sbr", v.clone(), false),
+                    ),
                     ("wet".into(), scene(rough_road(), "filled_sbr", v, true)),
                 ]
             }

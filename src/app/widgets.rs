@@ -225,7 +225,12 @@ pub fn colormap(t: f64) -> Color32 {
         [94.0, 201.0, 98.0],
         [253.0, 231.0, 37.0],
     ];
-    let t = if t.is_finite() { t.clamp(0.0, 1.0) } else { 0.0 } as f32 * 4.0;
+    let t = if t.is_finite() {
+        t.clamp(0.0, 1.0)
+    } else {
+        0.0
+    } as f32
+        * 4.0;
     let i = (t.floor() as usize).min(3);
     let f = t - i as f32;
     let c = |k: usize| C[i][k] + (C[i + 1][k] - C[i][k]) * f;

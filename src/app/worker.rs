@@ -14,10 +14,10 @@ use std::time::Instant;
 
 use crossbeam_channel::{Receiver, Sender, TryRecvError};
 
+use crate::multiscale::{Chain, ChainError};
 use crate::scene::Scene;
-use crate::sweep::{SweepError, SweepEvent};
 
-use crate::solver::Progress;
+use crate::solver::{MicroResult, Progress};
 use crate::sweep::VelocityResult;
 use crate::theory::TheoryPoint;
 
@@ -35,8 +35,14 @@ pub enum WorkerMsg {
         scale: usize,
         progress: Progress,
     },
-    /// A velocity point finished.
-    PointDone(Box<VelocityResult>),
+    /// A velocity point finished, with the coarsest scale's fields (mesh, dissipation) when the
+    /// chain kept them.
+    PointDone {
+        result: Box<VelocityResult>,
+        fields: Option<Box<MicroResult>>,
+    },
+    /// Something to tell the user that does not stop the run.
+    Notice(String),
     /// All points finished.
     Finished { wall_seconds: f64 },
     /// The run stopped on an error (the message names what failed).
@@ -119,9 +125,8 @@ impl RunHandle {
         let thread = std::thread::Builder::new()
             .name("rfx-solver".into())
             .spawn(move || {
-                let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-                    job(&reporter)
-                }));
+                let outcome =
+                    std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| job(&reporter)));
                 let last = match outcome {
                     Ok(Ok(())) => WorkerMsg::Finished {
                         wall_seconds: started.elapsed().as_secs_f64(),
@@ -154,7 +159,9 @@ impl RunHandle {
             Err(e) => {
                 // No thread: report the failure through a channel of our own.
                 let (tx, rx) = crossbeam_channel::unbounded();
-                let _ = tx.send(WorkerMsg::Failed(format!("cannot start solver thread: {e}")));
+                let _ = tx.send(WorkerMsg::Failed(format!(
+                    "cannot start solver thread: {e}"
+                )));
                 RunHandle {
                     rx,
                     cancel,
@@ -227,53 +234,68 @@ impl Drop for RunHandle {
 }
 
 /// Start a run of `scene` on the solver thread: the analytic reference curves first
-/// ([`crate::sweep::theory_for_scene`]), then the library's velocity sweep ([`crate::sweep::run_scene`]),
-/// whose events are forwarded as messages.
-///
-/// With `parallel_points == false` the sweep runs in a one-thread rayon pool, so the points finish
-/// in order of the velocity list and the running point's time series is that of a single point;
-/// with `true` it uses the global pool (faster on many cores, points finish out of order).
-pub fn start_run(scene: Scene, parallel_points: bool, ctx: egui::Context) -> RunHandle {
+/// ([`crate::sweep::theory_points`]), then the velocity points one after the other, each through
+/// the library's scale chain ([`crate::multiscale::Chain::solve_velocity`]) with the adhesion of
+/// [`crate::sweep::adhesive_friction`] on top — the same calls, in the same way, as
+/// [`crate::sweep::run_scene`], but in order of the velocity list (so the curve grows from one
+/// end and "the running point" is one point) and keeping each point's fields for the views.
+pub fn start_run(scene: Scene, ctx: egui::Context) -> RunHandle {
     RunHandle::spawn(
         move || ctx.request_repaint(),
         move |rep| {
-            let theory = crate::sweep::theory_for_scene(&scene);
-            if !rep.send(WorkerMsg::Theory(theory)) {
-                return Err(JobStop::Cancelled);
-            }
-            let observer = |e: &SweepEvent| {
-                let msg = match e {
-                    SweepEvent::Started { points } => WorkerMsg::Started { points: *points },
-                    SweepEvent::Progress {
+            match crate::sweep::theory_points(&scene) {
+                Ok(t) => rep.send(WorkerMsg::Theory(t)),
+                Err(e) => rep.send(WorkerMsg::Notice(format!("no theory overlay: {e}"))),
+            };
+            let chain = Chain::new(&scene).map_err(JobStop::Failed)?;
+            let velocities = scene.conditions.velocities.clone();
+            rep.send(WorkerMsg::Started {
+                points: velocities.len(),
+            });
+            for (index, &velocity) in velocities.iter().enumerate() {
+                if rep.cancelled() {
+                    return Err(JobStop::Cancelled);
+                }
+                let start = Instant::now();
+                let mut on_progress = |scale: usize, p: &Progress| {
+                    rep.send(WorkerMsg::Progress {
                         index,
                         velocity,
                         scale,
-                        progress,
-                    } => WorkerMsg::Progress {
-                        index: *index,
-                        velocity: *velocity,
-                        scale: *scale,
-                        progress: progress.clone(),
-                    },
-                    SweepEvent::PointDone(r) => WorkerMsg::PointDone(r.clone()),
+                        progress: p.clone(),
+                    });
                 };
-                rep.send(msg);
-            };
-            let sweep = || crate::sweep::run_scene(&scene, None, &observer, rep.cancel_flag());
-            let outcome = if parallel_points {
-                sweep()
-            } else {
-                let pool = rayon::ThreadPoolBuilder::new()
-                    .num_threads(1)
-                    .build()
-                    .map_err(|e| JobStop::Failed(format!("cannot start solver pool: {e}")))?;
-                pool.install(sweep)
-            };
-            match outcome {
-                Ok(_) => Ok(()),
-                Err(SweepError::Cancelled) => Err(JobStop::Cancelled),
-                Err(e) => Err(JobStop::Failed(e.to_string())),
+                let point = chain
+                    .solve_velocity(velocity, &mut on_progress, rep.cancel_flag())
+                    .map_err(|e| match e {
+                        ChainError::Cancelled => JobStop::Cancelled,
+                        ChainError::Solver(reason) => {
+                            JobStop::Failed(format!("velocity {velocity} m/s: {reason}"))
+                        }
+                    })?;
+                let (mu_adh, tau) =
+                    crate::sweep::adhesive_friction(&scene, velocity, point.contact_area_ratio);
+                let result = VelocityResult {
+                    index,
+                    velocity,
+                    pressure: scene.conditions.pressure,
+                    mu_hys: point.mu_hys,
+                    mu_adh,
+                    mu_total: point.mu_hys + mu_adh,
+                    contact_area_ratio: point.contact_area_ratio,
+                    mu_energy: point.mu_energy,
+                    adhesion_shear_stress: tau,
+                    wall_seconds: start.elapsed().as_secs_f64(),
+                    scales: point.scales,
+                    timeseries: point.timeseries,
+                    pressure_field: point.pressure_field,
+                };
+                rep.send(WorkerMsg::PointDone {
+                    result: Box::new(result),
+                    fields: point.fields,
+                });
             }
+            Ok(())
         },
     )
 }

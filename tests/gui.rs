@@ -1,0 +1,321 @@
+//! The explorer driven through its real UI with egui_kittest (no GPU, no window).
+//!
+//! File dialogs are replaced by a scripted picker: clicking "Browse…" takes the next path of the
+//! script through the same code path a dialog answer takes.
+#![cfg(feature = "gui")]
+
+use std::collections::VecDeque;
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+use eframe::egui;
+use egui_kittest::Harness;
+use egui_kittest::kittest::Queryable;
+use rfx::app::files::Picker;
+use rfx::app::{RfxApp, Tab};
+use rfx::scene::{SceneFile, SurfaceKind};
+
+fn harness(app: RfxApp) -> Harness<'static, RfxApp> {
+    Harness::builder()
+        .with_size([1400.0, 900.0])
+        .build_ui_state(|ui, app: &mut RfxApp| app.show(ui), app)
+}
+
+fn scripted(paths: &[&Path]) -> RfxApp {
+    RfxApp::new(Picker::Scripted(
+        paths
+            .iter()
+            .map(|p| p.to_path_buf())
+            .collect::<VecDeque<PathBuf>>(),
+    ))
+}
+
+/// A small deterministic scene: one sinusoid, filled_sbr, two velocities, draft resolution.
+fn small_scene() -> SceneFile {
+    let text = r#"
+[surface]
+kind = "sinusoid"
+amplitude = 5.0e-6
+wavelength = 1.0e-3
+
+[material]
+preset = "filled_sbr"
+
+[conditions]
+pressure = 5.0e5
+velocities = [1.0e-3, 1.0e-2]
+temperature = 20.0
+wet = false
+
+[numerics]
+quality = "draft"
+model = "small_strain"
+"#;
+    toml::from_str(text).expect("test scene parses")
+}
+
+/// Step frames (in real time) until `done` holds or `timeout` passes; returns whether it held.
+fn step_until(
+    h: &mut Harness<'_, RfxApp>,
+    timeout: Duration,
+    done: impl Fn(&RfxApp) -> bool,
+) -> bool {
+    let t0 = Instant::now();
+    while t0.elapsed() < timeout {
+        h.step();
+        if done(h.state()) {
+            return true;
+        }
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    false
+}
+
+#[test]
+fn default_scene_opens_valid() {
+    let mut h = harness(RfxApp::new(Picker::Scripted(VecDeque::new())));
+    h.run_steps(2);
+    let app = h.state();
+    assert!(
+        app.scene.is_ok(),
+        "default scene invalid: {:?}",
+        app.scene.as_ref().err()
+    );
+    assert!(app.doc.conditions.velocities.len() >= 3, "a velocity sweep");
+    assert_eq!(app.doc.material.preset.as_deref(), Some("filled_sbr"));
+    h.get_by_label("Run");
+    h.get_by_label("Surface");
+}
+
+#[test]
+fn run_small_scene_and_see_results() {
+    let mut app = RfxApp::new(Picker::Scripted(VecDeque::new()));
+    app.set_doc(small_scene(), PathBuf::from("test.toml"));
+    let mut h = harness(app);
+    h.run_steps(2);
+    h.get_by_label("Run").click();
+    assert!(
+        step_until(&mut h, Duration::from_secs(120), |a| !a.is_running()
+            && a.run.is_some()),
+        "run did not finish"
+    );
+    let app = h.state();
+    assert!(app.last_error().is_none(), "{:?}", app.last_error());
+    assert_eq!(app.results.points.len(), 2);
+    for p in &app.results.points {
+        assert!(p.mu_hys.is_finite() && p.mu_hys >= 0.0);
+        assert!((p.mu_total - (p.mu_hys + p.mu_adh)).abs() < 1e-12);
+    }
+    // The finished run is in the log and the mu(v) table has one row per point.
+    assert!(app.notices.iter().any(|n| n.text.contains("run finished")));
+    let mu = app.tables().into_iter().find(|t| t.name == "mu_v").unwrap();
+    assert_eq!(mu.rows.len(), 2);
+}
+
+#[test]
+fn cancel_stops_within_100_ms() {
+    let mut app = RfxApp::new(Picker::Scripted(VecDeque::new()));
+    let mut doc = small_scene();
+    doc.conditions.velocities = vec![1e-4, 1e-3, 1e-2, 1e-1, 1.0];
+    doc.numerics.quality = rfx::solver::Quality::Standard;
+    app.set_doc(doc, PathBuf::from("test.toml"));
+    let mut h = harness(app);
+    h.run_steps(1);
+    h.get_by_label("Run").click();
+    // Wait until the solver is really working on a point.
+    assert!(step_until(&mut h, Duration::from_secs(60), |a| !a
+        .results
+        .running
+        .is_empty()));
+    h.get_by_label("Cancel").click();
+    let t0 = Instant::now();
+    assert!(step_until(&mut h, Duration::from_secs(5), |a| !a.is_running()));
+    let dt = t0.elapsed();
+    assert!(dt < Duration::from_millis(100), "cancel took {dt:?}");
+    let app = h.state();
+    assert!(app.notices.iter().any(|n| n.text.contains("cancelled")));
+    assert!(app.results.points.len() < 5);
+}
+
+#[test]
+fn change_material_preset() {
+    let mut h = harness(RfxApp::new(Picker::Scripted(VecDeque::new())));
+    h.state_mut().tab = Tab::Material;
+    h.run_steps(2);
+    h.get_by_label("Compound").click();
+    h.run_steps(2);
+    h.get_by_label("soft_tread").click();
+    h.run_steps(2);
+    let app = h.state();
+    assert_eq!(app.doc.material.preset.as_deref(), Some("soft_tread"));
+    let scene = app.scene.as_ref().expect("valid");
+    assert_eq!(scene.material.name, "soft_tread");
+}
+
+#[test]
+fn invalid_field_shows_message_and_blocks_run() {
+    let mut h = harness(RfxApp::new(Picker::Scripted(VecDeque::new())));
+    h.state_mut().tab = Tab::Conditions;
+    h.run_steps(2);
+    let field = h.get_by_label("Nominal pressure p0");
+    field.click();
+    h.run_steps(1);
+    h.get_by_label("Nominal pressure p0").type_text("x");
+    h.run_steps(2);
+    h.get_by_label_contains("is not a number (in kPa)");
+    h.get_by_label("Run").click();
+    h.run_steps(2);
+    let app = h.state();
+    assert!(!app.is_running());
+    assert!(app.last_error().unwrap().contains("Nominal pressure p0"));
+}
+
+#[test]
+fn broken_profile_file_shows_message_and_keeps_scene() {
+    let dir = tempfile::tempdir().unwrap();
+    let bad = dir.path().join("broken.csv");
+    std::fs::write(&bad, "x,z\n0.0,1e-6\n0.001,oops\n0.002\n").unwrap();
+    let mut h = harness(scripted(&[&bad]));
+    h.run_steps(2);
+    let before = h.state().doc.surface.clone();
+    h.get_by_label("Profile file").click();
+    h.run_steps(2);
+    h.get_by_label("Browse…").click();
+    h.run_steps(3);
+    let app = h.state();
+    let e = app.last_error().expect("an error message");
+    assert!(e.contains("broken.csv"), "message names the file: {e}");
+    assert_eq!(app.doc.surface, before, "the scene keeps its surface");
+    assert!(app.scene.is_ok());
+    // The message is on screen.
+    h.get_by_label_contains("broken.csv");
+}
+
+#[test]
+fn load_profile_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let good = dir.path().join("road.csv");
+    let mut text = String::from("x,z\n");
+    for i in 0..2048 {
+        let x = i as f64 * 5e-6;
+        let z = 20e-6 * (2.0 * std::f64::consts::PI * x / 1e-3).sin()
+            + 5e-6 * (2.0 * std::f64::consts::PI * x / 2.5e-4).cos();
+        text.push_str(&format!("{x},{z}\n"));
+    }
+    std::fs::write(&good, text).unwrap();
+    let mut h = harness(scripted(&[&good]));
+    h.run_steps(2);
+    h.get_by_label("Profile file").click();
+    h.run_steps(2);
+    h.get_by_label("Browse…").click();
+    h.run_steps(3);
+    let app = h.state();
+    assert!(app.last_error().is_none(), "{:?}", app.last_error());
+    assert_eq!(app.doc.surface.kind, SurfaceKind::File);
+    let scene = app.scene.as_ref().expect("valid scene");
+    assert_eq!(scene.profile.points(), 2048);
+    assert!((scene.profile.dx - 5e-6).abs() < 1e-12);
+}
+
+#[test]
+fn export_csv_to_temp_folder() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("mu_v.csv");
+    let all = dir.path().join("all");
+    let mut app = scripted(&[&out, &all]);
+    app.set_doc(small_scene(), PathBuf::from("test.toml"));
+    let mut h = harness(app);
+    h.run_steps(1);
+    h.get_by_label("Run").click();
+    assert!(step_until(&mut h, Duration::from_secs(120), |a| !a.is_running()));
+    h.get_by_label("CSV mu_v").click();
+    h.run_steps(2);
+    let text = std::fs::read_to_string(&out).expect("mu_v.csv written");
+    let mut lines = text.lines();
+    assert!(
+        lines
+            .next()
+            .unwrap()
+            .starts_with("velocity_m_per_s,pressure_pa,mu_hys")
+    );
+    let rows: Vec<&str> = lines.collect();
+    assert_eq!(rows.len(), 2);
+    let v: f64 = rows[1].split(',').next().unwrap().parse().unwrap();
+    assert!((v - 1e-2).abs() < 1e-15);
+    // Export all into a folder.
+    h.get_by_label("File").click();
+    h.run_steps(2);
+    h.get_by_label("Export all…").click();
+    h.run_steps(3);
+    for f in [
+        "mu_v.csv",
+        "profile.csv",
+        "psd.csv",
+        "moduli.csv",
+        "scene.toml",
+    ] {
+        assert!(all.join(f).is_file(), "{f} missing");
+    }
+    // The saved scene is the same file `rfx run` reads.
+    let back = rfx::scene::Scene::load(&all.join("scene.toml")).expect("scene reloads");
+    assert_eq!(back.conditions.velocities, vec![1e-3, 1e-2]);
+    // No temporary files are left behind.
+    let stray: Vec<_> = std::fs::read_dir(&all)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().starts_with(".tmp"))
+        .collect();
+    assert!(stray.is_empty());
+}
+
+#[test]
+fn move_cutoff_by_dragging() {
+    let mut h = harness(RfxApp::new(Picker::Scripted(VecDeque::new())));
+    h.run_steps(2);
+    h.get_by_label("Add cut-off").click();
+    h.run_steps(3);
+    let before = h.state().doc.scales.cutoffs.clone();
+    assert_eq!(before.len(), 1);
+    // Bring the PSD plot into view in the scrolling panel.
+    h.get_by_label("drag the dashed lines: cut-offs (orange), λmin (red)")
+        .scroll_to_me();
+    h.run_steps(3);
+    let start = h
+        .state()
+        .surface
+        .line_screen
+        .iter()
+        .find(|(i, _)| *i == 0)
+        .map(|(_, p)| *p)
+        .expect("cut-off line drawn");
+    // Drag the line 60 px to the right (higher q, shorter wavelength).
+    h.event(egui::Event::PointerMoved(start));
+    h.step();
+    h.event(egui::Event::PointerButton {
+        pos: start,
+        button: egui::PointerButton::Primary,
+        pressed: true,
+        modifiers: Default::default(),
+    });
+    h.step();
+    for k in 1..=6 {
+        h.event(egui::Event::PointerMoved(
+            start + egui::vec2(10.0 * k as f32, 0.0),
+        ));
+        h.step();
+    }
+    let end = start + egui::vec2(60.0, 0.0);
+    h.event(egui::Event::PointerButton {
+        pos: end,
+        button: egui::PointerButton::Primary,
+        pressed: false,
+        modifiers: Default::default(),
+    });
+    h.run_steps(3);
+    let after = h.state().doc.scales.cutoffs.clone();
+    assert_eq!(after.len(), 1);
+    assert!(
+        after[0] < before[0] * 0.9,
+        "cut-off moved to a shorter wavelength: {before:?} -> {after:?}"
+    );
+}
