@@ -20,6 +20,7 @@ pub mod cli;
 pub mod convergence;
 pub mod material;
 pub mod multiscale;
+pub mod plot;
 pub mod results;
 pub mod scene;
 pub mod solver;
