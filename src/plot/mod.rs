@@ -931,18 +931,12 @@ fn draw(
             let sample = vec![(x0, y), (x1, y)];
             match s.line {
                 LineStyle::Solid => legend_area.draw(&PathElement::new(sample, style)),
-                LineStyle::Dashed => legend_area.draw(&DashedPathElement::new(
-                    sample,
-                    dash,
-                    dash_gap,
-                    style,
-                )),
-                LineStyle::Dotted => legend_area.draw(&DashedPathElement::new(
-                    sample,
-                    stroke + 1,
-                    dot_gap,
-                    style,
-                )),
+                LineStyle::Dashed => {
+                    legend_area.draw(&DashedPathElement::new(sample, dash, dash_gap, style))
+                }
+                LineStyle::Dotted => {
+                    legend_area.draw(&DashedPathElement::new(sample, stroke + 1, dot_gap, style))
+                }
                 LineStyle::None => Ok(()),
             }
             .map_err(|e| err(&e))?;

@@ -236,11 +236,11 @@ pub fn theory_points(scene: &Scene) -> Result<Vec<TheoryPoint>, String> {
         &scene.conditions.velocities,
     )
     .map_err(|e| format!("{}: theory: {e}", scene.origin.display()))?;
-    if let SurfaceSpec::Sinusoid { terms } = &scene.surface {
-        if terms.len() > 1 {
-            for p in &mut points {
-                p.mu_exact = exact_sum_of_sinusoids(scene, terms, p.velocity);
-            }
+    if let SurfaceSpec::Sinusoid { terms } = &scene.surface
+        && terms.len() > 1
+    {
+        for p in &mut points {
+            p.mu_exact = exact_sum_of_sinusoids(scene, terms, p.velocity);
         }
     }
     Ok(points)
