@@ -319,3 +319,81 @@ fn move_cutoff_by_dragging() {
         "cut-off moved to a shorter wavelength: {before:?} -> {after:?}"
     );
 }
+
+#[test]
+fn load_bundled_sample() {
+    let mut h = harness(RfxApp::new(Picker::Scripted(VecDeque::new())));
+    h.run_steps(2);
+    h.get_by_label("Bundled sample").click();
+    h.run_steps(2);
+    h.get_by_label("Sample").click();
+    h.run_steps(2);
+    h.get_by_label("fine_asphalt.csv").click();
+    h.run_steps(3);
+    let app = h.state();
+    assert!(app.last_error().is_none(), "{:?}", app.last_error());
+    assert_eq!(app.doc.surface.kind, SurfaceKind::File);
+    assert!(
+        app.doc
+            .surface
+            .path
+            .as_deref()
+            .unwrap()
+            .ends_with("fine_asphalt.csv")
+    );
+    let scene = app.scene.as_ref().expect("valid scene");
+    assert!(scene.profile.points() > 1000);
+    // The statistics come from the library and are on screen.
+    let stats = rfx::surface::surface_stats(&scene.profile);
+    assert!(stats.rq > 0.0);
+    h.get_by_label("Statistics");
+}
+
+#[test]
+fn import_master_curve_fits_prony_series() {
+    // A broad Havriliak-Negami master curve (what DMA data of a filled rubber look like):
+    // E* = E_g + (E_r - E_g) / (1 + (i w t)^a)^b.
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("dma.csv");
+    let hn = |f: f64| {
+        let (er, eg, t, a, b) = (6e6, 600e6, 1e-3, 0.5, 0.4);
+        let iwt = num_complex::Complex64::new(0.0, 2.0 * std::f64::consts::PI * f * t);
+        eg + (er - eg) / (1.0 + iwt.powf(a)).powf(b)
+    };
+    let mut text = String::from("f (Hz),E' (Pa),E'' (Pa)\n");
+    for k in 0..=60 {
+        let f = 10f64.powf(-2.0 + k as f64 / 10.0);
+        let e = hn(f);
+        text.push_str(&format!("{f},{},{}\n", e.re, e.im));
+    }
+    std::fs::write(&csv, text).unwrap();
+    let mut h = harness(scripted(&[&csv]));
+    h.state_mut().tab = Tab::Material;
+    h.run_steps(2);
+    h.get_by_label("Import master curve…").click();
+    h.run_steps(3);
+    let app = h.state();
+    assert!(app.last_error().is_none(), "{:?}", app.last_error());
+    assert!(
+        app.doc.material.preset.is_none(),
+        "the fit is a custom material"
+    );
+    let scene = app.scene.as_ref().expect("valid scene");
+    // The fitted material reproduces the data it was fitted to at 20 °C (T_ref): |E*| within
+    // 3 %, E'' within 10 %.
+    for f in [0.1, 10.0, 1000.0] {
+        let w = 2.0 * std::f64::consts::PI * f;
+        let want = hn(f);
+        let got = scene.material.complex_youngs_modulus(w, 20.0);
+        let rel = (got.norm() - want.norm()).abs() / want.norm();
+        assert!(
+            rel < 0.03,
+            "|E*({f} Hz)| off by {rel}; {:?}",
+            app.material.fit_note
+        );
+        let rel2 = (got.im - want.im).abs() / want.im;
+        assert!(rel2 < 0.1, "E''({f} Hz) = {}, want {}", got.im, want.im);
+    }
+    // The fit summary is on screen (in the panel and in the log).
+    assert!(h.query_all_by_label_contains("fitted").count() >= 1);
+}

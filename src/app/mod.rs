@@ -417,6 +417,10 @@ impl RfxApp {
             self.autostart = false;
             self.start_run(&ctx);
         }
+        if self.is_running() {
+            // Keep the elapsed-time display ticking between solver messages.
+            ctx.request_repaint_after(std::time::Duration::from_millis(250));
+        }
 
         egui::Panel::top("menu").show(ui, |ui| self.menu_bar(ui));
         egui::Panel::top("toolbar").show(ui, |ui| self.tool_bar(ui));
@@ -500,8 +504,15 @@ impl RfxApp {
                     if run.is_cancel_requested() {
                         "cancelling…".to_string()
                     } else {
+                        let phase = self
+                            .results
+                            .running
+                            .values()
+                            .next_back()
+                            .map(|r| format!(" · {} {:.0} %", r.phase, 100.0 * r.fraction))
+                            .unwrap_or_default();
                         format!(
-                            "point {}/{}  ({:.1} s)",
+                            "point {}/{}{phase}  ({:.1} s)",
                             (done + 1).min(total.max(1)),
                             total,
                             run.elapsed()

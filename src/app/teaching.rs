@@ -54,18 +54,25 @@ fn sinusoid(amplitude: f64, wavelength: f64) -> SurfaceFile {
     }
 }
 
-/// The rough road of the lessons: a self-affine profile (H = 0.8, Rq = 20 um, 4 mm window,
-/// roll-off at 1 mm), from the library's generator with a fixed seed.
-fn rough_road() -> SurfaceFile {
-    SurfaceFile {
-        hurst: Some(0.8),
-        rms: Some(20e-6),
-        length: Some(4e-3),
-        points: Some(512),
-        roll_off: Some(1e-3),
-        seed: Some(7),
-        ..surface_of(SurfaceKind::SelfAffine)
+/// A sum of sinusoids `z = sum a_i cos(2 pi x / lambda_i)`, longest wavelength first: the
+/// lessons' "road", with the octaves of a rough profile but cheap to solve, and with an exact
+/// full-contact reference.
+fn sum_of_sinusoids(terms: &[(f64, f64)]) -> SurfaceFile {
+    if terms.len() == 1 {
+        return sinusoid(terms[0].0, terms[0].1);
     }
+    SurfaceFile {
+        amplitude: Some(Numbers::Many(terms.iter().map(|t| t.0).collect())),
+        wavelength: Some(Numbers::Many(terms.iter().map(|t| t.1).collect())),
+        ..surface_of(SurfaceKind::Sinusoid)
+    }
+}
+
+/// The lessons' road: three octave-spaced terms (amplitude, wavelength) in m, Rq ~ 7.4 um.
+const ROAD: [(f64, f64); 3] = [(10e-6, 1e-3), (3e-6, 0.25e-3), (1e-6, 62.5e-6)];
+
+fn lesson_road() -> SurfaceFile {
+    sum_of_sinusoids(&ROAD[..2])
 }
 
 fn preset(name: &str) -> MaterialFile {
@@ -99,18 +106,18 @@ fn here() -> PathBuf {
     PathBuf::from("built-in.toml")
 }
 
-/// The scene the explorer opens with: the rough road, `filled_sbr`, dry, a sweep over four
-/// decades of velocity at draft resolution so that the first curve appears within seconds.
+/// The scene the explorer opens with: a sinusoid (lambda = 1 mm, h0 = 10 um) under 0.3 MPa,
+/// `filled_sbr`, wet, a sweep over five decades of velocity at draft resolution, so that the
+/// first points appear within seconds and the hysteresis peak is in view.
 pub fn default_scene() -> (SceneFile, PathBuf) {
-    (
-        scene(
-            rough_road(),
-            "filled_sbr",
-            log_velocities(1e-4, 1e-1, 7),
-            false,
-        ),
-        here(),
-    )
+    let mut s = scene(
+        sinusoid(10e-6, 1e-3),
+        "filled_sbr",
+        log_velocities(1e-5, 1.0, 6),
+        true,
+    );
+    s.conditions.pressure = 3.0e5;
+    (s, here())
 }
 
 /// The lessons of the Teaching menu.
@@ -142,23 +149,24 @@ impl Lesson {
     pub fn explanation(self) -> &'static str {
         match self {
             Lesson::HysteresisPeak => {
-                "A single sinusoid (lambda = 1 mm) swept over seven decades of velocity on a wet \
+                "A single sinusoid (lambda = 1 mm) swept over six decades of velocity on a wet \
                  road: the excitation frequency is w = 2 pi v / lambda, and mu_hys follows \
-                 Im E*(w): small when the rubber is relaxed (slow) or glassy (fast), largest where \
-                 tan delta peaks. Switch on the theory overlay for the exact full-contact result."
+                 Im E*(w): small when the rubber is relaxed (slow) or glassy (fast), largest \
+                 between. high_tg_tread at -10 °C puts the loss peak (WLF shift) near 0.04 m/s. \
+                 The theory overlay shows the exact full-contact result where it applies."
             }
             Lesson::WetDry => {
-                "The same road and compound, dry then wet: the hysteresis is the same, the wet run \
-                 has no adhesion (the water film carries no interfacial shear)."
+                "The same two-octave road and compound, dry then wet: the hysteresis is the same, \
+                 the wet run has no adhesion (the water film carries no interfacial shear)."
             }
             Lesson::Compounds => {
                 "soft_tread, filled_sbr and high_tg_tread on the same road, wet: the compound \
                  whose loss peak lies at the road's excitation frequencies grips best."
             }
             Lesson::Cutoff => {
-                "The same road with the shortest wavelength kept (lambda_min) at 250, 125 and \
-                 62.5 um: finer roughness adds hysteresis and shrinks the real contact area, so \
-                 lambda_min must be a deliberate choice, not the sensor's noise floor."
+                "The same road cut at lambda_min = 1 mm, 250 um and 62.5 um (one, two, three \
+                 octaves kept): finer roughness adds hysteresis and shrinks the real contact \
+                 area, so lambda_min must be a deliberate choice, not the sensor's noise floor."
             }
         }
     }
@@ -168,39 +176,38 @@ impl Lesson {
         match self {
             Lesson::HysteresisPeak => {
                 let mut s = scene(
-                    sinusoid(10e-6, 1e-3),
-                    "filled_sbr",
-                    log_velocities(1e-7, 1.0, 8),
+                    sinusoid(5e-6, 1e-3),
+                    "high_tg_tread",
+                    log_velocities(1e-5, 10.0, 7),
                     true,
                 );
                 s.conditions.pressure = 5.0e5;
-                vec![("sinusoid, filled_sbr, wet".into(), s)]
+                s.conditions.temperature = -10.0;
+                vec![("sinusoid, high_tg_tread, -10 °C, wet".into(), s)]
             }
             Lesson::WetDry => {
-                let v = log_velocities(1e-4, 1e-1, 5);
+                let v = log_velocities(1e-4, 1e-1, 4);
                 vec![
                     (
                         "dry".into(),
-                        scene(rough_road(), "filled_sbr", v.clone(), false),
+                        scene(lesson_road(), "filled_sbr", v.clone(), false),
                     ),
-                    ("wet".into(), scene(rough_road(), "filled_sbr", v, true)),
+                    ("wet".into(), scene(lesson_road(), "filled_sbr", v, true)),
                 ]
             }
             Lesson::Compounds => {
-                let v = log_velocities(1e-4, 1e-1, 5);
+                let v = log_velocities(1e-4, 1e-1, 4);
                 ["soft_tread", "filled_sbr", "high_tg_tread"]
                     .iter()
-                    .map(|m| (m.to_string(), scene(rough_road(), m, v.clone(), true)))
+                    .map(|m| (m.to_string(), scene(lesson_road(), m, v.clone(), true)))
                     .collect()
             }
             Lesson::Cutoff => {
-                let v = log_velocities(1e-4, 1e-1, 5);
-                [250e-6, 125e-6, 62.5e-6]
-                    .iter()
-                    .map(|&l| {
-                        let mut s = scene(rough_road(), "filled_sbr", v.clone(), true);
-                        s.scales.shortest_wavelength = Some(l);
-                        (format!("lambda_min = {:.1} um", l * 1e6), s)
+                let v = log_velocities(1e-4, 1e-1, 4);
+                (1..=ROAD.len())
+                    .map(|n| {
+                        let s = scene(sum_of_sinusoids(&ROAD[..n]), "filled_sbr", v.clone(), true);
+                        (format!("lambda_min = {} um", ROAD[n - 1].1 * 1e6), s)
                     })
                     .collect()
             }
@@ -216,6 +223,19 @@ impl Lesson {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn every_lesson_scene_validates() {
+        let origin = std::path::Path::new("lesson.toml");
+        let (d, _) = default_scene();
+        crate::scene::Scene::from_toml(&d.to_toml(), origin).expect("default scene");
+        for l in ALL {
+            for (label, s) in l.scenes() {
+                crate::scene::Scene::from_toml(&s.to_toml(), origin)
+                    .unwrap_or_else(|e| panic!("{}: {label}: {e}", l.title()));
+            }
+        }
+    }
 
     #[test]
     fn log_velocities_span_the_range() {
