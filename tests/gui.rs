@@ -397,3 +397,19 @@ fn import_master_curve_fits_prony_series() {
     // The fit summary is on screen (in the panel and in the log).
     assert!(h.query_all_by_label_contains("fitted").count() >= 1);
 }
+
+/// Regression: a one-velocity run (and a running point whose trace has a single sample) made
+/// egui_plot abort on degenerate plot bounds.
+#[test]
+fn single_point_plots_do_not_panic() {
+    let mut app = RfxApp::new(Picker::Scripted(VecDeque::new()));
+    let mut doc = small_scene();
+    doc.conditions.velocities = vec![1e-3];
+    app.set_doc(doc, PathBuf::from("test.toml"));
+    let mut h = harness(app);
+    h.run_steps(1);
+    h.get_by_label("Run").click();
+    assert!(step_until(&mut h, Duration::from_secs(120), |a| !a.is_running()));
+    h.run_steps(3);
+    assert_eq!(h.state().results.points.len(), 1);
+}

@@ -292,9 +292,6 @@ impl RfxApp {
         self.results.history.clear();
         self.queue = lesson.scenes().into();
         self.info(format!("{}: {}", lesson.title(), lesson.explanation()));
-        if lesson == teaching::Lesson::HysteresisPeak {
-            self.results.show_theory = true;
-        }
         self.origin = lesson.origin();
         self.next_in_queue();
     }

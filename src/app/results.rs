@@ -10,7 +10,7 @@ use egui_plot::{Legend, Line, LineStyle, MarkerShape, Plot, PlotPoints, Points};
 
 use super::export::Table;
 use super::micro_view::MicroView;
-use super::widgets::{format_number, heading, log_x_plot};
+use super::widgets::{format_number, heading, log_x_plot, non_degenerate};
 use super::worker::WorkerMsg;
 use crate::scene::Scene;
 use crate::solver::Sample;
@@ -34,7 +34,6 @@ pub struct RunSeries {
     pub points: Vec<VelocityResult>,
 }
 
-#[derive(Default)]
 pub struct ResultsPanel {
     /// Finished points of the current run, ordered by velocity index.
     pub points: Vec<VelocityResult>,
@@ -56,6 +55,25 @@ pub struct ResultsPanel {
     pub fields: BTreeMap<usize, MicroView>,
     /// The current run is also the last entry of `history` (drawn once, as the current run).
     archived: bool,
+}
+
+impl Default for ResultsPanel {
+    fn default() -> Self {
+        ResultsPanel {
+            points: Vec::new(),
+            total: 0,
+            running: BTreeMap::new(),
+            shown: None,
+            theory: Vec::new(),
+            show_theory: true,
+            history: Vec::new(),
+            label: String::new(),
+            wet: false,
+            active: false,
+            fields: BTreeMap::new(),
+            archived: false,
+        }
+    }
 }
 
 const COLORS: [Color32; 6] = [
@@ -205,19 +223,24 @@ impl ResultsPanel {
 
         ui.columns(2, |cols| {
             let h = (total_h * 0.18).max(110.0);
+            let phase = self
+                .shown
+                .and_then(|i| self.running.get(&i))
+                .map(|r| format!(" ({})", r.phase))
+                .unwrap_or_default();
             let title = match self.shown_series() {
-                Some((v, _)) => format!("Running point v = {} m/s", format_number(v)),
-                None => "Running point".into(),
+                Some((v, _)) => format!("μ(t) at v = {} m/s{phase}", format_number(v)),
+                None => "μ(t) of the running point".into(),
             };
             cols[0].horizontal(|ui| {
                 heading(ui, &title);
                 super::export_button(ui, "timeseries", export);
             });
-            self.series_plot(&mut cols[0], "mu_t", "μ(t)", h, |s| s.mu);
+            self.series_plot(&mut cols[0], "mu_t", "μ", h, |s| s.mu);
             cols[1].horizontal(|ui| {
-                heading(ui, "Real contact area");
+                heading(ui, "Real contact area A/A0(t)");
             });
-            self.series_plot(&mut cols[1], "area_t", "A/A0(t)", h, |s| s.area);
+            self.series_plot(&mut cols[1], "area_t", "A/A0", h, |s| s.area);
         });
 
         ui.horizontal(|ui| {
@@ -230,7 +253,8 @@ impl ResultsPanel {
                 let current = self
                     .shown
                     .and_then(|i| self.points.iter().find(|p| p.index == i))
-                    .map_or("choose a point".to_string(), |p| {
+                    .or(self.points.last())
+                    .map_or(String::new(), |p| {
                         format!("v = {} m/s", format_number(p.velocity))
                     });
                 egui::ComboBox::from_id_salt("micro_point")
@@ -263,7 +287,23 @@ impl ResultsPanel {
 
     fn mu_plot(&self, ui: &mut Ui, height: f32) {
         let lg = |v: f64| v.log10();
-        log_x_plot("mu_v_plot")
+        let all: Vec<[f64; 2]> = self
+            .points
+            .iter()
+            .map(|p| [lg(p.velocity), p.mu_total])
+            .chain(self.running.values().map(|r| [lg(r.velocity), 0.0]))
+            .chain(
+                self.theory
+                    .iter()
+                    .map(|t| [lg(t.velocity), t.mu_persson_1d]),
+            )
+            .chain(
+                self.history
+                    .iter()
+                    .flat_map(|h| h.points.iter().map(|p| [lg(p.velocity), p.mu_total])),
+            )
+            .collect();
+        non_degenerate(log_x_plot("mu_v_plot"), &all)
             .height(height)
             .x_axis_label("v (m/s)")
             .y_axis_label("μ")
@@ -368,11 +408,16 @@ impl ResultsPanel {
     fn series_plot(&self, ui: &mut Ui, id: &str, name: &str, height: f32, f: fn(&Sample) -> f64) {
         let pts: Vec<[f64; 2]> = self
             .shown_series()
-            .map(|(_, s)| s.iter().map(|s| [s.time, f(s)]).collect())
+            .map(|(_, s)| {
+                s.iter()
+                    .filter(|s| s.sliding_distance > 0.0)
+                    .map(|s| [s.sliding_distance * 1e3, f(s)])
+                    .collect()
+            })
             .unwrap_or_default();
-        Plot::new(id.to_string())
+        non_degenerate(Plot::new(id.to_string()), &pts)
             .height(height)
-            .x_axis_label("t (s)")
+            .x_axis_label("sliding distance s = v t (mm)")
             .y_axis_label(name)
             .include_y(0.0)
             .show(ui, |pu| {

@@ -14,7 +14,7 @@ use super::PanelOutput;
 use super::export::Table;
 use super::files::FileTarget;
 use super::teaching::surface_of;
-use super::widgets::{ERROR_COLOR, NumField, heading, log_xy_plot, sig};
+use super::widgets::{ERROR_COLOR, NumField, heading, log_xy_plot, non_degenerate, sig};
 use crate::scene::{Numbers, Scene, SceneFile, SurfaceKind};
 use crate::surface::{self, Profile, Psd};
 
@@ -581,11 +581,14 @@ impl SurfacePanel {
         psd: &Psd,
         out: &mut PanelOutput,
     ) {
+        // Drawn down to 1e-16 of the peak: below that is round-off (a sampled sinusoid's PSD is
+        // one spike over a floor of ~1e-32 relative).
+        let floor = psd.c1.iter().cloned().fold(0.0, f64::max) * 1e-16;
         let pts: Vec<[f64; 2]> = psd
             .q
             .iter()
             .zip(&psd.c1)
-            .filter(|(q, c)| **q > 0.0 && **c > 0.0)
+            .filter(|(q, c)| **q > 0.0 && **c > floor)
             .map(|(q, c)| [q.log10(), c.log10()])
             .collect();
         // Lines: (index, log10 q) with usize::MAX for lambda_min.
@@ -605,12 +608,26 @@ impl SurfacePanel {
         lines.push((usize::MAX, (2.0 * std::f64::consts::PI / lmin).log10()));
 
         let dragging = self.dragging;
-        let resp = log_xy_plot("psd_plot")
+        let mut extent = pts.clone();
+        extent.extend(
+            lines
+                .iter()
+                .map(|(_, x)| [*x, pts.first().map_or(0.0, |p| p[1])]),
+        );
+        let resp = non_degenerate(log_xy_plot("psd_plot"), &extent)
             .height(170.0)
             .x_axis_label("q (rad/m)")
             .y_axis_label("C1 (m³)")
             .allow_drag(false)
             .show(ui, |pu| {
+                if pts.len() < 64 {
+                    // A few spectral lines (a sinusoid, a sum of sinusoids): show them as points.
+                    pu.points(
+                        egui_plot::Points::new("C1(q)", PlotPoints::new(pts.clone()))
+                            .radius(3.0)
+                            .color(Color32::LIGHT_GREEN),
+                    );
+                }
                 pu.line(Line::new("C1(q)", PlotPoints::new(pts)).color(Color32::LIGHT_GREEN));
                 for (i, x) in &lines {
                     let (name, color) = if *i == usize::MAX {

@@ -215,6 +215,29 @@ pub fn log_xy_plot(id: &str) -> Plot<'static> {
         .y_axis_formatter(|m, _| log_axis_label(m))
 }
 
+/// Make sure a plot of `points` has bounds of non-zero size: egui_plot refuses a degenerate box
+/// (a single point, or a constant series), so widen each axis that has no extent.
+pub fn non_degenerate<'a>(mut plot: Plot<'a>, points: &[[f64; 2]]) -> Plot<'a> {
+    for axis in 0..2 {
+        let (lo, hi) = points
+            .iter()
+            .map(|p| p[axis])
+            .filter(|v| v.is_finite())
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+                (a.min(v), b.max(v))
+            });
+        if lo.is_finite() && hi - lo <= 1e-12 * lo.abs().max(1.0) {
+            let pad = (lo.abs() * 0.1).max(1e-3);
+            plot = if axis == 0 {
+                plot.include_x(lo - pad).include_x(hi + pad)
+            } else {
+                plot.include_y(lo - pad).include_y(hi + pad)
+            };
+        }
+    }
+    plot
+}
+
 /// Viridis-like perceptual colour map, `t` in [0, 1].
 pub fn colormap(t: f64) -> Color32 {
     // Five control points of viridis, linearly interpolated.
