@@ -164,7 +164,9 @@ mod tests {
         assert!((m - 0.2 * 1e5 / 5e5).abs() < 1e-12);
         assert!((dm - (-0.2 * 1e5 / 25e10)).abs() < 1e-18);
         assert_eq!(law.mu(1e4), (0.2, 0.0));
-        assert_eq!(law.mu(1e7).0, 0.2 * 1e5 / 1e6);
+        // Above the table: the last value, 0.2 (1e5 / 1e6) as tabulated (compared to round-off).
+        assert!((law.mu(1e7).0 - 0.2 * (1e5 / 1e6)).abs() < 1e-15);
+        assert_eq!(law.mu(1e7).1, 0.0);
         let (a, _) = law.area(5e4);
         assert!((a - (1e5 / 2e6f64).powf(0.8) * 0.5).abs() < 1e-12);
         let (a, da) = law.area(1.5e6);
