@@ -4,7 +4,7 @@ use std::f64::consts::PI;
 use std::sync::atomic::AtomicBool;
 
 use rfx::material::{Branch, Material, Wlf};
-use rfx::solver::{MicroProblem, MicroResult, Model, Numerics, solve};
+use rfx::solver::{ElasticSolver, MicroProblem, MicroResult, Model, Numerics, solve};
 use rfx::surface::Profile;
 
 fn rubber(g_eq: f64, k: f64, branches: Vec<Branch>) -> Material {
@@ -19,6 +19,20 @@ fn rubber(g_eq: f64, k: f64, branches: Vec<Branch>) -> Material {
 }
 
 fn run(material: Material, h0: f64, lambda: f64, p0: f64, v: f64, model: Model) -> MicroResult {
+    run_with(material, h0, lambda, p0, v, model, ElasticSolver::default())
+}
+
+/// [`run`] with the elastic solver `elastic` (the condensed face or the full FE system; only
+/// elastic small-strain scenes tell them apart).
+fn run_with(
+    material: Material,
+    h0: f64,
+    lambda: f64,
+    p0: f64,
+    v: f64,
+    model: Model,
+    elastic: ElasticSolver,
+) -> MicroResult {
     let problem = MicroProblem {
         profile: Profile::sinusoid(h0, lambda, 256),
         material,
@@ -28,6 +42,7 @@ fn run(material: Material, h0: f64, lambda: f64, p0: f64, v: f64, model: Model) 
         shortest_wavelength: lambda,
         numerics: Numerics {
             model,
+            elastic_solver: Some(elastic),
             ..Numerics::default()
         },
         local_law: None,
@@ -47,19 +62,24 @@ fn westergaard_contact_area() {
     let estar = m.plane_strain_modulus(0.0, 20.0).re;
     let (h0, lambda) = (1.0e-6, 1.0e-3);
     let pstar = PI * estar * h0 / lambda;
-    for ratio in [0.2, 0.6] {
-        let r = run(
+    for (ratio, elastic) in [0.2, 0.6]
+        .into_iter()
+        .flat_map(|r| [(r, ElasticSolver::Condensed), (r, ElasticSolver::Full)])
+    {
+        let r = run_with(
             m.clone(),
             h0,
             lambda,
             ratio * pstar,
             1e-3,
             Model::SmallStrain,
+            elastic,
         );
+        assert_eq!(r.stats.condensed, elastic == ElasticSolver::Condensed);
         let exact = 2.0 / PI * ratio.sqrt().asin();
         let err = r.contact_area_ratio / exact - 1.0;
         println!(
-            "p0/p* = {ratio}: A/A0 = {:.5}, exact {exact:.5}, rel. error {err:+.2e}, {} steps, {} Newton its, {:.2} s",
+            "{elastic:?}, p0/p* = {ratio}: A/A0 = {:.5}, exact {exact:.5}, rel. error {err:+.2e}, {} steps, {} Newton its, {:.2} s",
             r.contact_area_ratio, r.stats.steps, r.stats.newton_iterations, r.stats.wall_seconds
         );
         assert!(err.abs() < 0.01);
@@ -86,16 +106,19 @@ fn full_contact_pressure_no_locking() {
     let g = 1.0e6;
     let (h0, lambda) = (1.0e-6, 1.0e-3);
     let k = 2.0 * PI / lambda;
-    for kg in [10.0, 1.0e3, 1.0e5] {
+    for (kg, elastic) in [10.0, 1.0e3, 1.0e5]
+        .into_iter()
+        .flat_map(|r| [(r, ElasticSolver::Condensed), (r, ElasticSolver::Full)])
+    {
         let m = rubber(g, kg * g, vec![]);
         let estar = m.plane_strain_modulus(0.0, 20.0).re;
         let p0 = 2.0 * (k * h0 / 2.0) * estar;
-        let r = run(m, h0, lambda, p0, 1e-3, Model::SmallStrain);
+        let r = run_with(m, h0, lambda, p0, 1e-3, Model::SmallStrain, elastic);
         let amp = pressure_amplitude(&r, k);
         let exact = estar * k * h0 / 2.0;
         let err = amp / exact - 1.0;
         println!(
-            "K/G = {kg:e}: pressure amplitude {amp:.5e} Pa, exact {exact:.5e}, rel. error {err:+.2e}, A/A0 = {}",
+            "{elastic:?}, K/G = {kg:e}: pressure amplitude {amp:.5e} Pa, exact {exact:.5e}, rel. error {err:+.2e}, A/A0 = {}",
             r.contact_area_ratio
         );
         assert_eq!(r.contact_area_ratio, 1.0);

@@ -199,6 +199,11 @@ pub struct Progress {
 /// Source of [`Progress::run`].
 static NEXT_RUN: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
 
+/// A new [`Progress::run`] id.
+pub(crate) fn next_run() -> u64 {
+    NEXT_RUN.fetch_add(1, Ordering::Relaxed)
+}
+
 /// One time-series point (per converged step). Forces per metre of thickness.
 #[derive(Debug, Clone, Copy, Serialize)]
 pub struct Sample {
@@ -263,6 +268,10 @@ pub struct Stats {
     /// Travelling-wave starts abandoned because the next step did not converge (the run went on
     /// from the time-integrated history).
     pub wave_fallbacks: usize,
+    /// The elastic scene was solved on the condensed contact face (`numerics.elastic_solver =
+    /// "condensed"`): `dofs` are those of the FE system it stands for, `newton_iterations` the
+    /// contact iterations on the face, no sparse factorisation.
+    pub condensed: bool,
     /// Relative residual sequence (`|R|_inf / (p0 h)`) of each compression ramp step.
     pub compression_residuals: Vec<Vec<f64>>,
 }
@@ -316,7 +325,7 @@ pub struct MicroResult {
 pub const LOCAL_PRESSURE_FRACTIONS: [f64; 5] = [0.0, 0.02, 0.5, 0.98, 1.0];
 
 /// Quantiles at [`LOCAL_PRESSURE_FRACTIONS`] (nearest rank).
-fn quantiles(mut v: Vec<f64>) -> [f64; 5] {
+pub(crate) fn quantiles(mut v: Vec<f64>) -> [f64; 5] {
     if v.is_empty() {
         return [0.0; 5];
     }
@@ -423,6 +432,24 @@ struct Friction {
     step_work: f64,
 }
 
+/// The block mesh of `problem`: `nx = round(L / lambda_min * elements_per_wavelength)` (at
+/// least 4) equal columns, height `depth_factor * L`, graded rows; an error past 4 million
+/// unknowns.
+pub(crate) fn block_mesh(problem: &MicroProblem) -> Result<BlockMesh, SolverError> {
+    let num = &problem.numerics;
+    let l = problem.profile.len();
+    let ne = num.elements_per_wavelength() as f64;
+    let nx = ((l / problem.shortest_wavelength * ne).round() as usize).max(4);
+    let mesh = BlockMesh::new(l, num.depth_factor() * l, nx, num.grading());
+    if mesh.unknowns() > 4_000_000 {
+        return Err(SolverError::Invalid(format!(
+            "mesh of {} x {} elements is too large (window {l} m against shortest wavelength {} m)",
+            mesh.nx, mesh.ny, problem.shortest_wavelength
+        )));
+    }
+    Ok(mesh)
+}
+
 impl<'a> Solver<'a> {
     fn new(problem: &MicroProblem, cancel: &'a AtomicBool) -> Result<Solver<'a>, SolverError> {
         let num = &problem.numerics;
@@ -433,9 +460,8 @@ impl<'a> Solver<'a> {
             .filter(|b| b.shear_modulus > 0.0)
             .map(|b| b.relaxation_time)
             .fold(0.0, f64::max);
-        let l = problem.profile.len();
-        let ne = num.elements_per_wavelength() as f64;
-        let nx = ((l / problem.shortest_wavelength * ne).round() as usize).max(4);
+        let mesh = block_mesh(problem)?;
+        let (l, nx) = (mesh.length, mesh.nx);
         let material = if num.lump_spectrum() {
             let v = problem.velocity;
             let omega_max = std::f64::consts::PI * v * nx as f64 / l;
@@ -444,14 +470,6 @@ impl<'a> Solver<'a> {
         } else {
             shifted
         };
-        let height = num.depth_factor() * l;
-        let mesh = BlockMesh::new(l, height, nx, num.grading());
-        if mesh.unknowns() > 4_000_000 {
-            return Err(SolverError::Invalid(format!(
-                "mesh of {} x {} elements is too large (window {l} m against shortest wavelength {} m)",
-                mesh.nx, mesh.ny, problem.shortest_wavelength
-            )));
-        }
         let road = Road::new(&problem.profile);
         let h = mesh.h();
         let y0 = road.max_at((0..nx).map(|i| i as f64 * h));
@@ -1243,6 +1261,9 @@ pub fn solve(
     observer: &mut dyn FnMut(&Progress),
     cancel: &AtomicBool,
 ) -> Result<MicroResult, SolverError> {
+    if super::condensed::applies(problem) {
+        return super::condensed::solve(problem, observer, cancel);
+    }
     let start = Instant::now();
     problem.validate().map_err(SolverError::Invalid)?;
     let num = &problem.numerics;
@@ -1278,7 +1299,7 @@ pub fn solve(
     let comp_steps = n_ramp + hold_steps.len();
     let total_steps = comp_steps + max_periods * per_period;
     let fz_target = problem.pressure * l;
-    let run = NEXT_RUN.fetch_add(1, Ordering::Relaxed);
+    let run = next_run();
     let mut last_report: Option<Progress> = None;
     let mut timeseries = Vec::new();
     let mut done_steps = 0usize;

@@ -8,6 +8,7 @@
 //!
 //! Entry point: [`solve`] on a [`MicroProblem`].
 
+pub mod condensed;
 pub mod constitutive;
 pub mod contact;
 pub mod dual;
@@ -26,4 +27,4 @@ pub use micro::{
     DeformedMesh, LOCAL_PRESSURE_FRACTIONS, MicroProblem, MicroResult, Phase, Progress, Sample,
     SolverError, Stats, solve,
 };
-pub use numerics::{Model, Numerics, Quality};
+pub use numerics::{ElasticSolver, Model, Numerics, Quality};

@@ -20,6 +20,21 @@ pub enum Model {
     SmallStrain,
 }
 
+/// How an elastic small-strain frictionless scene is solved (see `solver::condensed`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ElasticSolver {
+    /// The FE block condensed exactly onto its contact face (one 2x2 block-tridiagonal solve per
+    /// Fourier mode of the periodic mesh), the contact solved on the face with small-slope
+    /// kinematics (vertical gap at the reference node position, vertical contact force), as in
+    /// the linear theory of Westergaard and of boundary-element codes.
+    #[default]
+    Condensed,
+    /// The full FE system with the normal gap to the road at the current node positions, as for
+    /// every other scene.
+    Full,
+}
+
 /// Resolution preset: sets mesh and time-step defaults that explicit keys override.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -96,6 +111,10 @@ pub struct Numerics {
     /// Successive halvings of a step before the solver gives up. Default 6.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub max_cutbacks: Option<usize>,
+    /// Solver of an elastic (no Prony branch), small-strain, frictionless scene: `"condensed"`
+    /// (default) or `"full"`. Other scenes always use the full FE system.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub elastic_solver: Option<ElasticSolver>,
 }
 
 impl Numerics {
@@ -173,6 +192,11 @@ impl Numerics {
     /// Cut-back cap.
     pub fn max_cutbacks(&self) -> usize {
         self.max_cutbacks.unwrap_or(6)
+    }
+
+    /// Solver of an elastic small-strain frictionless scene.
+    pub fn elastic_solver(&self) -> ElasticSolver {
+        self.elastic_solver.unwrap_or_default()
     }
 
     /// Checks every explicitly set key; the error names the key (`numerics.<key>`) and the problem.
