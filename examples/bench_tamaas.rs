@@ -4,15 +4,20 @@
 //! Needs `python3` with `tamaas` (`python3 -m pip install tamaas`). Prints a markdown table per
 //! load: `A/A0` of the FE (rfx's edge measure and the node count), of tamaas (grid points with
 //! positive traction), their difference, the FE and tamaas solve times and the FE peak memory
-//! (VmHWM of each FE run). The problem is in `tests/common/tamaas.rs` (shared with
-//! `tests/tamaas.rs`); the FE numerics are the defaults with one surface element per sample.
-//! Optional overrides: `depth=`, `grading=`, `ramp=` (FE numerics), `repeats=` (tamaas repeats,
-//! default 5), `loads=a,b,c` (`p0 / (E* s_rms)`), `verbose=1` (FE time split to stderr).
+//! (VmHWM of each FE run), first for the default FE (the block condensed onto its contact face,
+//! `numerics.elastic_solver = "condensed"`), then for the full FE system of the same mesh
+//! (`"full"`: normal gap at the current positions, sparse LDLT every Newton iteration). The
+//! problem is in `tests/common/tamaas.rs` (shared with `tests/tamaas.rs`); the FE numerics are
+//! the defaults with one surface element per sample. Optional overrides: `depth=`, `grading=`,
+//! `ramp=` (FE numerics), `repeats=` (tamaas repeats, default 5), `loads=a,b,c`
+//! (`p0 / (E* s_rms)`), `full=0` (skip the full FE), `verbose=1` (full FE time split to stderr).
+//! The FE time is the whole `solve` (mesh, condensation, the load ramp), tamaas's its solve.
 
 #[path = "../tests/common/tamaas.rs"]
 mod common;
 
 use common::{TamaasError, elastic_rubber, fe_area, fe_numerics, rough_line, tamaas_areas};
+use rfx::solver::ElasticSolver;
 use rfx::surface::stats::rms_slope;
 
 fn main() {
@@ -24,6 +29,7 @@ fn main() {
     let mut loads = vec![0.02, 0.05, 0.1, 0.2, 0.4];
     let mut repeats = 5;
     let mut verbose = false;
+    let mut with_full = true;
     for kv in std::env::args().skip(1) {
         let Some((k, v)) = kv.split_once('=') else {
             eprintln!("ignored argument {kv}");
@@ -34,6 +40,7 @@ fn main() {
             "grading" => numerics.grading = v.parse().ok(),
             "ramp" => numerics.ramp_steps = v.parse().ok(),
             "verbose" => verbose = v == "1",
+            "full" => with_full = v != "0",
             "repeats" => repeats = v.parse().unwrap_or(repeats),
             "loads" => loads = v.split(',').filter_map(|x| x.parse().ok()).collect(),
             _ => eprintln!("unknown key {k}"),
@@ -57,22 +64,31 @@ fn main() {
             std::process::exit(1);
         }
     };
+    let mut full_numerics = numerics.clone();
+    full_numerics.elastic_solver = Some(ElasticSolver::Full);
     println!(
-        "\n| p0/E* | A/A0 FE | A/A0 FE (node count) | A/A0 tamaas | difference | FE s | tamaas s | ratio | FE Newton its / LU (s per LU) | FE peak memory |"
+        "\n| p0/E* | A/A0 FE | A/A0 FE (node count) | A/A0 tamaas | difference | FE s | tamaas s | ratio | FE contact iterations | FE peak memory | A/A0 full FE | full FE - FE | full FE s | full FE Newton its / LU (s per LU) | full FE peak memory |"
     );
-    println!("|---|---|---|---|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     let mut block = 0.0;
     let mut dofs = 0;
-    for (p, t) in pressures.iter().zip(&tm) {
-        common::reset_hwm();
-        let last = fe_area(&profile, &material, *p, &numerics);
-        match &last {
+    // all the condensed runs first: the peak-memory reading of a run can only be trusted while
+    // no larger run came before it in the process (freed pages stay resident)
+    let condensed: Vec<_> = pressures
+        .iter()
+        .map(|p| {
+            common::reset_hwm();
+            let fe = fe_area(&profile, &material, *p, &numerics);
+            (fe, common::vm_hwm_kb() as f64 / 1024.0)
+        })
+        .collect();
+    for ((p, t), (fe, mem)) in pressures.iter().zip(&tm).zip(condensed) {
+        let cell = match &fe {
             Ok(f) => {
                 block = f.block_height;
                 dofs = f.dofs;
-                println!(
-                    "| {:.3e} | {:.4} | {:.4} | {:.4} | {:+.2} % | {:.2} | {:.4} | {:.0} | {} / {} ({:.2}) | {:.0} MB |",
-                    p / estar,
+                format!(
+                    "{:.4} | {:.4} | {:.4} | {:+.2} % | {:.4} | {:.4} | {:.1} | {} | {mem:.0} MB",
                     f.area,
                     f.node_area,
                     t.area,
@@ -80,20 +96,38 @@ fn main() {
                     f.seconds,
                     t.seconds,
                     f.seconds / t.seconds,
-                    f.newton_iterations,
-                    f.factorisations,
-                    f.factor_seconds / f.factorisations.max(1) as f64,
-                    common::vm_hwm_kb() as f64 / 1024.0
+                    f.newton_iterations
+                )
+            }
+            Err(why) => format!("failed: {why} | | | | | | | |"),
+        };
+        let full_cell = if with_full {
+            common::reset_hwm();
+            let full = fe_area(&profile, &material, *p, &full_numerics);
+            let mem = common::vm_hwm_kb() as f64 / 1024.0;
+            if verbose && let Ok(f) = &full {
+                eprintln!(
+                    "  full FE: steps {} cutbacks {} assembly {:.3} s factor {:.3} s linear {:.3} s",
+                    f.steps, f.cutbacks, f.assembly_seconds, f.factor_seconds, f.linear_seconds
                 );
             }
-            Err(why) => println!("| {:.3e} | failed: {why} |", p / estar),
-        }
-        if verbose && let Ok(f) = &last {
-            eprintln!(
-                "  steps {} cutbacks {} assembly {:.3} s factor {:.3} s linear {:.3} s",
-                f.steps, f.cutbacks, f.assembly_seconds, f.factor_seconds, f.linear_seconds
-            );
-        }
+            match (&full, &fe) {
+                (Ok(f), Ok(c)) => format!(
+                    "{:.4} | {:+.2} % | {:.2} | {} / {} ({:.3}) | {mem:.0} MB",
+                    f.area,
+                    100.0 * (f.area / c.area - 1.0),
+                    f.seconds,
+                    f.newton_iterations,
+                    f.factorisations,
+                    f.factor_seconds / f.factorisations.max(1) as f64
+                ),
+                (Err(why), _) => format!("failed: {why} | | | |"),
+                (Ok(f), Err(_)) => format!("{:.4} | | {:.2} | | {mem:.0} MB", f.area, f.seconds),
+            }
+        } else {
+            "| | | |".into()
+        };
+        println!("| {:.3e} | {cell} | {full_cell} |", p / estar);
     }
     println!(
         "\nFE: {dofs} unknowns, block height {block:.3e} m = {:.2} L, grading {}, {} ramp steps",

@@ -159,3 +159,30 @@ fn condensed_face_equals_full_fe_as_slope_vanishes() {
     }
     assert!(diffs[1] < 0.7 * diffs[0], "pressure differences {diffs:?}");
 }
+
+/// The compliance operator on odd and even column counts: symmetric positive definite
+/// (`a.C b = b.C a`, `a.C a > 0`), the face row of the recovered field is `C F`, and the top
+/// row (clamped) is zero.
+#[test]
+fn face_operator_is_symmetric_and_consistent() {
+    for nx in [45, 46] {
+        let mesh = BlockMesh::new(2.0e-3, 2.0e-3, nx, 1.2);
+        let c = FaceCompliance::new(&mesh, G, K).expect("valid mesh");
+        let a: Vec<f64> = (0..nx).map(|i| ((i * 7919) % 13) as f64 - 5.0).collect();
+        let b: Vec<f64> = (0..nx).map(|i| ((i * 104_729) % 11) as f64 + 0.5).collect();
+        let dot = |x: &[f64], y: &[f64]| x.iter().zip(y).map(|(p, q)| p * q).sum::<f64>();
+        let (ca, cb) = (c.apply(&a), c.apply(&b));
+        let asym = (dot(&a, &cb) - dot(&b, &ca)).abs() / dot(&a, &cb).abs();
+        assert!(asym < 1e-12, "nx {nx}: asymmetry {asym:e}");
+        assert!(dot(&a, &ca) > 0.0 && dot(&b, &cb) > 0.0);
+        let field = c.field(&a);
+        let scale = ca.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        for i in 0..nx {
+            assert!(
+                (field[i][1] - ca[i]).abs() <= 1e-12 * scale,
+                "nx {nx}, node {i}"
+            );
+            assert_eq!(field[mesh.ny * nx + i], [0.0, 0.0]);
+        }
+    }
+}

@@ -4,7 +4,7 @@ use std::f64::consts::PI;
 use std::sync::atomic::AtomicBool;
 
 use rfx::material::{Material, Wlf};
-use rfx::solver::{MicroProblem, MicroResult, Model, Numerics, solve};
+use rfx::solver::{ElasticSolver, MicroProblem, MicroResult, Model, Numerics, solve};
 use rfx::surface::Profile;
 
 fn elastic() -> Material {
@@ -19,6 +19,16 @@ fn elastic() -> Material {
 }
 
 fn run(h0: f64, p0: f64, model: Model, elements: Option<usize>) -> MicroResult {
+    run_with(h0, p0, model, elements, ElasticSolver::default())
+}
+
+fn run_with(
+    h0: f64,
+    p0: f64,
+    model: Model,
+    elements: Option<usize>,
+    solver: ElasticSolver,
+) -> MicroResult {
     let problem = MicroProblem {
         profile: Profile::sinusoid(h0, 1.0e-3, 256),
         material: elastic(),
@@ -29,6 +39,7 @@ fn run(h0: f64, p0: f64, model: Model, elements: Option<usize>) -> MicroResult {
         numerics: Numerics {
             model,
             elements_per_wavelength: elements,
+            elastic_solver: Some(solver),
             ..Numerics::default()
         },
         local_law: None,
@@ -47,7 +58,8 @@ fn amplitude(r: &MicroResult, k: f64) -> f64 {
 }
 
 /// Full-contact pressure amplitude `E* k h0 / 2` under mesh refinement (elements per
-/// wavelength 8, 16, 32): observed order of the error.
+/// wavelength 8, 16, 32): observed order of the error, on the condensed face and with the full
+/// FE system.
 #[test]
 fn mesh_convergence_rate() {
     let h0 = 1.0e-6;
@@ -55,22 +67,24 @@ fn mesh_convergence_rate() {
     let estar = elastic().plane_strain_modulus(0.0, 20.0).re;
     let exact = estar * k * h0 / 2.0;
     let p0 = 2.0 * exact;
-    let errs: Vec<f64> = [8, 16, 32]
-        .iter()
-        .map(|n| {
-            let r = run(h0, p0, Model::SmallStrain, Some(*n));
-            let e = (amplitude(&r, k) / exact - 1.0).abs();
-            println!(
-                "{n:3} elements/wavelength: {} dofs, pressure amplitude error {e:.3e}",
-                r.stats.dofs
-            );
-            e
-        })
-        .collect();
-    let orders: Vec<f64> = errs.windows(2).map(|w| (w[0] / w[1]).log2()).collect();
-    println!("observed orders: {orders:.2?}");
-    for p in orders {
-        assert!(p > 1.7, "observed order {p}");
+    for solver in [ElasticSolver::Condensed, ElasticSolver::Full] {
+        let errs: Vec<f64> = [8, 16, 32]
+            .iter()
+            .map(|n| {
+                let r = run_with(h0, p0, Model::SmallStrain, Some(*n), solver);
+                let e = (amplitude(&r, k) / exact - 1.0).abs();
+                println!(
+                    "{solver:?}, {n:3} elements/wavelength: {} dofs, pressure amplitude error {e:.3e}",
+                    r.stats.dofs
+                );
+                e
+            })
+            .collect();
+        let orders: Vec<f64> = errs.windows(2).map(|w| (w[0] / w[1]).log2()).collect();
+        println!("{solver:?}: observed orders {orders:.2?}");
+        for p in orders {
+            assert!(p > 1.7, "{solver:?}: observed order {p}");
+        }
     }
 }
 

@@ -8,6 +8,7 @@ mod common;
 use common::tamaas::{
     TamaasError, elastic_rubber, fe_area, fe_numerics, rough_line, tamaas_areas, young_poisson,
 };
+use rfx::solver::ElasticSolver;
 use rfx::surface::stats::rms_slope;
 
 #[test]
@@ -28,28 +29,34 @@ fn contact_area_matches_tamaas() {
         }
         Err(TamaasError::Failed(why)) => panic!("tamaas failed: {why}"),
     };
-    // coarser vertical grading and a one-step ramp than the benchmark's defaults, to keep the
-    // test short (the benchmark table shows both agree to within 0.3 % here)
-    let mut numerics = fe_numerics();
-    numerics.grading = Some(1.3);
-    numerics.ramp_steps = Some(1);
-    let fe = fe_area(&profile, &material, p0, &numerics).expect("FE solve");
-    let diff = fe.area / tm[0].area - 1.0;
-    println!(
-        "p0/E* = {:.3e}: A/A0 FE {:.4} (node count {:.4}), tamaas {:.4}, difference {:+.2} %, FE {:.2} s, tamaas {:.4} s",
-        p0 / estar,
-        fe.area,
-        fe.node_area,
-        tm[0].area,
-        100.0 * diff,
-        fe.seconds,
-        tm[0].seconds
-    );
-    assert!(
-        diff.abs() <= 0.03,
-        "FE A/A0 {} against tamaas {}: {:+.2} %",
-        fe.area,
-        tm[0].area,
-        100.0 * diff
-    );
+    // the default (condensed) FE, and the full FE system with a coarser vertical grading and a
+    // one-step ramp to keep the test short (the benchmark table shows the full FE with the
+    // default numerics)
+    let mut full = fe_numerics();
+    full.elastic_solver = Some(ElasticSolver::Full);
+    full.grading = Some(1.3);
+    full.ramp_steps = Some(1);
+    for numerics in [fe_numerics(), full] {
+        let fe = fe_area(&profile, &material, p0, &numerics).expect("FE solve");
+        let diff = fe.area / tm[0].area - 1.0;
+        println!(
+            "{:?}: p0/E* = {:.3e}: A/A0 FE {:.4} (node count {:.4}), tamaas {:.4}, difference {:+.2} %, FE {:.3} s, tamaas {:.4} s",
+            numerics.elastic_solver(),
+            p0 / estar,
+            fe.area,
+            fe.node_area,
+            tm[0].area,
+            100.0 * diff,
+            fe.seconds,
+            tm[0].seconds
+        );
+        assert!(
+            diff.abs() <= 0.03,
+            "{:?}: FE A/A0 {} against tamaas {}: {:+.2} %",
+            numerics.elastic_solver(),
+            fe.area,
+            tm[0].area,
+            100.0 * diff
+        );
+    }
 }

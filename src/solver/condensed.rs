@@ -212,7 +212,7 @@ impl FaceCompliance {
     fn inverse(&self, mut spec: Vec<C64>) -> Vec<f64> {
         // a real field: the mean and (even nx) the Nyquist term are real
         spec[0].im = 0.0;
-        if self.nx % 2 == 0 {
+        if self.nx.is_multiple_of(2) {
             let last = spec.len() - 1;
             spec[last].im = 0.0;
         }
