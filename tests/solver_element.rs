@@ -70,6 +70,63 @@ fn simple_shear_relaxation_matches_prony() {
     }
 }
 
+/// Uniaxial-strain relaxation (confined compression, plane strain: `eps_xx = e0` ramped linearly
+/// over `tr`, then held; `eps_yy = eps_zz = 0`). With `R(t) = e0/tr int_0^tr G(t - s) ds` the
+/// relaxing shear response, the deviator `(2/3, -1/3, -1/3) e0` gives
+/// `sigma_xx = K e0 + 4/3 R(t)`, `sigma_yy = K e0 - 2/3 R(t)`: the stress difference
+/// `sigma_xx - sigma_yy = 2 R(t)` is the Prony series itself, the mean stress stays `K e0 + R/3`.
+#[test]
+fn uniaxial_strain_relaxation_matches_prony() {
+    let m = prony();
+    let (e0, tr) = (1.0e-4, 2.0e-4);
+    let relax = |t: f64| {
+        let mut s = m.shear_modulus * e0 * t.min(tr) / tr;
+        for b in &m.branches {
+            let tau = b.relaxation_time;
+            s += b.shear_modulus * e0 / tr
+                * tau
+                * ((-(t - t.min(tr)) / tau).exp() - (-t / tau).exp());
+        }
+        s
+    };
+    let k = m.bulk_modulus;
+    for model in [Model::SmallStrain, Model::FiniteStrain] {
+        let mut p = MaterialPoint::new(&m, model);
+        let n_ramp = 4;
+        for i in 1..=n_ramp {
+            p.step(
+                [[e0 * i as f64 / n_ramp as f64, 0.0], [0.0, 0.0]],
+                tr / n_ramp as f64,
+            );
+        }
+        let (mut worst_dev, mut worst_mean) = (0.0f64, 0.0f64);
+        let mut dt = 1.0e-5;
+        let mut first_last = Vec::new();
+        while p.time() < 0.2 {
+            let s = p.step([[e0, 0.0], [0.0, 0.0]], dt);
+            let r = relax(p.time());
+            worst_dev = worst_dev.max(((s[0] - s[1]) / (2.0 * r) - 1.0).abs());
+            let mean = 0.5 * (s[0] + s[1]);
+            worst_mean = worst_mean.max((mean / (k * e0 + r / 3.0) - 1.0).abs());
+            first_last.push(s[0] - s[1]);
+            dt *= 1.3;
+        }
+        let relaxed = first_last[first_last.len() - 1] / first_last[0];
+        println!(
+            "{model:?}: worst relative error over 0.2 s of sigma_xx - sigma_yy {worst_dev:.2e}, of the mean stress {worst_mean:.2e}; the difference relaxed to {relaxed:.3} of its first value"
+        );
+        // the finite-strain model differs at O(e0) (geometric terms; its volumetric part is
+        // K (J - 1), J = 1 + e0)
+        let tol = if model == Model::SmallStrain {
+            1e-10
+        } else {
+            10.0 * e0
+        };
+        assert!(worst_dev < tol && worst_mean < tol);
+        assert!(relaxed < 0.9, "the series must relax over the window");
+    }
+}
+
 /// The dual-number tangent equals central finite differences of the internal force.
 #[test]
 fn element_tangent_matches_finite_differences() {
