@@ -6,7 +6,7 @@
 //! positive traction), their difference, the FE and tamaas solve times and the FE peak memory
 //! (VmHWM of each FE run), first for the default FE (the block condensed onto its contact face,
 //! `numerics.elastic_solver = "condensed"`), then for the full FE system of the same mesh
-//! (`"full"`: normal gap at the current positions, sparse LDLT every Newton iteration). The
+//! (`"full"`: the same small-slope contact, sparse LDLT Newton over all 74 753 unknowns). The
 //! problem is in `tests/common/tamaas.rs` (shared with `tests/tamaas.rs`); the FE numerics are
 //! the defaults with one surface element per sample. Optional overrides: `depth=`, `grading=`,
 //! `ramp=` (FE numerics), `repeats=` (tamaas repeats, default 5), `loads=a,b,c`

@@ -96,13 +96,13 @@ fn run(p: &MicroProblem) -> MicroResult {
     solve(p, &mut |_| {}, &AtomicBool::new(false)).expect("solves")
 }
 
-/// The condensed face and the full FE system solve the same discrete problem up to the contact
-/// kinematics (vertical gap at the reference position against the normal gap at the current
-/// one), whose difference vanishes with the slope: on an asymmetric two-harmonic profile in
-/// partial contact (two patches per period), the nodal pressures and `A/A0` agree to within a
-/// multiple of the slope that falls as the slope is halved, and the deformed meshes agree.
+/// The condensed face and the full FE system of the small-strain model solve the same discrete
+/// problem (same mesh, element and boundary conditions; both with the small-slope contact
+/// kinematics of the small-strain model): on an asymmetric two-harmonic profile in partial
+/// contact (two patches per period), at a gentle and at a steep slope, the nodal pressures, the
+/// gaps, `A/A0` and the deformed meshes agree to the solvers' tolerances.
 #[test]
-fn condensed_face_equals_full_fe_as_slope_vanishes() {
+fn condensed_face_equals_full_fe() {
     let (n, length) = (72, 3.0e-3);
     let dx = length / n as f64;
     let shape: Vec<f64> = (0..n)
@@ -111,8 +111,7 @@ fn condensed_face_equals_full_fe_as_slope_vanishes() {
             x.cos() + 0.35 * (3.0 * x + 0.7).cos()
         })
         .collect();
-    let mut diffs = Vec::new();
-    for amplitude in [8.0e-6, 4.0e-6] {
+    for amplitude in [8.0e-6, 9.0e-5] {
         let z: Vec<f64> = shape.iter().map(|s| amplitude * s).collect();
         // a third of the full-contact pressure of the fundamental
         let pressure = PI * estar() * amplitude / length / 3.0;
@@ -154,10 +153,18 @@ fn condensed_face_equals_full_fe_as_slope_vanishes() {
             b.stats.factorisations
         );
         assert!(a.contact_area_ratio > 0.2 && a.contact_area_ratio < 0.8);
-        assert!(dp < 2.0 * slope && da < 2.0 * slope && du < 2.0 * slope);
-        diffs.push(dp);
+        let dg = a
+            .gap
+            .iter()
+            .zip(&b.gap)
+            .map(|(p, q)| (p - q).abs())
+            .fold(0.0, f64::max)
+            / amplitude;
+        assert!(
+            dp < 1e-7 && da < 1e-7 && du < 1e-7 && dg < 1e-7,
+            "gap diff {dg:e}"
+        );
     }
-    assert!(diffs[1] < 0.7 * diffs[0], "pressure differences {diffs:?}");
 }
 
 /// The compliance operator on odd and even column counts: symmetric positive definite

@@ -351,9 +351,8 @@ fn random_problem(
 proptest! {
     #![proptest_config(ProptestConfig { cases: 12, ..ProptestConfig::default() })]
 
-    /// Random valid scenes (`K/G_eq` from 100 to 1e5, slopes up to 0.4, the small-strain model
-/// below 25 % nominal strain; see `docs/stability.md` for the steep quasi-static full-contact
-/// cases outside it): no panic, no NaN, `0 <= A/A0 <= 1`,
+    /// Random valid scenes (`K/G_eq` from 100 to 1e5, slopes up to 0.4; see `docs/stability.md`
+/// for the steep quasi-static full-contact cases outside it): no panic, no NaN, `0 <= A/A0 <= 1`,
 /// `mu_hys >= 0` (to within 1 % of its natural scale), or a clean
     /// `SolverError`.
     #[test]
@@ -370,10 +369,6 @@ proptest! {
         // rubber: the nominal pressure compresses the volume by less than 5 % (beyond it the
         // small-strain model compresses the block through itself)
         prop_assume!(p.pressure < 0.05 * p.material.bulk_modulus);
-        // the small-strain model only at small strain: nominal strain p0 / E*_relaxed below
-        // 25 % (beyond it the linear bulk under the contact's finite kinematics does not conserve
-        // energy, and mu_hys can fall below zero while mu_energy > 0; see docs/stability.md)
-        prop_assume!(finite || p.pressure < 0.25 * p.material.plane_strain_modulus(0.0, 20.0).re);
         match solve(&p, &mut |_| {}, &AtomicBool::new(false)) {
             Ok(r) => {
                 // the natural scale of mu: (k h0)^2 |E*(k v)| / (4 p0), the exact full-contact

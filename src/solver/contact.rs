@@ -82,6 +82,49 @@ pub(crate) fn node_terms(road: &Road, x: f64, y: f64, mu: f64, s: f64, e_ref: f6
     }
 }
 
+/// The small-slope (linearised) terms of a node at reference abscissa `x` with current height
+/// `y`, the contact of the small-strain model on a frictionless scale: the vertical gap
+/// `g = y - z(x - s)` at the reference position, the force `lambda e_y` on the rubber (vertical),
+/// no curvature term. `proj.n` holds the linearised normal `(-z', 1)` for the force sums:
+/// `F_z = sum lambda`, `F_x = -sum lambda z'`, which is the road's work rate over `v` (the gaps
+/// of the contact nodes stay closed while the road moves, `dg/dt = z' v`), so the friction from
+/// the forces and from the dissipated energy agree in periodic steady state, as in the linear
+/// theory of the exact solutions (PHYSICS.md section 7).
+pub(crate) fn node_terms_linear(
+    road: &Road,
+    x: f64,
+    y: f64,
+    mu: f64,
+    s: f64,
+    e_ref: f64,
+) -> NodeTerms {
+    let (z, dz, _) = road.eval(x - s);
+    let g = y - z;
+    let lambda = e_ref * mu;
+    let active = mu - g >= 0.0;
+    let (rc, k_mu, k_mm) = if active {
+        (e_ref * g, [0.0, e_ref], 0.0)
+    } else {
+        (e_ref * mu, [0.0, 0.0], e_ref)
+    };
+    NodeTerms {
+        r: [0.0, -lambda],
+        rc,
+        k_uu: [[0.0; 2]; 2],
+        k_um: [0.0, -e_ref],
+        k_mu,
+        k_mm,
+        active,
+        lambda,
+        proj: Projection {
+            g,
+            n: [-dz, 1.0],
+            t: [1.0, dz],
+            kappa: 0.0,
+        },
+    }
+}
+
 /// Real contact length of the window (m) from the converged node states.
 ///
 /// `xs` current horizontal node positions (unwrapped, increasing, period `period`), `active`

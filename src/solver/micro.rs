@@ -46,7 +46,9 @@ use std::time::Instant;
 use serde::Serialize;
 
 use super::constitutive::{MatStep, NC as NC_STATE};
-use super::contact::{contact_integral, contact_length, friction_terms, node_terms};
+use super::contact::{
+    NodeTerms, contact_integral, contact_length, friction_terms, node_terms, node_terms_linear,
+};
 use super::element::{
     Geo, element_dissipation, mean_dilatation, residual, residual_tangent, residual_tangent_mixed,
 };
@@ -407,6 +409,11 @@ struct Solver<'a> {
     lu_active: Option<Vec<bool>>,
     r: Vec<f64>,
     vals: Vec<f64>,
+    /// Small-strain model on a frictionless scale: the contact is linearised with it (vertical
+    /// gap at the reference node position, vertical force; [`node_terms_linear`]), so the whole
+    /// model is the linear theory of the exact solutions. Otherwise the normal gap to the road at
+    /// the current position ([`node_terms`]).
+    linear_contact: bool,
     /// Finite strain: the element pressures (Pa) of the mixed Newton (`residual_tangent_mixed`),
     /// started from the committed state of each (sub)step and updated linearly by each Newton
     /// update; `None` in small strain (linear volumetric response: nothing to gain).
@@ -559,6 +566,8 @@ impl<'a> Solver<'a> {
             r: vec![0.0; n],
             vals: Vec::with_capacity(pairs.len()),
             p_el: None,
+            linear_contact: num.model == super::numerics::Model::SmallStrain
+                && problem.local_law.is_none(),
             fric: problem.local_law.as_ref().map(|law| Friction {
                 law: law.clone(),
                 eps_rate: law.slip_regularisation * problem.velocity,
@@ -586,6 +595,20 @@ impl<'a> Solver<'a> {
     /// Current position of bottom node `i`.
     fn node_pos(&self, x: &[f64], i: usize) -> (f64, f64) {
         (i as f64 * self.mesh.h() + x[2 * i], self.y0 + x[2 * i + 1])
+    }
+
+    /// The contact terms of bottom node `i` at `x`, road shift `s`, and the abscissa the gap is
+    /// measured at: the current position (normal gap to the road), or with
+    /// [`Solver::linear_contact`] the reference position (vertical gap, [`node_terms_linear`]).
+    fn contact_terms(&self, x: &[f64], i: usize, s: f64) -> (f64, NodeTerms) {
+        let (px, py) = self.node_pos(x, i);
+        let mu = x[self.mesh.first_multiplier() + i];
+        if self.linear_contact {
+            let xr = i as f64 * self.mesh.h();
+            (xr, node_terms_linear(&self.road, xr, py, mu, s, self.e_ref))
+        } else {
+            (px, node_terms(&self.road, px, py, mu, s, self.e_ref))
+        }
     }
 
     /// Residual (into `self.r`) and, with `tangent`, matrix values (into `self.vals`) at `x` for
@@ -635,7 +658,7 @@ impl<'a> Solver<'a> {
         let mut active = vec![false; nx];
         for (i, act) in active.iter_mut().enumerate() {
             let (px, py) = self.node_pos(x, i);
-            let mut t = node_terms(&self.road, px, py, x[c0 + i], s, self.e_ref);
+            let (_, mut t) = self.contact_terms(x, i, s);
             if let Some(fr) = &self.fric {
                 let xn = [
                     i as f64 * self.mesh.h() + fr.committed[2 * i],
@@ -1131,7 +1154,6 @@ impl<'a> Solver<'a> {
 
     fn observe(&self) -> Obs {
         let nx = self.mesh.nx;
-        let c0 = self.mesh.first_multiplier();
         let (mut fx, mut fz) = (0.0, 0.0);
         let mut xs = Vec::with_capacity(nx);
         let mut active = Vec::with_capacity(nx);
@@ -1139,8 +1161,7 @@ impl<'a> Solver<'a> {
         let h = self.mesh.h();
         let mut local = Vec::with_capacity(nx);
         for i in 0..nx {
-            let (px, py) = self.node_pos(&self.x, i);
-            let t = node_terms(&self.road, px, py, self.x[c0 + i], self.s, self.e_ref);
+            let (px, t) = self.contact_terms(&self.x, i, self.s);
             fx += t.lambda * t.proj.n[0];
             fz += t.lambda * t.proj.n[1];
             if let Some(fr) = &self.fric {
@@ -1198,13 +1219,11 @@ impl<'a> Solver<'a> {
     /// `(x, p, g)` of the bottom nodes, sorted by `x`.
     fn interface(&self) -> Vec<(f64, f64, f64)> {
         let nx = self.mesh.nx;
-        let c0 = self.mesh.first_multiplier();
         let h = self.mesh.h();
         let l = self.mesh.length;
         let mut p: Vec<(f64, f64, f64)> = (0..nx)
             .map(|i| {
-                let (px, py) = self.node_pos(&self.x, i);
-                let t = node_terms(&self.road, px, py, self.x[c0 + i], self.s, self.e_ref);
+                let (px, t) = self.contact_terms(&self.x, i, self.s);
                 (px.rem_euclid(l), t.lambda / h, t.proj.g)
             })
             .collect();
