@@ -36,6 +36,7 @@ fn main() {
                 "spw" => n.steps_per_wavelength = v.parse().ok(),
                 "periods" => n.sliding_periods = v.parse().ok(),
                 "ptol" => n.periodic_tolerance = v.parse().ok(),
+                "ntol" => n.newton_tolerance = v.parse().ok(),
                 "v" => scene.conditions.velocities = vec![v.parse().unwrap_or(1e-3)],
                 _ => eprintln!("unknown key {k}"),
             }

@@ -41,6 +41,7 @@ fn main() {
                 "small" => numerics.model = rfx::solver::Model::SmallStrain,
                 "hold" => numerics.hold_time = x.parse().ok(),
                 "grading" => numerics.grading = x.parse().ok(),
+                "ntol" => numerics.newton_tolerance = x.parse().ok(),
                 _ => {}
             }
         }
@@ -60,7 +61,7 @@ fn main() {
         Ok(r) => {
             let s = &r.stats;
             println!(
-                "window {} m dofs {} el {} steps {} newton {} cut {} lu {} wall {:.2} asm {:.2} lin {:.2}",
+                "window {} m dofs {} el {} steps {} newton {} cut {} lu {} wall {:.2} asm {:.2} lin {:.2} fact {:.2}",
                 w.profile.len(),
                 s.dofs,
                 s.elements,
@@ -70,7 +71,8 @@ fn main() {
                 s.factorisations,
                 s.wall_seconds,
                 s.assembly_seconds,
-                s.linear_seconds
+                s.linear_seconds,
+                s.factor_seconds
             );
             println!(
                 "mu {:.5} mu_e {:.5} A {:.4} periods {:?} q {:?}",

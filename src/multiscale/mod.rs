@@ -44,8 +44,9 @@
 //! # Numerics of rough windows
 //!
 //! For windows cut from a measured or generated profile (not sinusoids), keys the scene leaves
-//! unset take [`ROUGH_ELEMENTS_PER_WAVELENGTH`] and [`ROUGH_STEPS_PER_WAVELENGTH`] instead of
-//! the sinusoid-grade `standard` defaults (see their docs for the accuracy check).
+//! unset take [`ROUGH_ELEMENTS_PER_WAVELENGTH`], [`ROUGH_STEPS_PER_WAVELENGTH`] and
+//! [`ROUGH_NEWTON_TOLERANCE`] instead of the sinusoid-grade `standard` defaults (see their docs
+//! for the accuracy check).
 
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
@@ -84,6 +85,15 @@ pub const ROUGH_ELEMENTS_PER_WAVELENGTH: usize = 16;
 
 /// Sliding time steps per shortest wavelength on rough windows, unless set in the scene.
 pub const ROUGH_STEPS_PER_WAVELENGTH: usize = 8;
+
+/// Newton tolerance on rough windows (relative to the largest nodal force of the step, see
+/// `Solver::newton`), unless set in the scene. The default `1e-9` is chosen for the closed-form
+/// sinusoid references; on the default scene's windows `1e-5` changes `mu_hys`, `mu_energy`
+/// and `A/A0` of a table run by less than `1e-7` relatively (fine window at 1 MPa and 0.1 mm/s,
+/// and at 0.2 MPa and 1 cm/s: `examples/ms_diag.rs ... ntol=1e-5`) and the two-scale point at
+/// 0.1 mm/s not at all in its printed 5 digits, with a third fewer Newton iterations (the last,
+/// quadratic iteration of most steps is saved).
+pub const ROUGH_NEWTON_TOLERANCE: f64 = 1e-5;
 
 /// One point of a finer scale's table `mu(p)`, `a(p)`.
 #[derive(Debug, Clone, Serialize)]
@@ -215,6 +225,7 @@ pub fn rough_numerics(n: &Numerics) -> Numerics {
         .elements_per_wavelength
         .or(Some(ROUGH_ELEMENTS_PER_WAVELENGTH));
     n.steps_per_wavelength = n.steps_per_wavelength.or(Some(ROUGH_STEPS_PER_WAVELENGTH));
+    n.newton_tolerance = n.newton_tolerance.or(Some(ROUGH_NEWTON_TOLERANCE));
     n
 }
 

@@ -396,6 +396,10 @@ struct Solver<'a> {
     load_increment: Option<(Vec<f64>, f64)>,
     /// Active set of the current factorisation (`None`: no valid factorisation).
     lu_active: Option<Vec<bool>>,
+    /// Node columns (modulo `nx`) by which the sliding predictor has shifted the state since the
+    /// current factorisation: its tangent is then applied in the shifted numbering (see
+    /// [`Solver::stale_solve`]).
+    lu_shift: usize,
     r: Vec<f64>,
     vals: Vec<f64>,
     /// Finite strain: the element pressures (Pa) of the mixed Newton (`residual_tangent_mixed`),
@@ -536,6 +540,7 @@ impl<'a> Solver<'a> {
             cancel,
             reuse: num.jacobian_reuse(),
             lu_active: None,
+            lu_shift: 0,
             committed_active: None,
             load_increment: None,
             r: vec![0.0; n],
@@ -731,7 +736,7 @@ impl<'a> Solver<'a> {
             let ta = Instant::now();
             let mut fresh = force_fresh || self.lu_active.is_none() || stale >= 6;
             let mut active = self.assemble(&x, m, s, load, fresh);
-            if !fresh && self.lu_active.as_ref() != Some(&active) {
+            if !fresh && !self.lu_matches(&active) {
                 fresh = true;
                 active = self.assemble(&x, m, s, load, true);
             }
@@ -806,9 +811,10 @@ impl<'a> Solver<'a> {
                 self.stats.factor_seconds += tf.elapsed().as_secs_f64();
                 self.vals = vals;
                 self.lu_active = f.is_ok().then(|| active.clone());
+                self.lu_shift = 0;
                 f.and_then(|_| self.lu.solve(&mut dx))
             } else {
-                self.lu.solve(&mut dx)
+                self.stale_solve(&mut dx)
             };
             self.stats.linear_seconds += tl.elapsed().as_secs_f64();
             solved.map_err(NewtonFail::Failed)?;
@@ -844,6 +850,54 @@ impl<'a> Solver<'a> {
         Err(NewtonFail::Failed(format!(
             "{total} iterations ({settled} with a settled contact set), relative residual {last:.3e}"
         )))
+    }
+
+    /// The dof a value of dof `d` moves to when the state is shifted by `k` node columns along
+    /// `x` (periodic): displacements and multipliers of column `i` go to column `i + k`, the
+    /// plate dof stays.
+    fn shifted_dof(&self, d: usize, k: usize) -> usize {
+        let nx = self.mesh.nx;
+        let c0 = self.mesh.first_multiplier();
+        if d < self.mesh.plate_dof() {
+            let (node, c) = (d / 2, d % 2);
+            let (j, i) = (node / nx, node % nx);
+            2 * (j * nx + (i + k) % nx) + c
+        } else if d >= c0 {
+            c0 + (d - c0 + k) % nx
+        } else {
+            d
+        }
+    }
+
+    /// Whether the current factorisation was made with the contact active set `active` (in the
+    /// current, possibly shifted, numbering).
+    fn lu_matches(&self, active: &[bool]) -> bool {
+        let nx = self.mesh.nx;
+        self.lu_active.as_ref().is_some_and(|a| {
+            a.len() == active.len() && (0..nx).all(|i| a[i] == active[(i + self.lu_shift) % nx])
+        })
+    }
+
+    /// Solves with the current (stale) factorisation. In steady sliding every field is a wave
+    /// travelling with the road, so after the predictor has shifted the state by `k` whole node
+    /// columns the tangent is the factorised one `A` with its unknowns renumbered by the shift
+    /// `sigma`: `B[sigma a][sigma b] = A[a][b]`. `B y = r` is then `A z = q` with
+    /// `q_a = r_(sigma a)` and `y_(sigma b) = z_b`, so the factorisation serves the shifted
+    /// state as well as the state it was made at (the mesh is uniform and periodic along `x`,
+    /// so the renumbering maps the sparsity pattern onto itself).
+    fn stale_solve(&mut self, rhs: &mut [f64]) -> Result<(), String> {
+        let k = self.lu_shift;
+        if k == 0 {
+            return self.lu.solve(rhs);
+        }
+        let n = rhs.len();
+        let map: Vec<usize> = (0..n).map(|d| self.shifted_dof(d, k)).collect();
+        let mut q: Vec<f64> = map.iter().map(|&m| rhs[m]).collect();
+        self.lu.solve(&mut q)?;
+        for (z, &m) in q.iter().zip(&map) {
+            rhs[m] = *z;
+        }
+        Ok(())
     }
 
     /// Element pressures `K (theta_bar - 1)` at `x` (finite strain), and with `dx` the linear
@@ -948,6 +1002,13 @@ impl<'a> Solver<'a> {
         let d = ds / self.mesh.h();
         let k = d.floor();
         let f = d - k;
+        // a shift by whole columns maps the factorised tangent onto the shifted state
+        // (`Solver::stale_solve`); after a fractional one the factorisation is used as it is
+        // (an approximate tangent: the contraction test of `newton` decides)
+        if f.abs() < 1e-9 || (1.0 - f).abs() < 1e-9 {
+            let whole = d.round() as isize;
+            self.lu_shift = (self.lu_shift as isize + whole).rem_euclid(nx as isize) as usize;
+        }
         let k = k as isize;
         let src = |i: usize, m: isize| (i as isize - m).rem_euclid(nx as isize) as usize;
         let shift = |v: &[f64]| -> Vec<f64> {
@@ -1067,6 +1128,8 @@ impl<'a> Solver<'a> {
                 Err(NewtonFail::Cancelled) => return Err(SolverError::Cancelled),
                 Err(NewtonFail::Failed(reason)) => {
                     self.x = x_start;
+                    // the factorisation may belong to the abandoned (shifted) iterate
+                    self.lu_active = None;
                     level += 1;
                     successes = 0;
                     self.stats.cutbacks += 1;
@@ -1402,6 +1465,7 @@ pub fn solve(
                             fr.committed.copy_from_slice(&sv.x[..nb]);
                         }
                         wave_ok = false;
+                        sv.lu_active = None;
                         sv.stats.wave_fallbacks += 1;
                         sv.advance(Phase::Sliding, step, dt_slide, s1, fz_target, fz_target)?;
                     }
