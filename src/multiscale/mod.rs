@@ -32,7 +32,10 @@
 //!    then the log-log interpolation error of each interval is estimated from the quadratic
 //!    through neighbouring points (deviation from the chord at the interval's log-midpoint);
 //!    intervals above [`TABLE_TOLERANCE`] (in `mu` or `a`) get their midpoint computed, up to
-//!    [`MAX_TABLE_POINTS`]. The points of a round run in parallel (rayon). The true
+//!    [`MAX_TABLE_POINTS`]; a half of a split interval is split again only if its estimate is at
+//!    most half its parent's (a smooth curve gives a quarter; on a rough window the runs' values
+//!    scatter by several per cent between neighbouring pressures, as the contact configuration
+//!    changes, and an estimate that does not fall with the interval is that scatter). The points of a round run in parallel (rayon). The true
 //!    interpolation error at every computed midpoint is kept (`table_check_error`).
 //! 3. The coarsest scale runs at `p0` with the law: its `mu_hys = int F_x dt / int F_z dt`
 //!    holds the hysteresis of all scales, its `mu_energy` the bulk plus frictional
@@ -635,8 +638,22 @@ impl<'a> Chain<'a> {
         };
         let mut points = run(&first)?;
         let mut check_error = 0.0f64;
+        // (midpoint pressure, estimate of the interval it split) of the last round
+        let mut parents: Vec<(f64, f64)> = Vec::new();
         while points.len() < MAX_TABLE_POINTS {
-            let flagged = flagged_intervals(&points);
+            let flagged: Vec<(usize, f64)> = flagged_intervals(&points)
+                .into_iter()
+                .filter(|&(i, e)| {
+                    // a half of a split interval is split again only where the split reduced
+                    // the estimate at least by half (a smooth curve: by 4); otherwise the
+                    // table has reached the scatter of the runs' values (the window's contact
+                    // configurations change with the pressure) and more points would chase it
+                    let parent = parents
+                        .iter()
+                        .find(|(m, _)| *m == points[i].pressure || *m == points[i + 1].pressure);
+                    parent.is_none_or(|(_, ep)| e <= 0.5 * ep)
+                })
+                .collect();
             if flagged.is_empty() {
                 break;
             }
@@ -644,7 +661,13 @@ impl<'a> Chain<'a> {
             let mids: Vec<f64> = flagged
                 .iter()
                 .take(room)
-                .map(|&i| (points[i].pressure * points[i + 1].pressure).sqrt())
+                .map(|&(i, _)| (points[i].pressure * points[i + 1].pressure).sqrt())
+                .collect();
+            parents = flagged
+                .iter()
+                .take(room)
+                .zip(&mids)
+                .map(|(&(_, e), &m)| (m, e))
                 .collect();
             let new = run(&mids)?;
             for q in &new {
@@ -785,8 +808,8 @@ fn rel(interp: f64, actual: f64, points: &[TablePoint], f: impl Fn(&TablePoint) 
 /// Intervals `[i, i+1]` whose estimated log-log interpolation error exceeds
 /// [`TABLE_TOLERANCE`] in `mu` or `a`: the quadratic (in `ln p`) through three neighbouring
 /// points against the chord, at the interval's log-midpoint; the larger of the estimates from
-/// the triples on either side. Sorted by decreasing estimate.
-fn flagged_intervals(points: &[TablePoint]) -> Vec<usize> {
+/// the triples on either side. Sorted by decreasing estimate, with the estimate.
+fn flagged_intervals(points: &[TablePoint]) -> Vec<(usize, f64)> {
     let n = points.len();
     if n < 3 {
         return Vec::new();
@@ -836,5 +859,5 @@ fn flagged_intervals(points: &[TablePoint]) -> Vec<usize> {
         }
     }
     out.sort_by(|a, b| b.1.total_cmp(&a.1));
-    out.into_iter().map(|(i, _)| i).collect()
+    out
 }

@@ -347,6 +347,18 @@ pub enum SolverError {
     Cancelled,
 }
 
+/// Newton iterations after which a (sub)step whose residual has grown to
+/// [`DIVERGENCE_FACTOR`] times the smallest one it reached is abandoned (cut back) instead of
+/// spending the rest of its budget: a semi-smooth iteration that is finding its contact set may
+/// grow its residual for a few iterations (seen up to 10 times), but one that sits 100 times
+/// above its best after 10 iterations has lost the solution (elements close to inversion,
+/// residuals of 1e3 `p0 h`) and never converged in the runs that were traced (the sliding start
+/// at 1 m/s on the default scene: 27 such (sub)steps, each spending the whole 50 iterations).
+const DIVERGENCE_ITERATIONS: usize = 10;
+
+/// See [`DIVERGENCE_ITERATIONS`].
+const DIVERGENCE_FACTOR: f64 = 100.0;
+
 enum NewtonFail {
     Cancelled,
     Failed(String),
@@ -702,6 +714,8 @@ impl<'a> Solver<'a> {
     /// factorised with; otherwise (and always without reuse) the exact tangent is refactorised,
     /// which makes the iteration quadratic.
     ///
+    /// Divergence: see [`DIVERGENCE_ITERATIONS`].
+    ///
     /// Semi-smooth steps: an iteration that changes the contact active set is accepted as it is
     /// (no backtracking: the residual of the complementarity function is not smooth across the
     /// change, and the full step is the one that predicts the new active set). The iteration
@@ -720,6 +734,8 @@ impl<'a> Solver<'a> {
         let mut p_prev: Option<(Vec<f64>, Vec<f64>, Vec<f64>)> = None;
         let mut backtracks = 0;
         let mut last = f64::NAN;
+        // smallest relative residual of the iteration so far (divergence test)
+        let mut best = f64::INFINITY;
         let mut stale = 0usize;
         let mut last_dx = f64::INFINITY;
         let mut force_fresh = !self.reuse;
@@ -786,6 +802,15 @@ impl<'a> Solver<'a> {
             }
             let ratio = ninf / self.fref / last;
             last = ninf / self.fref;
+            best = best.min(last);
+            if total >= DIVERGENCE_ITERATIONS && last > DIVERGENCE_FACTOR * best {
+                self.lu_active = None;
+                return Err(NewtonFail::Failed(format!(
+                    "diverging: relative residual {last:.3e} after {total} iterations, {:.0} times \
+                     the smallest one seen ({best:.3e})",
+                    last / best
+                )));
+            }
             trace.push(last);
             self.stats.newton_iterations += 1;
             settled = if same { settled + 1 } else { 0 };
