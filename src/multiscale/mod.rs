@@ -32,7 +32,10 @@
 //!    then the log-log interpolation error of each interval is estimated from the quadratic
 //!    through neighbouring points (deviation from the chord at the interval's log-midpoint);
 //!    intervals above [`TABLE_TOLERANCE`] (in `mu` or `a`) get their midpoint computed, up to
-//!    [`MAX_TABLE_POINTS`]. The points of a round run in parallel (rayon). The true
+//!    [`MAX_TABLE_POINTS`]; a half of a split interval is split again only if its estimate is at
+//!    most half its parent's (a smooth curve gives a quarter; on a rough window the runs' values
+//!    scatter by several per cent between neighbouring pressures, as the contact configuration
+//!    changes, and an estimate that does not fall with the interval is that scatter). The points of a round run in parallel (rayon). The true
 //!    interpolation error at every computed midpoint is kept (`table_check_error`).
 //! 3. The coarsest scale runs at `p0` with the law: its `mu_hys = int F_x dt / int F_z dt`
 //!    holds the hysteresis of all scales, its `mu_energy` the bulk plus frictional
@@ -44,8 +47,9 @@
 //! # Numerics of rough windows
 //!
 //! For windows cut from a measured or generated profile (not sinusoids), keys the scene leaves
-//! unset take [`ROUGH_ELEMENTS_PER_WAVELENGTH`] and [`ROUGH_STEPS_PER_WAVELENGTH`] instead of
-//! the sinusoid-grade `standard` defaults (see their docs for the accuracy check).
+//! unset take [`ROUGH_ELEMENTS_PER_WAVELENGTH`], [`ROUGH_STEPS_PER_WAVELENGTH`] and
+//! [`ROUGH_NEWTON_TOLERANCE`] instead of the sinusoid-grade `standard` defaults (see their docs
+//! for the accuracy check).
 
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
@@ -84,6 +88,15 @@ pub const ROUGH_ELEMENTS_PER_WAVELENGTH: usize = 16;
 
 /// Sliding time steps per shortest wavelength on rough windows, unless set in the scene.
 pub const ROUGH_STEPS_PER_WAVELENGTH: usize = 8;
+
+/// Newton tolerance on rough windows (relative to the largest nodal force of the step, see
+/// `Solver::newton`), unless set in the scene. The default `1e-9` is chosen for the closed-form
+/// sinusoid references; on the default scene's windows `1e-5` changes `mu_hys`, `mu_energy`
+/// and `A/A0` of a table run by less than `1e-7` relatively (fine window at 1 MPa and 0.1 mm/s,
+/// and at 0.2 MPa and 1 cm/s: `examples/ms_diag.rs ... ntol=1e-5`) and the two-scale point at
+/// 0.1 mm/s not at all in its printed 5 digits, with a third fewer Newton iterations (the last,
+/// quadratic iteration of most steps is saved).
+pub const ROUGH_NEWTON_TOLERANCE: f64 = 1e-5;
 
 /// One point of a finer scale's table `mu(p)`, `a(p)`.
 #[derive(Debug, Clone, Serialize)]
@@ -215,6 +228,7 @@ pub fn rough_numerics(n: &Numerics) -> Numerics {
         .elements_per_wavelength
         .or(Some(ROUGH_ELEMENTS_PER_WAVELENGTH));
     n.steps_per_wavelength = n.steps_per_wavelength.or(Some(ROUGH_STEPS_PER_WAVELENGTH));
+    n.newton_tolerance = n.newton_tolerance.or(Some(ROUGH_NEWTON_TOLERANCE));
     n
 }
 
@@ -624,8 +638,22 @@ impl<'a> Chain<'a> {
         };
         let mut points = run(&first)?;
         let mut check_error = 0.0f64;
+        // (midpoint pressure, estimate of the interval it split) of the last round
+        let mut parents: Vec<(f64, f64)> = Vec::new();
         while points.len() < MAX_TABLE_POINTS {
-            let flagged = flagged_intervals(&points);
+            let flagged: Vec<(usize, f64)> = flagged_intervals(&points)
+                .into_iter()
+                .filter(|&(i, e)| {
+                    // a half of a split interval is split again only where the split reduced
+                    // the estimate at least by half (a smooth curve: by 4); otherwise the
+                    // table has reached the scatter of the runs' values (the window's contact
+                    // configurations change with the pressure) and more points would chase it
+                    let parent = parents
+                        .iter()
+                        .find(|(m, _)| *m == points[i].pressure || *m == points[i + 1].pressure);
+                    parent.is_none_or(|(_, ep)| e <= 0.5 * ep)
+                })
+                .collect();
             if flagged.is_empty() {
                 break;
             }
@@ -633,7 +661,13 @@ impl<'a> Chain<'a> {
             let mids: Vec<f64> = flagged
                 .iter()
                 .take(room)
-                .map(|&i| (points[i].pressure * points[i + 1].pressure).sqrt())
+                .map(|&(i, _)| (points[i].pressure * points[i + 1].pressure).sqrt())
+                .collect();
+            parents = flagged
+                .iter()
+                .take(room)
+                .zip(&mids)
+                .map(|(&(_, e), &m)| (m, e))
                 .collect();
             let new = run(&mids)?;
             for q in &new {
@@ -774,8 +808,8 @@ fn rel(interp: f64, actual: f64, points: &[TablePoint], f: impl Fn(&TablePoint) 
 /// Intervals `[i, i+1]` whose estimated log-log interpolation error exceeds
 /// [`TABLE_TOLERANCE`] in `mu` or `a`: the quadratic (in `ln p`) through three neighbouring
 /// points against the chord, at the interval's log-midpoint; the larger of the estimates from
-/// the triples on either side. Sorted by decreasing estimate.
-fn flagged_intervals(points: &[TablePoint]) -> Vec<usize> {
+/// the triples on either side. Sorted by decreasing estimate, with the estimate.
+fn flagged_intervals(points: &[TablePoint]) -> Vec<(usize, f64)> {
     let n = points.len();
     if n < 3 {
         return Vec::new();
@@ -825,5 +859,5 @@ fn flagged_intervals(points: &[TablePoint]) -> Vec<usize> {
         }
     }
     out.sort_by(|a, b| b.1.total_cmp(&a.1));
-    out.into_iter().map(|(i, _)| i).collect()
+    out
 }
