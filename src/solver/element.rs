@@ -150,18 +150,7 @@ pub(crate) fn residual_tangent(
     u: &[f64; 8],
     hist: &[f64],
 ) -> ([f64; 8], [[f64; 8]; 8]) {
-    let mut ud = [Dual::<8>::cst(0.0); 8];
-    for (i, v) in u.iter().enumerate() {
-        ud[i] = Dual::var(*v, i);
-    }
-    let fd = residual(geo, m, &ud, hist, None);
-    let mut f = [0.0; 8];
-    let mut k = [[0.0; 8]; 8];
-    for a in 0..8 {
-        f[a] = fd[a].v;
-        k[a] = fd[a].d;
-    }
-    (f, k)
+    assemble_tangent(geo, m, u, hist, None)
 }
 
 /// Internal force (with the displacement pressure `K (theta_bar - 1)`) and the tangent of the
@@ -179,15 +168,100 @@ pub(crate) fn residual_tangent_mixed(
     hist: &[f64],
     pressure: f64,
 ) -> ([f64; 8], [[f64; 8]; 8]) {
-    let mut ud = [Dual::<8>::cst(0.0); 8];
-    for (i, v) in u.iter().enumerate() {
-        ud[i] = Dual::var(*v, i);
+    assemble_tangent(geo, m, u, hist, Some(pressure))
+}
+
+/// The force and tangent of [`residual_tangent`] (`pressure = None`) or
+/// [`residual_tangent_mixed`], by the chain rule through the Gauss points instead of dual numbers
+/// over the element's 8 dofs: at each Gauss point `g` the stress `P(H_g, theta_bar)` is evaluated
+/// with [`Dual`]`<5>` seeded on the four components of `H_g` and on `theta_bar` (5 derivatives
+/// instead of 8, and the displacement gradients and the force sum stay in `f64`), then
+///
+/// `K[ai][bj] = sum_g w_g sum_k dN_a/dX_k (sum_l dP_ik/dH_jl dN_b/dX_l + dP_ik/dtheta T_bj)`,
+/// `T_bj = d theta_bar / d u_bj = (1/V_e) sum_g w_g sum_l d(dil)/dH_jl dN_b/dX_l`,
+///
+/// with `d(dil)/dH = I` (small strain) or `cof F` (finite strain, `dil = J`). The same tangent as
+/// the 8-dof dual evaluation of [`residual_with`] up to round-off (unit test below). With a
+/// `pressure`, `theta_bar`'s value in the tangent is `1 + p/K` (its derivative unchanged) and the
+/// force is evaluated at the displacement `theta_bar`.
+fn assemble_tangent(
+    geo: &Geo,
+    m: &MatStep,
+    u: &[f64; 8],
+    hist: &[f64],
+    pressure: Option<f64>,
+) -> ([f64; 8], [[f64; 8]; 8]) {
+    let ns = m.nstate();
+    let hs = [
+        geo.grad(0, u),
+        geo.grad(1, u),
+        geo.grad(2, u),
+        geo.grad(3, u),
+    ];
+    let mut theta = 0.0;
+    let mut tb = [0.0; 8];
+    for (g, h) in hs.iter().enumerate() {
+        theta += dilatation(m.model, h) * geo.w[g];
+        // ddil[j][l] = d dil / d H_jl
+        let ddil = match m.model {
+            Model::SmallStrain => [[1.0, 0.0], [0.0, 1.0]],
+            Model::FiniteStrain => [[1.0 + h[1][1], -h[1][0]], [-h[0][1], 1.0 + h[0][0]]],
+        };
+        let wv = geo.w[g] / geo.vol;
+        for b in 0..4 {
+            let d = geo.dn[g][b];
+            for j in 0..2 {
+                tb[2 * b + j] += (ddil[j][0] * d[0] + ddil[j][1] * d[1]) * wv;
+            }
+        }
     }
-    let fd = residual_with(geo, m, &ud, hist, None, Some(pressure));
-    let f = residual(geo, m, u, hist, None);
+    theta /= geo.vol;
+    let theta_t = match pressure {
+        Some(p) => 1.0 + p / m.k,
+        None => theta,
+    };
+    let mut f = [0.0; 8];
     let mut k = [[0.0; 8]; 8];
-    for a in 0..8 {
-        k[a] = fd[a].d;
+    for (g, h) in hs.iter().enumerate() {
+        let gh = &hist[g * ns..(g + 1) * ns];
+        let hd = [
+            [Dual::<5>::var(h[0][0], 0), Dual::var(h[0][1], 1)],
+            [Dual::var(h[1][0], 2), Dual::var(h[1][1], 3)],
+        ];
+        let pd = stress(m, &hd, Dual::var(theta_t, 4), gh, None);
+        let p = if pressure.is_some() {
+            stress(m, h, theta, gh, None)
+        } else {
+            [[pd[0][0].v, pd[0][1].v], [pd[1][0].v, pd[1][1].v]]
+        };
+        let w = geo.w[g];
+        let dn = &geo.dn[g];
+        // gk[i][k][bj] = d P_ik / d u_bj
+        let mut gk = [[[0.0; 8]; 2]; 2];
+        for i in 0..2 {
+            for kk in 0..2 {
+                let dp = &pd[i][kk].d;
+                let row = &mut gk[i][kk];
+                for b in 0..4 {
+                    let d = dn[b];
+                    for j in 0..2 {
+                        row[2 * b + j] =
+                            dp[2 * j] * d[0] + dp[2 * j + 1] * d[1] + dp[4] * tb[2 * b + j];
+                    }
+                }
+            }
+        }
+        for a in 0..4 {
+            let d = dn[a];
+            for i in 0..2 {
+                f[2 * a + i] += (p[i][0] * d[0] + p[i][1] * d[1]) * w;
+                let (r0, r1) = (&gk[i][0], &gk[i][1]);
+                let krow = &mut k[2 * a + i];
+                for c in 0..8 {
+                    krow[c] += (d[0] * r0[c] + d[1] * r1[c]) * w;
+                }
+            }
+        }
     }
     (f, k)
 }
@@ -233,4 +307,71 @@ pub fn element_force_tangent(
     let m = MatStep::new(model, material, dt);
     let hist = vec![0.0; 4 * m.nstate()];
     Some(residual_tangent(&geo, &m, u, &hist))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::material::Branch;
+
+    /// The reference: the 8-dof dual evaluation of the element residual.
+    fn dual8(
+        geo: &Geo,
+        m: &MatStep,
+        u: &[f64; 8],
+        hist: &[f64],
+        pressure: Option<f64>,
+    ) -> ([f64; 8], [[f64; 8]; 8]) {
+        let mut ud = [Dual::<8>::cst(0.0); 8];
+        for (i, v) in u.iter().enumerate() {
+            ud[i] = Dual::var(*v, i);
+        }
+        let fd = residual_with(geo, m, &ud, hist, None, pressure);
+        let f = residual(geo, m, u, hist, None);
+        let mut k = [[0.0; 8]; 8];
+        for a in 0..8 {
+            k[a] = fd[a].d;
+        }
+        (f, k)
+    }
+
+    #[test]
+    fn gauss_point_chain_rule_tangent_equals_dual8() {
+        let mut material = crate::material::presets::preset("filled_sbr").expect("preset");
+        material.branches.push(Branch {
+            shear_modulus: 2e5,
+            relaxation_time: 1e-3,
+        });
+        let coords = [
+            [0.0, 0.0],
+            [1.1e-3, 0.1e-3],
+            [1.2e-3, 0.9e-3],
+            [-0.1e-3, 1.0e-3],
+        ];
+        let geo = Geo::new(&coords).expect("valid quad");
+        let u = [1e-5, -2e-5, 3e-5, 1e-5, -4e-5, 6e-5, 2e-5, -1e-5];
+        for model in [Model::SmallStrain, Model::FiniteStrain] {
+            let m = MatStep::new(model, &material, 1e-4);
+            let hist: Vec<f64> = (0..4 * m.nstate())
+                .map(|i| 1e-2 * ((i as f64) * 0.7).sin())
+                .collect();
+            for pressure in [None, Some(3e5)] {
+                let (f0, k0) = dual8(&geo, &m, &u, &hist, pressure);
+                let (f1, k1) = assemble_tangent(&geo, &m, &u, &hist, pressure);
+                let fs = f0.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+                let ks = k0.iter().flatten().fold(0.0f64, |a, v| a.max(v.abs()));
+                for a in 0..8 {
+                    assert!((f0[a] - f1[a]).abs() <= 1e-12 * fs, "{model:?} f[{a}]");
+                    for b in 0..8 {
+                        assert!(
+                            (k0[a][b] - k1[a][b]).abs() <= 1e-11 * ks,
+                            "{model:?} {pressure:?} k[{a}][{b}]: {} vs {}",
+                            k0[a][b],
+                            k1[a][b]
+                        );
+                    }
+                }
+            }
+        }
+    }
 }
