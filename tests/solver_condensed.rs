@@ -193,3 +193,32 @@ fn face_operator_is_symmetric_and_consistent() {
         }
     }
 }
+
+/// A coarse partial-contact sinusoid (16 nodes, 3 in contact) whose contact iteration reaches
+/// round-off gaps within a few iterations of each load step: the iteration stops there (before,
+/// a conjugate-gradient step of round-off over round-off zeroed every force at the third load
+/// step), and the result is the full FE system's.
+#[test]
+fn converged_gaps_stop_the_contact_iteration() {
+    let run_with = |elastic| {
+        let mut p = problem(
+            Profile::sinusoid(1.0e-6, 1.0e-3, 1024).z,
+            1.0e-3 / 1024.0,
+            2.0e3,
+            elastic,
+        );
+        p.material.shear_modulus = 1.0e6;
+        p.material.bulk_modulus = 2.0e9;
+        p.shortest_wavelength = 1.0e-3;
+        p.numerics.elements_per_wavelength = Some(16);
+        run(&p)
+    };
+    let a = run_with(ElasticSolver::Condensed);
+    let b = run_with(ElasticSolver::Full);
+    println!(
+        "A/A0 condensed {:.6}, full {:.6}; {} contact iterations over {} load steps",
+        a.contact_area_ratio, b.contact_area_ratio, a.stats.newton_iterations, a.stats.steps
+    );
+    assert!((a.contact_area_ratio / b.contact_area_ratio - 1.0).abs() < 1e-6);
+    assert!(a.timeseries.iter().all(|s| s.area > 0.1 && s.area < 0.35));
+}

@@ -278,9 +278,13 @@ pub struct FaceContact {
 
 /// Polonsky-Keer constrained conjugate gradient: `F >= 0`, `sum F = load`, gap
 /// `g = w + C F - h >= 0` (`h = z - y0`, the road heights below the face), `g F = 0`. `start`
-/// (any nonnegative forces, e.g. the last load step's) is rescaled to the load; `tol` bounds the
-/// relative change `sum |dF| / load` of the last iteration. `Err` with the last change when
-/// `max_iterations` do not reach it, or when cancelled.
+/// (any nonnegative forces, e.g. the last load step's) is rescaled to the load. Converged when
+/// the gaps of the loaded nodes are equal to within `tol` times the height range `H` (rms of
+/// their deviation from their mean) and no unloaded node penetrates by more than `tol H`
+/// (checked before each update: once the gaps are at round-off the conjugate-gradient step is
+/// round-off over round-off), or when an update changes the forces by at most
+/// `sum |dF| <= tol load`. `Err` with the last change when `max_iterations` do not reach it, or
+/// when cancelled.
 pub fn polonsky_keer(
     comp: &FaceCompliance,
     heights: &[f64],
@@ -301,6 +305,21 @@ pub fn polonsky_keer(
     let mut g_old = 1.0;
     let mut delta = 0.0;
     let mut change = f64::INFINITY;
+    let range = heights.iter().copied().fold(f64::NEG_INFINITY, f64::max)
+        - heights.iter().copied().fold(f64::INFINITY, f64::min);
+    let gap_tol = tol * range.max(f64::MIN_POSITIVE);
+    let finish = |f: Vec<f64>, iterations: usize| {
+        let u = comp.apply(&f);
+        let act: Vec<usize> = (0..n).filter(|i| f[*i] > 0.0).collect();
+        let w = act.iter().map(|i| heights[*i] - u[*i]).sum::<f64>() / act.len().max(1) as f64;
+        let gap = u.iter().zip(heights).map(|(u, h)| w + u - h).collect();
+        FaceContact {
+            force: f,
+            gap,
+            approach: w,
+            iterations,
+        }
+    };
     for it in 1..=max_iterations {
         if it % 64 == 0 && cancel.load(Ordering::Relaxed) {
             return Err("cancelled".into());
@@ -323,6 +342,10 @@ pub fn polonsky_keer(
             .filter(|(_, s)| **s)
             .map(|(g, _)| g * g)
             .sum();
+        let penetrating = (0..n).any(|i| !support[i] && g[i] < -gap_tol);
+        if (gg / ns).sqrt() <= gap_tol && !penetrating {
+            return Ok(finish(f, it - 1));
+        }
         for i in 0..n {
             t[i] = if support[i] {
                 g[i] + delta * (gg / g_old) * t[i]
@@ -364,16 +387,7 @@ pub fn polonsky_keer(
         f.iter_mut().for_each(|v| *v *= load / sum);
         change = f.iter().zip(&old).map(|(a, b)| (a - b).abs()).sum::<f64>() / load;
         if change <= tol {
-            let u = comp.apply(&f);
-            let act: Vec<usize> = (0..n).filter(|i| f[*i] > 0.0).collect();
-            let w = act.iter().map(|i| heights[*i] - u[*i]).sum::<f64>() / act.len() as f64;
-            let gap = u.iter().zip(heights).map(|(u, h)| w + u - h).collect();
-            return Ok(FaceContact {
-                force: f,
-                gap,
-                approach: w,
-                iterations: it,
-            });
+            return Ok(finish(f, it));
         }
     }
     Err(format!(
