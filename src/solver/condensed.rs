@@ -276,6 +276,16 @@ pub struct FaceContact {
     pub iterations: usize,
 }
 
+/// Mean of `v` over the `ns` nodes flagged in `support`.
+fn support_mean(v: &[f64], support: &[bool], ns: f64) -> f64 {
+    v.iter()
+        .zip(support)
+        .filter(|(_, s)| **s)
+        .map(|(v, _)| v)
+        .sum::<f64>()
+        / ns
+}
+
 /// Polonsky-Keer constrained conjugate gradient: `F >= 0`, `sum F = load`, gap
 /// `g = w + C F - h >= 0` (`h = z - y0`, the road heights below the face), `g F = 0`. `start`
 /// (any nonnegative forces, e.g. the last load step's) is rescaled to the load. Converged when
@@ -328,13 +338,7 @@ pub fn polonsky_keer(
         let mut g: Vec<f64> = u.iter().zip(heights).map(|(u, h)| u - h).collect();
         let support: Vec<bool> = f.iter().map(|v| *v > 0.0).collect();
         let ns = support.iter().filter(|s| **s).count().max(1) as f64;
-        let mean = g
-            .iter()
-            .zip(&support)
-            .filter(|(_, s)| **s)
-            .map(|(g, _)| g)
-            .sum::<f64>()
-            / ns;
+        let mean = support_mean(&g, &support, ns);
         g.iter_mut().for_each(|v| *v -= mean);
         let gg: f64 = g
             .iter()
@@ -355,13 +359,7 @@ pub fn polonsky_keer(
         }
         g_old = gg.max(f64::MIN_POSITIVE);
         let mut r = comp.apply(&t);
-        let rmean = r
-            .iter()
-            .zip(&support)
-            .filter(|(_, s)| **s)
-            .map(|(r, _)| r)
-            .sum::<f64>()
-            / ns;
+        let rmean = support_mean(&r, &support, ns);
         r.iter_mut().for_each(|v| *v -= rmean);
         let num: f64 = (0..n).filter(|i| support[*i]).map(|i| g[i] * t[i]).sum();
         let den: f64 = (0..n).filter(|i| support[*i]).map(|i| r[i] * t[i]).sum();
