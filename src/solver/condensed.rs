@@ -49,7 +49,7 @@ use super::element::{Geo, residual_tangent};
 use super::mesh::BlockMesh;
 use super::micro::{
     DeformedMesh, MicroProblem, MicroResult, Phase, Progress, Sample, SolverError, Stats,
-    block_mesh, next_run, quantiles,
+    block_mesh, next_run, quantiles, sliding_step,
 };
 use super::numerics::{ElasticSolver, Model};
 use super::road::Road;
@@ -415,13 +415,10 @@ pub fn solve(
     let y0 = z.iter().copied().fold(f64::NEG_INFINITY, f64::max);
     let heights: Vec<f64> = z.iter().map(|z| z - y0).collect();
     // the time axis of the full solver's ramp
-    let per_period = ((l / problem.shortest_wavelength * num.steps_per_wavelength() as f64).round()
-        as usize)
-        .max(4);
     let n_ramp = num.ramp_steps();
     let ramp_time = num
         .ramp_time
-        .unwrap_or(n_ramp as f64 * l / (problem.velocity * per_period as f64));
+        .unwrap_or(n_ramp as f64 * sliding_step(problem, l).1);
     let fz_target = problem.pressure * l;
     let tol = num.newton_tolerance();
     let max_it = 50 * nx.max(20);
@@ -500,31 +497,17 @@ pub fn solve(
         .collect();
     // the deformed block: the clamped field plus the plate's translation
     let field = comp.field(&c.force);
-    let mut nodes = Vec::with_capacity((nx + 1) * (ny + 1));
-    let mut reference = Vec::with_capacity((nx + 1) * (ny + 1));
-    for j in 0..=ny {
-        for i in 0..=nx {
+    let deformed = DeformedMesh::build(
+        &mesh,
+        y0,
+        &road,
+        0.0,
+        |i, j| {
             let u = field[j * nx + i % nx];
-            let xr = [i as f64 * h, y0 + mesh.ys[j]];
-            reference.push(xr);
-            nodes.push([xr[0] + u[0], xr[1] + u[1] + c.approach]);
-        }
-    }
-    let quads = (0..ny)
-        .flat_map(|j| {
-            (0..nx).map(move |i| {
-                let n = |i: usize, j: usize| j * (nx + 1) + i;
-                [n(i, j), n(i + 1, j), n(i + 1, j + 1), n(i, j + 1)]
-            })
-        })
-        .collect();
-    let nr = 4 * nx;
-    let road_line = (0..=nr)
-        .map(|k| {
-            let x = k as f64 * l / nr as f64;
-            [x, road.eval(x).0]
-        })
-        .collect();
+            [u[0], u[1] + c.approach]
+        },
+        vec![0.0; mesh.elements()],
+    );
     let stats = Stats {
         steps: n_ramp,
         newton_iterations: iterations,
@@ -553,15 +536,7 @@ pub fn solve(
         timeseries,
         pressure,
         gap: c.gap,
-        mesh: DeformedMesh {
-            nx,
-            ny,
-            nodes,
-            reference,
-            quads,
-            dissipation: vec![0.0; mesh.elements()],
-            road: road_line,
-        },
+        mesh: deformed,
         stats,
     })
 }

@@ -1341,18 +1341,45 @@ impl<'a> Solver<'a> {
     }
 
     fn deformed_mesh(&self, dissipation: Vec<f64>) -> DeformedMesh {
-        let (nx, ny) = (self.mesh.nx, self.mesh.ny);
-        let h = self.mesh.h();
+        DeformedMesh::build(
+            &self.mesh,
+            self.y0,
+            &self.road,
+            self.s,
+            |i, j| {
+                let d = self.mesh.node_dofs(i, j);
+                [
+                    d[0].map_or(0.0, |k| self.x[k]),
+                    d[1].map_or(0.0, |k| self.x[k]),
+                ]
+            },
+            dissipation,
+        )
+    }
+}
+
+impl DeformedMesh {
+    /// The block `mesh` (bottom face at height `y0`) displaced by `displacement(i, j)` of node
+    /// column `i = 0 ..= nx` (the last one the first's periodic copy), row `j`, with the road
+    /// shifted by `s`.
+    pub(crate) fn build(
+        mesh: &BlockMesh,
+        y0: f64,
+        road: &Road,
+        s: f64,
+        displacement: impl Fn(usize, usize) -> [f64; 2],
+        dissipation: Vec<f64>,
+    ) -> DeformedMesh {
+        let (nx, ny) = (mesh.nx, mesh.ny);
+        let h = mesh.h();
         let mut nodes = Vec::with_capacity((nx + 1) * (ny + 1));
         let mut reference = Vec::with_capacity((nx + 1) * (ny + 1));
         for j in 0..=ny {
             for i in 0..=nx {
-                let d = self.mesh.node_dofs(i, j);
-                let ux = d[0].map_or(0.0, |k| self.x[k]);
-                let uy = d[1].map_or(0.0, |k| self.x[k]);
-                let xr = [i as f64 * h, self.y0 + self.mesh.ys[j]];
+                let u = displacement(i, j);
+                let xr = [i as f64 * h, y0 + mesh.ys[j]];
                 reference.push(xr);
-                nodes.push([xr[0] + ux, xr[1] + uy]);
+                nodes.push([xr[0] + u[0], xr[1] + u[1]]);
             }
         }
         let mut quads = Vec::with_capacity(nx * ny);
@@ -1362,12 +1389,12 @@ impl<'a> Solver<'a> {
                 quads.push([n(i, j), n(i + 1, j), n(i + 1, j + 1), n(i, j + 1)]);
             }
         }
-        let l = self.mesh.length;
+        let l = mesh.length;
         let nr = 4 * nx;
         let road = (0..=nr)
             .map(|k| {
                 let x = k as f64 * l / nr as f64;
-                [x, self.road.eval(x - self.s).0]
+                [x, road.eval(x - s).0]
             })
             .collect();
         DeformedMesh {
@@ -1380,6 +1407,17 @@ impl<'a> Solver<'a> {
             road,
         }
     }
+}
+
+/// Sliding time steps per period (window) of `problem`, at least 4, and the step `dt` (s):
+/// `steps_per_wavelength` per shortest wavelength. The compression ramp's default duration is
+/// `ramp_steps` such steps.
+pub(crate) fn sliding_step(problem: &MicroProblem, length: f64) -> (usize, f64) {
+    let num = &problem.numerics;
+    let per_period = ((length / problem.shortest_wavelength * num.steps_per_wavelength() as f64)
+        .round() as usize)
+        .max(4);
+    (per_period, length / (problem.velocity * per_period as f64))
 }
 
 /// Runs the micro problem. `observer` is called after every converged step; `cancel` is checked
@@ -1401,10 +1439,7 @@ pub fn solve(
     let viscous = !sv.base.branches.is_empty();
     // an elastic block slides too when the contact is frictional (the law dissipates)
     let slides = viscous || problem.local_law.is_some();
-    let per_period = ((l / problem.shortest_wavelength * num.steps_per_wavelength() as f64).round()
-        as usize)
-        .max(4);
-    let dt_slide = l / (v * per_period as f64);
+    let (per_period, dt_slide) = sliding_step(problem, l);
     let n_ramp = num.ramp_steps();
     let ramp_time = num.ramp_time.unwrap_or(n_ramp as f64 * dt_slide);
     // the hold relaxes the unlumped spectrum (its duration does not depend on the lumping)
