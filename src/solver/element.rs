@@ -75,6 +75,17 @@ impl Geo {
         Some(Geo { dn, w, vol })
     }
 
+    /// Displacement gradients at the four Gauss points.
+    #[inline]
+    pub fn grads<S: Scalar>(&self, u: &[S; 8]) -> [[[S; 2]; 2]; 4] {
+        [
+            self.grad(0, u),
+            self.grad(1, u),
+            self.grad(2, u),
+            self.grad(3, u),
+        ]
+    }
+
     /// Displacement gradient `H[i][j] = du_i / dX_j` at Gauss point `g`.
     #[inline]
     pub fn grad<S: Scalar>(&self, g: usize, u: &[S; 8]) -> [[S; 2]; 2] {
@@ -114,12 +125,7 @@ fn residual_with<S: Scalar>(
     pressure: Option<f64>,
 ) -> [S; 8] {
     let ns = m.nstate();
-    let hs = [
-        geo.grad(0, u),
-        geo.grad(1, u),
-        geo.grad(2, u),
-        geo.grad(3, u),
-    ];
+    let hs = geo.grads(u);
     let mut theta = S::cst(0.0);
     for (h, w) in hs.iter().zip(geo.w) {
         theta = theta + dilatation(m.model, h) * w;
@@ -192,12 +198,7 @@ fn assemble_tangent(
     pressure: Option<f64>,
 ) -> ([f64; 8], [[f64; 8]; 8]) {
     let ns = m.nstate();
-    let hs = [
-        geo.grad(0, u),
-        geo.grad(1, u),
-        geo.grad(2, u),
-        geo.grad(3, u),
-    ];
+    let hs = geo.grads(u);
     let mut theta = 0.0;
     let mut tb = [0.0; 8];
     for (g, h) in hs.iter().enumerate() {
