@@ -5,7 +5,7 @@
 //! load: `A/A0` of the FE (rfx's edge measure and the node count), of tamaas (grid points with
 //! positive traction), their difference, the FE and tamaas solve times and the FE peak memory
 //! (VmHWM of each FE run), first for the default FE (the block condensed onto its contact face,
-//! `numerics.elastic_solver = "condensed"`), then for the full FE system of the same mesh
+//! `numerics.small_strain_solver = "condensed"`), then for the full FE system of the same mesh
 //! (`"full"`: the same small-slope contact, sparse LDLT Newton over all 74 753 unknowns). The
 //! problem is in `tests/common/tamaas.rs` (shared with `tests/tamaas.rs`); the FE numerics are
 //! the defaults with one surface element per sample. Optional overrides: `depth=`, `grading=`,
@@ -65,7 +65,7 @@ fn main() {
         }
     };
     let mut full_numerics = numerics.clone();
-    full_numerics.elastic_solver = Some(ElasticSolver::Full);
+    full_numerics.small_strain_solver = Some(ElasticSolver::Full);
     println!(
         "\n| p0/E* | A/A0 FE | A/A0 FE (node count) | A/A0 tamaas | difference | FE s | tamaas s | ratio | FE contact iterations | FE peak memory | A/A0 full FE | full FE - FE | full FE s | full FE Newton its / LU (s per LU) | full FE peak memory |"
     );

@@ -85,7 +85,7 @@ fn problem(z: Vec<f64>, dx: f64, pressure: f64, elastic: ElasticSolver) -> Micro
         numerics: Numerics {
             model: Model::SmallStrain,
             elements_per_wavelength: Some(24),
-            elastic_solver: Some(elastic),
+            small_strain_solver: Some(elastic),
             ..Numerics::default()
         },
         local_law: None,

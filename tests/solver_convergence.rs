@@ -39,7 +39,7 @@ fn run_with(
         numerics: Numerics {
             model,
             elements_per_wavelength: elements,
-            elastic_solver: Some(solver),
+            small_strain_solver: Some(solver),
             ..Numerics::default()
         },
         local_law: None,

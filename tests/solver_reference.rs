@@ -42,7 +42,7 @@ fn run_with(
         shortest_wavelength: lambda,
         numerics: Numerics {
             model,
-            elastic_solver: Some(elastic),
+            small_strain_solver: Some(elastic),
             ..Numerics::default()
         },
         local_law: None,

@@ -33,7 +33,7 @@ fn contact_area_matches_tamaas() {
     // one-step ramp to keep the test short (the benchmark table shows the full FE with the
     // default numerics)
     let mut full = fe_numerics();
-    full.elastic_solver = Some(ElasticSolver::Full);
+    full.small_strain_solver = Some(ElasticSolver::Full);
     full.grading = Some(1.3);
     full.ramp_steps = Some(1);
     for numerics in [fe_numerics(), full] {
@@ -41,7 +41,7 @@ fn contact_area_matches_tamaas() {
         let diff = fe.area / tm[0].area - 1.0;
         println!(
             "{:?}: p0/E* = {:.3e}: A/A0 FE {:.4} (node count {:.4}), tamaas {:.4}, difference {:+.2} %, FE {:.3} s, tamaas {:.4} s",
-            numerics.elastic_solver(),
+            numerics.small_strain_solver(),
             p0 / estar,
             fe.area,
             fe.node_area,
@@ -53,7 +53,7 @@ fn contact_area_matches_tamaas() {
         assert!(
             diff.abs() <= 0.03,
             "{:?}: FE A/A0 {} against tamaas {}: {:+.2} %",
-            numerics.elastic_solver(),
+            numerics.small_strain_solver(),
             fe.area,
             tm[0].area,
             100.0 * diff

@@ -28,7 +28,7 @@
 //! `sum F_i = p0 L`. This is the quadratic programme `min 1/2 F.C F - F.(z - y0)` over
 //! `F >= 0, sum F = p0 L` (the approach `w` is its multiplier), solved by the constrained
 //! conjugate gradient of Polonsky and Keer (Wear 231, 1999). The full FE of the same scene
-//! (`numerics.elastic_solver = "full"`) keeps the normal gap to the road at the current node
+//! (`numerics.small_strain_solver = "full"`) keeps the normal gap to the road at the current node
 //! positions and the normal direction of the contact force; the two differ by terms of the order
 //! of the squared slope.
 //!
@@ -55,11 +55,11 @@ use super::numerics::{ElasticSolver, Model};
 use super::road::Road;
 
 /// Whether `problem` is solved here: small strain, no branch with a modulus, no local friction
-/// law, and `numerics.elastic_solver` not `"full"`.
+/// law, and `numerics.small_strain_solver` not `"full"`.
 pub fn applies(problem: &MicroProblem) -> bool {
     let n = &problem.numerics;
     n.model == Model::SmallStrain
-        && n.elastic_solver() == ElasticSolver::Condensed
+        && n.small_strain_solver() == ElasticSolver::Condensed
         && problem.local_law.is_none()
         && problem
             .material
@@ -92,14 +92,48 @@ fn mul2(a: &M2, b: &M2) -> M2 {
 pub struct FaceCompliance {
     nx: usize,
     ny: usize,
-    /// Vertical face compliance `c(k)` (m per N/m of a unit modal nodal force), `k = 0 ..= nx/2`.
-    c: Vec<f64>,
+    /// Vertical face response `c(k)` to a unit modal vertical nodal force (m per N/m),
+    /// `k = 0 ..= nx/2`: real and positive for an elastic block, complex for the steady sliding
+    /// of a viscoelastic one (see `super::steady`).
+    c: Vec<C64>,
+    /// Vertical face response to a unit modal horizontal nodal force, per mode.
+    cyx: Vec<C64>,
     /// Face response `S_0^-1 [0, 1]^T` per mode (`[u_x, u_y]`).
     face: Vec<[C64; 2]>,
+    /// Face response `S_0^-1 [1, 0]^T` per mode.
+    face_x: Vec<[C64; 2]>,
     /// `M_j(k)`, index `k ny + j` (`j < ny - 1`): `U_j+1 = M_j U_j`.
     transfer: Vec<M2>,
     r2c: std::sync::Arc<dyn RealToComplex<f64>>,
     c2r: std::sync::Arc<dyn ComplexToReal<f64>>,
+}
+
+/// Element tangent of one row per unit shear modulus (`K = 0`) and per unit bulk modulus
+/// (`G = 0`): the small-strain Q1/P0 tangent is `G K_dev + K K_vol`.
+/// An element tangent `K[a][b]`.
+type Tangent = [[f64; 8]; 8];
+
+fn row_tangents(mesh: &BlockMesh) -> Option<Vec<(Tangent, Tangent)>> {
+    let unit = |g: f64, k: f64| crate::material::Material {
+        name: String::new(),
+        shear_modulus: g,
+        bulk_modulus: k,
+        branches: Vec::new(),
+        wlf: Default::default(),
+        adhesion: None,
+    };
+    let dev = MatStep::new(Model::SmallStrain, &unit(1.0, 0.0), f64::INFINITY);
+    let vol = MatStep::new(Model::SmallStrain, &unit(0.0, 1.0), f64::INFINITY);
+    let hist = vec![0.0; 4 * dev.nstate()];
+    (0..mesh.ny)
+        .map(|j| {
+            let geo = Geo::new(&mesh.row_corners(j))?;
+            Some((
+                residual_tangent(&geo, &dev, &[0.0; 8], &hist).1,
+                residual_tangent(&geo, &vol, &[0.0; 8], &hist).1,
+            ))
+        })
+        .collect()
 }
 
 impl FaceCompliance {
@@ -107,26 +141,37 @@ impl FaceCompliance {
     /// `k` (Pa). `None` for a degenerate element row or a singular mode (not for a valid mesh
     /// and moduli).
     pub fn new(mesh: &BlockMesh, g: f64, k: f64) -> Option<FaceCompliance> {
+        Self::build(mesh, k, &|_| C64::new(g, 0.0), true)
+    }
+
+    /// Condenses the block with a complex shear modulus per mode, `g(mode)` (Pa): the steady
+    /// sliding of a linear viscoelastic block, `g(k) = G*(omega_k)` at the frequency with which
+    /// the road drives mode `k` (see `super::steady`). `None` for a degenerate row or a mode
+    /// whose vertical response has no positive real part.
+    pub fn viscoelastic(
+        mesh: &BlockMesh,
+        k: f64,
+        g: &dyn Fn(usize) -> C64,
+    ) -> Option<FaceCompliance> {
+        Self::build(mesh, k, g, false)
+    }
+
+    /// `hermitian`: the modal blocks are Hermitian (real moduli), so `c(k)` is real; its
+    /// round-off imaginary part is dropped.
+    fn build(
+        mesh: &BlockMesh,
+        bulk: f64,
+        shear: &dyn Fn(usize) -> C64,
+        hermitian: bool,
+    ) -> Option<FaceCompliance> {
         let (nx, ny) = (mesh.nx, mesh.ny);
-        let material = crate::material::Material {
-            name: String::new(),
-            shear_modulus: g,
-            bulk_modulus: k,
-            branches: Vec::new(),
-            wlf: Default::default(),
-            adhesion: None,
-        };
-        let m = MatStep::new(Model::SmallStrain, &material, f64::INFINITY);
-        let hist = vec![0.0; 4 * m.nstate()];
-        let mut ke = Vec::with_capacity(ny);
-        for j in 0..ny {
-            let geo = Geo::new(&mesh.row_corners(j))?;
-            ke.push(residual_tangent(&geo, &m, &[0.0; 8], &hist).1);
-        }
+        let tangents = row_tangents(mesh)?;
         let modes = nx / 2 + 1;
         let zero = C64::new(0.0, 0.0);
         let mut c = Vec::with_capacity(modes);
+        let mut cyx = Vec::with_capacity(modes);
         let mut face = Vec::with_capacity(modes);
+        let mut face_x = Vec::with_capacity(modes);
         let mut transfer = vec![[[zero; 2]; 2]; modes * ny];
         // element node a -> (row offset, column offset)
         const NODES: [(usize, usize); 4] = [(0, 0), (0, 1), (1, 1), (1, 0)];
@@ -136,10 +181,11 @@ impl FaceCompliance {
         for mode in 0..modes {
             let theta = 2.0 * std::f64::consts::PI * mode as f64 / nx as f64;
             let phase = [C64::new(1.0, 0.0), C64::from_polar(1.0, theta)];
+            let g = shear(mode);
             for b in diag.iter_mut().chain(&mut upper).chain(&mut lower) {
                 *b = [[zero; 2]; 2];
             }
-            for (j, k) in ke.iter().enumerate() {
+            for (j, (kd, kv)) in tangents.iter().enumerate() {
                 for (a, (ra, ca)) in NODES.iter().enumerate() {
                     for (b, (rb, cb)) in NODES.iter().enumerate() {
                         let f = phase[*ca].conj() * phase[*cb];
@@ -149,9 +195,10 @@ impl FaceCompliance {
                             (0, 1) => &mut upper[j],
                             _ => &mut lower[j],
                         };
-                        for p in 0..2 {
-                            for q in 0..2 {
-                                block[p][q] += f * k[2 * a + p][2 * b + q];
+                        for (p, row) in block.iter_mut().enumerate() {
+                            for (q, entry) in row.iter_mut().enumerate() {
+                                let (r, s) = (2 * a + p, 2 * b + q);
+                                *entry += f * (g * kd[r][s] + bulk * kv[r][s]);
                             }
                         }
                     }
@@ -177,19 +224,26 @@ impl FaceCompliance {
                 }
             }
             let s0 = inv2(&s);
-            let cy = s0[1][1].re;
-            if !(cy > 0.0 && cy.is_finite()) {
+            let mut cy = s0[1][1];
+            if !(cy.re > 0.0 && cy.re.is_finite() && cy.im.is_finite()) {
                 return None;
             }
+            if hermitian {
+                cy.im = 0.0;
+            }
             c.push(cy);
-            face.push([s0[0][1], s0[1][1]]);
+            cyx.push(s0[1][0]);
+            face.push([s0[0][1], cy]);
+            face_x.push([s0[0][0], s0[1][0]]);
         }
         let mut planner = RealFftPlanner::<f64>::new();
         Some(FaceCompliance {
             nx,
             ny,
             c,
+            cyx,
             face,
+            face_x,
             transfer,
             r2c: planner.plan_fft_forward(nx),
             c2r: planner.plan_fft_inverse(nx),
@@ -198,10 +252,20 @@ impl FaceCompliance {
 
     /// Vertical face compliance of mode `k` (m per N/m).
     pub fn mode(&self, k: usize) -> f64 {
+        self.c[k].re
+    }
+
+    /// Complex vertical face response of mode `k` to a vertical force (m per N/m).
+    pub fn mode_response(&self, k: usize) -> C64 {
         self.c[k]
     }
 
-    fn spectrum(&self, f: &[f64]) -> Vec<C64> {
+    /// Nodes across the face.
+    pub fn nodes(&self) -> usize {
+        self.nx
+    }
+
+    pub(crate) fn spectrum(&self, f: &[f64]) -> Vec<C64> {
         let mut input = f.to_vec();
         let mut out = self.r2c.make_output_vec();
         // lengths match by construction
@@ -209,7 +273,7 @@ impl FaceCompliance {
         out
     }
 
-    fn inverse(&self, mut spec: Vec<C64>) -> Vec<f64> {
+    pub(crate) fn inverse(&self, mut spec: Vec<C64>) -> Vec<f64> {
         // a real field: the mean and (even nx) the Nyquist term are real
         spec[0].im = 0.0;
         if self.nx.is_multiple_of(2) {
@@ -232,15 +296,46 @@ impl FaceCompliance {
         self.inverse(spec)
     }
 
+    /// `C F` with the symmetric part of `C` (the real part of each mode's response): the
+    /// compliance of the elastic energy alone.
+    pub fn apply_symmetric(&self, f: &[f64]) -> Vec<f64> {
+        let mut spec = self.spectrum(f);
+        for (s, c) in spec.iter_mut().zip(&self.c) {
+            *s *= c.re;
+        }
+        self.inverse(spec)
+    }
+
+    /// Vertical face displacements (m) of horizontal bottom-node forces `fx` (N/m).
+    pub fn apply_x(&self, fx: &[f64]) -> Vec<f64> {
+        let mut spec = self.spectrum(fx);
+        for (s, c) in spec.iter_mut().zip(&self.cyx) {
+            *s *= *c;
+        }
+        self.inverse(spec)
+    }
+
     /// Displacements `[u_x, u_y]` of every node row `j = 0 ..= ny` (top clamped: zeros), node
-    /// `i` of row `j` at `j nx + i`, under the bottom-node forces `f`.
+    /// `i` of row `j` at `j nx + i`, under the vertical bottom-node forces `f`.
     pub fn field(&self, f: &[f64]) -> Vec<[f64; 2]> {
-        let (nx, ny) = (self.nx, self.ny);
+        self.field_xy(f, None)
+    }
+
+    /// Modal displacements `U_j(k)` (`[u_x, u_y]`, unnormalised DFT of the node row) of the
+    /// node rows `j = 0 .. ny` (the clamped top row is zero), index `[j][k]`, under vertical
+    /// bottom-node forces `f` and optional horizontal ones `fx`.
+    pub(crate) fn modal_rows(&self, f: &[f64], fx: Option<&[f64]>) -> Vec<Vec<[C64; 2]>> {
+        let ny = self.ny;
         let fs = self.spectrum(f);
+        let fxs = fx.map(|fx| self.spectrum(fx));
         let modes = fs.len();
-        let mut rows = vec![vec![[C64::new(0.0, 0.0); 2]; modes]; ny];
+        let mut rows = vec![vec![[C64::new(0.0, 0.0); 2]; modes]; ny + 1];
         for k in 0..modes {
             let mut u = [self.face[k][0] * fs[k], self.face[k][1] * fs[k]];
+            if let Some(x) = &fxs {
+                u[0] += self.face_x[k][0] * x[k];
+                u[1] += self.face_x[k][1] * x[k];
+            }
             rows[0][k] = u;
             for j in 0..ny - 1 {
                 let m = &self.transfer[k * ny + j];
@@ -251,8 +346,15 @@ impl FaceCompliance {
                 rows[j + 1][k] = u;
             }
         }
+        rows
+    }
+
+    /// [`FaceCompliance::field`] with horizontal bottom-node forces `fx` too.
+    pub fn field_xy(&self, f: &[f64], fx: Option<&[f64]>) -> Vec<[f64; 2]> {
+        let (nx, ny) = (self.nx, self.ny);
+        let rows = self.modal_rows(f, fx);
         let mut out = vec![[0.0; 2]; nx * (ny + 1)];
-        for (j, row) in rows.iter().enumerate() {
+        for (j, row) in rows.iter().enumerate().take(ny) {
             for c in 0..2 {
                 let v = self.inverse(row.iter().map(|u| u[c]).collect());
                 for (i, x) in v.iter().enumerate() {
@@ -286,7 +388,7 @@ fn support_mean(v: &[f64], support: &[bool], ns: f64) -> f64 {
         / ns
 }
 
-/// Polonsky-Keer constrained conjugate gradient: `F >= 0`, `sum F = load`, gap
+/// Polonsky-Keer constrained conjugate gradient (`apply` the symmetric compliance `C`): `F >= 0`, `sum F = load`, gap
 /// `g = w + C F - h >= 0` (`h = z - y0`, the road heights below the face), `g F = 0`. `start`
 /// (any nonnegative forces, e.g. the last load step's) is rescaled to the load. Converged when
 /// the gaps of the loaded nodes are equal to within `tol` times the height range `H` (rms of
@@ -296,7 +398,7 @@ fn support_mean(v: &[f64], support: &[bool], ns: f64) -> f64 {
 /// `sum |dF| <= tol load`. `Err` with the last change when `max_iterations` do not reach it, or
 /// when cancelled.
 pub fn polonsky_keer(
-    comp: &FaceCompliance,
+    apply: &dyn Fn(&[f64]) -> Vec<f64>,
     heights: &[f64],
     load: f64,
     start: Option<&[f64]>,
@@ -319,7 +421,7 @@ pub fn polonsky_keer(
         - heights.iter().copied().fold(f64::INFINITY, f64::min);
     let gap_tol = tol * range.max(f64::MIN_POSITIVE);
     let finish = |f: Vec<f64>, iterations: usize| {
-        let u = comp.apply(&f);
+        let u = apply(&f);
         let act: Vec<usize> = (0..n).filter(|i| f[*i] > 0.0).collect();
         let w = act.iter().map(|i| heights[*i] - u[*i]).sum::<f64>() / act.len().max(1) as f64;
         let gap = u.iter().zip(heights).map(|(u, h)| w + u - h).collect();
@@ -334,7 +436,7 @@ pub fn polonsky_keer(
         if it % 64 == 0 && cancel.load(Ordering::Relaxed) {
             return Err("cancelled".into());
         }
-        let u = comp.apply(&f);
+        let u = apply(&f);
         let mut g: Vec<f64> = u.iter().zip(heights).map(|(u, h)| u - h).collect();
         let support: Vec<bool> = f.iter().map(|v| *v > 0.0).collect();
         let ns = support.iter().filter(|s| **s).count().max(1) as f64;
@@ -358,7 +460,7 @@ pub fn polonsky_keer(
             };
         }
         g_old = gg.max(f64::MIN_POSITIVE);
-        let mut r = comp.apply(&t);
+        let mut r = apply(&t);
         let rmean = support_mean(&r, &support, ns);
         r.iter_mut().for_each(|v| *v -= rmean);
         let num: f64 = (0..n).filter(|i| support[*i]).map(|i| g[i] * t[i]).sum();
@@ -438,7 +540,7 @@ pub fn solve(
         let load = fz_target * k as f64 / n_ramp as f64;
         let time = ramp_time * k as f64 / n_ramp as f64;
         let c = polonsky_keer(
-            &comp,
+            &|f| comp.apply(f),
             &heights,
             load,
             last.as_ref().map(|c| &c.force[..]),

@@ -270,10 +270,13 @@ pub struct Stats {
     /// Travelling-wave starts abandoned because the next step did not converge (the run went on
     /// from the time-integrated history).
     pub wave_fallbacks: usize,
-    /// The elastic scene was solved on the condensed contact face (`numerics.elastic_solver =
+    /// The elastic scene was solved on the condensed contact face (`numerics.small_strain_solver =
     /// "condensed"`): `dofs` are those of the FE system it stands for, `newton_iterations` the
     /// contact iterations on the face, no sparse factorisation.
     pub condensed: bool,
+    /// The periodic steady state of a small-strain sliding scene was solved directly
+    /// (`solver::steady`): `steps` is 1, `newton_iterations` the contact iterations.
+    pub steady_state: bool,
     /// Relative residual sequence (`|R|_inf / (p0 h)`) of each compression ramp step.
     pub compression_residuals: Vec<Vec<f64>>,
 }
@@ -1429,6 +1432,9 @@ pub fn solve(
 ) -> Result<MicroResult, SolverError> {
     if super::condensed::applies(problem) {
         return super::condensed::solve(problem, observer, cancel);
+    }
+    if super::steady::applies(problem) {
+        return super::steady::solve(problem, observer, cancel);
     }
     let start = Instant::now();
     problem.validate().map_err(SolverError::Invalid)?;

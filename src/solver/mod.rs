@@ -19,6 +19,7 @@ pub mod mesh;
 pub mod micro;
 pub mod numerics;
 mod road;
+pub mod steady;
 
 pub use constitutive::MaterialPoint;
 pub use element::element_force_tangent;

@@ -111,10 +111,14 @@ pub struct Numerics {
     /// Successive halvings of a step before the solver gives up. Default 6.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub max_cutbacks: Option<usize>,
-    /// Solver of an elastic (no Prony branch), small-strain, frictionless scene: `"condensed"`
-    /// (default) or `"full"`. Other scenes always use the full FE system.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub elastic_solver: Option<ElasticSolver>,
+    /// Solver of a small-strain scene: `"condensed"` (default), the FE block condensed onto its
+    /// contact face (an elastic frictionless scene: `solver::condensed`, quasi-static; a
+    /// sliding one, viscoelastic or with a local friction law: `solver::steady`, its periodic
+    /// steady state directly), or `"full"`, the full FE system time-stepped like a
+    /// finite-strain scene. Finite-strain scenes always use the full FE system. The older name
+    /// `elastic_solver` is accepted.
+    #[serde(skip_serializing_if = "Option::is_none", alias = "elastic_solver")]
+    pub small_strain_solver: Option<ElasticSolver>,
 }
 
 impl Numerics {
@@ -195,8 +199,8 @@ impl Numerics {
     }
 
     /// Solver of an elastic small-strain frictionless scene.
-    pub fn elastic_solver(&self) -> ElasticSolver {
-        self.elastic_solver.unwrap_or_default()
+    pub fn small_strain_solver(&self) -> ElasticSolver {
+        self.small_strain_solver.unwrap_or_default()
     }
 
     /// Checks every explicitly set key; the error names the key (`numerics.<key>`) and the problem.

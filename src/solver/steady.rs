@@ -1,0 +1,533 @@
+//! Steady sliding of the small-strain block, solved directly for its periodic steady state.
+//!
+//! In periodic steady sliding every field of the small-strain model is a wave travelling with
+//! the road, `f(x - v t)`: the transient solver (`super::micro`) time-steps towards this state
+//! over several periods, and its time step (steps per shortest wavelength) limits the accuracy
+//! of `mu_hys` on rough windows. Here the state is computed directly. A Fourier mode
+//! `exp(i q x)` of the node rows (`q = 2 pi k / L`) then varies in time as
+//! `exp(-i q v t)`, so each Maxwell branch answers it with its complex modulus at
+//! `omega = -q v`, and the deviatoric stress of the mode is `2 G*(omega) e`
+//! (`G*(omega) = G_eq + sum G_i i omega tau_i / (1 + i omega tau_i)`, PHYSICS.md section 3, at
+//! the scene temperature). Mode by mode the FE block is the elastic one of
+//! [`super::condensed`] with `G` replaced by `G*(omega_k)`: the same mesh, the same Q1/P0 element
+//! tangents (`G K_dev + K K_vol`), the same boundary conditions, condensed exactly onto the
+//! contact face. Nothing is time-stepped, so there is no time-step error, no compression or hold
+//! history and no transient: the result is the limit of the transient small-strain solver as its
+//! step goes to zero and its periods to infinity (checked in `tests/solver_steady.rs`).
+//!
+//! **Contact on the face**, small-slope kinematics as in the condensed elastic solver: vertical
+//! nodal forces `F_i >= 0` at the reference positions, gap `g = w + C F + C_x T - h >= 0`,
+//! `g F = 0`, `sum F = p0 L`, with `C` the circulant vertical face response (no longer
+//! symmetric: the delay of the rubber shifts the pressure towards the asperities' flanks that
+//! meet it) and `T` the horizontal nodal forces of a local friction law. The linear
+//! complementarity problem has a positive definite symmetric part (`Re c(k) > 0`: the block
+//! stores and dissipates energy, it never gives any back) and is solved by block principal
+//! pivoting (Judice and Pires 1994, with Murty's single-pivot rule as the safeguard that makes
+//! it finite): each iteration solves the dense system of the current contact set by LU, then
+//! swaps the nodes that pull or penetrate. It starts from the contact set of the symmetric part
+//! (Polonsky-Keer conjugate gradient). A full contact is solved by Fourier division.
+//!
+//! **Friction.** `mu_hys = F_x / F_z` with the road's force `F_x = -sum F_i z'(x_i)` (the linear
+//! theory's horizontal force, the road's work rate over `v`), plus, on a coarser scale, the
+//! local law's tangential forces `T_i = mu(p_i) F_i phi(v)` (every node slips at the sliding
+//! velocity), found by fixed-point iteration with the normal contact. `mu_energy` is the time
+//! mean of the bulk dissipation `sum_i |q_i|^2 / (2 G_i tau_i)` (the Maxwell overstresses
+//! `q_i = 2 G_i (i omega tau_i / (1 + i omega tau_i)) e` of every mode at every Gauss point,
+//! averaged over a period by Parseval's identity) plus the frictional work, over `F_z v`: an
+//! independent check of `mu_hys` (the energy balance of the steady state).
+
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Instant;
+
+use faer::Mat;
+use faer::linalg::solvers::Solve;
+use num_complex::Complex64 as C64;
+
+use super::condensed::{FaceCompliance, polonsky_keer};
+use super::contact::{contact_integral, contact_length};
+use super::element::Geo;
+use super::micro::{
+    DeformedMesh, MicroProblem, MicroResult, Phase, Progress, Sample, SolverError, Stats,
+    block_mesh, next_run, quantiles,
+};
+use super::numerics::{ElasticSolver, Model};
+use super::road::Road;
+
+/// Road positions per node spacing whose steady states are averaged: the discrete state
+/// depends on where the road's samples fall between the nodes, and its time mean over one
+/// node passage (the whole period: a shift by a whole node spacing gives the same state) is
+/// taken by this rule (rectangle rule of a periodic function, spectrally accurate).
+pub const OFFSETS: usize = 4;
+
+/// The steady state with the road advanced by `s`.
+struct Offset {
+    s: f64,
+    y0: f64,
+    mu: f64,
+    friction: f64,
+    energy: f64,
+    area: f64,
+    fine: Option<f64>,
+    local: Vec<f64>,
+    density: Vec<f64>,
+    contact: SteadyContact,
+    fx: Vec<f64>,
+}
+
+/// Largest contact set solved by dense LU (about 10 s per factorisation on one core).
+const MAX_DENSE: usize = 6000;
+
+/// Whether `problem` is solved here: small strain, `numerics.small_strain_solver` not
+/// `"full"`, and a block that dissipates (a branch with a modulus) or a local friction law.
+pub fn applies(problem: &MicroProblem) -> bool {
+    let n = &problem.numerics;
+    n.model == Model::SmallStrain
+        && n.small_strain_solver() == ElasticSolver::Condensed
+        && (problem.local_law.is_some()
+            || problem
+                .material
+                .branches
+                .iter()
+                .any(|b| b.shear_modulus > 0.0))
+}
+
+/// The converged steady contact on the face.
+#[derive(Debug, Clone)]
+pub struct SteadyContact {
+    /// Vertical bottom-node forces (N/m), nonnegative.
+    pub force: Vec<f64>,
+    /// Gaps (m), zero on the contact nodes to round-off.
+    pub gap: Vec<f64>,
+    /// Plate displacement `w` (m).
+    pub approach: f64,
+    /// Pivoting iterations (dense solves).
+    pub iterations: usize,
+}
+
+/// Block principal pivoting for `F >= 0`, `sum F = load`, `g = w + C F - h >= 0`, `g F = 0`
+/// (`C` = `comp`'s vertical response, `h` = `heights`), from the contact set `start`. A node
+/// counts as penetrating below `-tol H` (`H` the height range), as pulling below
+/// `-1e-10 load / n`.
+pub fn steady_contact(
+    comp: &FaceCompliance,
+    heights: &[f64],
+    load: f64,
+    start: &[bool],
+    tol: f64,
+    cancel: &AtomicBool,
+) -> Result<SteadyContact, String> {
+    let n = heights.len();
+    let mut e0 = vec![0.0; n];
+    e0[0] = 1.0;
+    // circulant: (C f)_i = sum_j col[(i - j) mod n] f_j
+    let col = comp.apply(&e0);
+    let range = heights.iter().copied().fold(f64::NEG_INFINITY, f64::max)
+        - heights.iter().copied().fold(f64::INFINITY, f64::min);
+    let gap_tol = tol * range.max(f64::MIN_POSITIVE);
+    let force_tol = 1e-10 * load / n as f64;
+    let mut active = start.to_vec();
+    if !active.iter().any(|a| *a) {
+        let top = (0..n)
+            .max_by(|a, b| heights[*a].total_cmp(&heights[*b]))
+            .unwrap_or(0);
+        active[top] = true;
+    }
+    let mut best = usize::MAX;
+    let mut tries = 3;
+    let max_iterations = 3 * n + 50;
+    for it in 1..=max_iterations {
+        if cancel.load(Ordering::Relaxed) {
+            return Err("cancelled".into());
+        }
+        let idx: Vec<usize> = (0..n).filter(|i| active[*i]).collect();
+        let m = idx.len();
+        let (f, w) = if m == n {
+            full_contact(comp, heights, load)
+        } else {
+            if m > MAX_DENSE {
+                return Err(format!(
+                    "{m} contact nodes: above the {MAX_DENSE} the dense steady-state contact \
+                     solve takes (use a shorter window or numerics.small_strain_solver = \"full\")"
+                ));
+            }
+            let a = Mat::<f64>::from_fn(m + 1, m + 1, |r, c| match (r < m, c < m) {
+                (true, true) => col[(idx[r] + n - idx[c]) % n],
+                (false, false) => 0.0,
+                _ => 1.0,
+            });
+            let mut b =
+                Mat::<f64>::from_fn(m + 1, 1, |r, _| if r < m { heights[idx[r]] } else { load });
+            a.partial_piv_lu().solve_in_place(&mut b);
+            let mut f = vec![0.0; n];
+            for (r, i) in idx.iter().enumerate() {
+                f[*i] = b[(r, 0)];
+            }
+            (f, b[(m, 0)])
+        };
+        if !(w.is_finite() && f.iter().all(|v| v.is_finite())) {
+            return Err(format!("contact iteration {it}: singular contact system"));
+        }
+        let u = comp.apply(&f);
+        let gap: Vec<f64> = (0..n).map(|i| w + u[i] - heights[i]).collect();
+        let bad: Vec<usize> = (0..n)
+            .filter(|&i| {
+                if active[i] {
+                    f[i] < -force_tol
+                } else {
+                    gap[i] < -gap_tol
+                }
+            })
+            .collect();
+        if bad.is_empty() {
+            let force = f.iter().map(|v| v.max(0.0)).collect();
+            return Ok(SteadyContact {
+                force,
+                gap,
+                approach: w,
+                iterations: it,
+            });
+        }
+        if bad.len() < best || tries > 0 {
+            if bad.len() < best {
+                best = bad.len();
+                tries = 3;
+            } else {
+                tries -= 1;
+            }
+            for i in &bad {
+                active[*i] = !active[*i];
+            }
+        } else if let Some(i) = bad.last() {
+            active[*i] = !active[*i];
+        }
+    }
+    Err(format!(
+        "{max_iterations} pivoting iterations without a consistent contact set"
+    ))
+}
+
+/// Every node in contact: `C F + w = h` with `sum F = load`, by Fourier division.
+fn full_contact(comp: &FaceCompliance, heights: &[f64], load: f64) -> (Vec<f64>, f64) {
+    let n = heights.len();
+    let mut spec = comp.spectrum(heights);
+    let modes = spec.len();
+    for (k, s) in spec.iter_mut().enumerate() {
+        let c = comp.mode_response(k);
+        *s = if k == 0 {
+            C64::new(load, 0.0)
+        } else if n.is_multiple_of(2) && k == modes - 1 {
+            // the Nyquist term is kept real (see `FaceCompliance::inverse`)
+            C64::new(s.re / c.re, 0.0)
+        } else {
+            *s / c
+        };
+    }
+    let f = comp.inverse(spec);
+    let u = comp.apply(&f);
+    let w = heights.iter().zip(&u).map(|(h, u)| h - u).sum::<f64>() / n as f64;
+    (f, w)
+}
+
+/// Time-mean bulk dissipation (W/m^3) of each element row under the modal node-row
+/// displacements `rows` (see [`FaceCompliance::modal_rows`]): Parseval over the modes of the
+/// Maxwell overstresses at each Gauss point.
+fn row_dissipation(
+    mesh: &super::mesh::BlockMesh,
+    rows: &[Vec<[C64; 2]>],
+    branches: &[(f64, f64)],
+    omega: &dyn Fn(usize) -> f64,
+) -> Vec<f64> {
+    const NODES: [(usize, usize); 4] = [(0, 0), (0, 1), (1, 1), (1, 0)];
+    let (nx, ny) = (mesh.nx, mesh.ny);
+    let modes = rows[0].len();
+    let nyquist = nx.is_multiple_of(2).then_some(modes - 1);
+    let norm = 1.0 / (nx as f64 * nx as f64);
+    let mut out = Vec::with_capacity(ny);
+    for j in 0..ny {
+        let Some(geo) = Geo::new(&mesh.row_corners(j)) else {
+            out.push(0.0);
+            continue;
+        };
+        let mut power = 0.0;
+        for (k, (lower, upper)) in rows[j].iter().zip(&rows[j + 1]).enumerate().skip(1) {
+            let theta = 2.0 * std::f64::consts::PI * k as f64 / nx as f64;
+            let phase = [C64::new(1.0, 0.0), C64::from_polar(1.0, theta)];
+            let mut re = [0.0; 8];
+            let mut im = [0.0; 8];
+            for (a, (ra, ca)) in NODES.iter().enumerate() {
+                for c in 0..2 {
+                    let u = if *ra == 0 { lower[c] } else { upper[c] } * phase[*ca];
+                    re[2 * a + c] = u.re;
+                    im[2 * a + c] = u.im;
+                }
+            }
+            let (hr, hi) = (geo.grads(&re), geo.grads(&im));
+            let w_k = if Some(k) == nyquist { 1.0 } else { 2.0 };
+            let om = omega(k);
+            for g in 0..4 {
+                let h = |a: usize, b: usize| C64::new(hr[g][a][b], hi[g][a][b]);
+                let tr = h(0, 0) + h(1, 1);
+                let e = [
+                    h(0, 0) - tr / 3.0,
+                    h(1, 1) - tr / 3.0,
+                    -tr / 3.0,
+                    (h(0, 1) + h(1, 0)) * 0.5,
+                ];
+                let mut d = 0.0;
+                for (gi, tau) in branches {
+                    let iwt = C64::new(0.0, om * tau);
+                    let beta = iwt / (1.0 + iwt) * (2.0 * gi);
+                    let q = e.map(|e| beta * e);
+                    let n2 = if Some(k) == nyquist {
+                        q[0].re.powi(2) + q[1].re.powi(2) + q[2].re.powi(2) + 2.0 * q[3].re.powi(2)
+                    } else {
+                        q[0].norm_sqr() + q[1].norm_sqr() + q[2].norm_sqr() + 2.0 * q[3].norm_sqr()
+                    };
+                    d += n2 / (2.0 * gi * tau);
+                }
+                power += w_k * norm * d * geo.w[g];
+            }
+        }
+        out.push(power / geo.vol);
+    }
+    out
+}
+
+/// Runs a small-strain sliding problem ([`applies`]) for its periodic steady state; the result
+/// has the shape of the transient solver's, with a time series of the (constant) steady state
+/// over one period.
+pub fn solve(
+    problem: &MicroProblem,
+    observer: &mut dyn FnMut(&Progress),
+    cancel: &AtomicBool,
+) -> Result<MicroResult, SolverError> {
+    let start = Instant::now();
+    problem.validate().map_err(SolverError::Invalid)?;
+    let num = &problem.numerics;
+    let mesh = block_mesh(problem)?;
+    let (nx, ny, l) = (mesh.nx, mesh.ny, mesh.length);
+    let h = mesh.h();
+    let v = problem.velocity;
+    let t = problem.temperature;
+    let material = problem.material.at_temperature(t);
+    let omega = |k: usize| -2.0 * std::f64::consts::PI * k as f64 / l * v;
+    let gstar = |k: usize| problem.material.complex_shear_modulus(omega(k), t);
+    let comp = FaceCompliance::viscoelastic(&mesh, material.bulk_modulus, &gstar)
+        .ok_or_else(|| SolverError::Invalid("degenerate element row".into()))?;
+    let road = Road::new(&problem.profile);
+    let xs: Vec<f64> = (0..nx).map(|i| i as f64 * h).collect();
+    let load = problem.pressure * l;
+    let tol = num.newton_tolerance();
+    let not_converged = |reason: String| {
+        if cancel.load(Ordering::Relaxed) {
+            SolverError::Cancelled
+        } else {
+            SolverError::NotConverged {
+                phase: Phase::Sliding,
+                step: 1,
+                time: 0.0,
+                distance: 0.0,
+                cutbacks: 0,
+                reason,
+            }
+        }
+    };
+    // friction of a coarser scale: every node slips at v, phi(v) = 1 / sqrt(1 + eps^2)
+    let law = problem.local_law.as_deref();
+    let phi = law.map_or(0.0, |l| 1.0 / (1.0 + l.slip_regularisation.powi(2)).sqrt());
+    let branches: Vec<(f64, f64)> = material
+        .branches
+        .iter()
+        .filter(|b| b.shear_modulus > 0.0)
+        .map(|b| (b.shear_modulus, b.relaxation_time))
+        .collect();
+    let mut iterations = 0;
+    let mut set: Option<Vec<bool>> = None;
+    let mut points: Vec<Offset> = Vec::with_capacity(OFFSETS);
+    let run = next_run();
+    for o in 0..OFFSETS {
+        // the road advanced by o / OFFSETS of a node spacing
+        let s = o as f64 / OFFSETS as f64 * h;
+        let zs: Vec<(f64, f64)> = xs
+            .iter()
+            .map(|x| {
+                let (z, dz, _) = road.eval(x - s);
+                (z, dz)
+            })
+            .collect();
+        let y0 = zs.iter().map(|z| z.0).fold(f64::NEG_INFINITY, f64::max);
+        let heights: Vec<f64> = zs.iter().map(|z| z.0 - y0).collect();
+        let start = match set.take() {
+            Some(set) => set,
+            None => {
+                // the contact set of the symmetric part starts the pivoting
+                let symmetric = |f: &[f64]| comp.apply_symmetric(f);
+                let first = polonsky_keer(
+                    &symmetric,
+                    &heights,
+                    load,
+                    None,
+                    tol.min(1e-6),
+                    50 * nx.max(20),
+                    cancel,
+                )
+                .map_err(&not_converged)?;
+                iterations += first.iterations;
+                first.force.iter().map(|f| *f > 0.0).collect()
+            }
+        };
+        let mut current = start;
+        let mut fx = vec![0.0; nx];
+        let mut rounds = 0;
+        let contact = loop {
+            rounds += 1;
+            let shifted: Vec<f64> = if law.is_some() {
+                let d = comp.apply_x(&fx);
+                heights.iter().zip(&d).map(|(h, d)| h - d).collect()
+            } else {
+                heights.clone()
+            };
+            let c = steady_contact(&comp, &shifted, load, &current, tol, cancel)
+                .map_err(&not_converged)?;
+            iterations += c.iterations;
+            current = c.force.iter().map(|f| *f > 0.0).collect();
+            let Some(law) = law else { break c };
+            let next: Vec<f64> = c.force.iter().map(|f| law.mu(f / h).0 * f * phi).collect();
+            let change = next
+                .iter()
+                .zip(&fx)
+                .map(|(a, b)| (a - b).abs())
+                .sum::<f64>()
+                / load;
+            fx = next;
+            if change <= tol.max(1e-12) {
+                break c;
+            }
+            if rounds >= 100 {
+                return Err(not_converged(format!(
+                    "friction coupling: 100 rounds, last change {change:.3e}"
+                )));
+            }
+        };
+        set = Some(current);
+        let fx_road: f64 = -contact
+            .force
+            .iter()
+            .zip(&zs)
+            .map(|(f, z)| f * z.1)
+            .sum::<f64>();
+        let fx_law: f64 = fx.iter().sum();
+        let active: Vec<bool> = contact.force.iter().map(|f| *f > 0.0).collect();
+        let area = contact_length(&xs, l, &active, &contact.gap) / l;
+        let local: Vec<f64> = contact.force.iter().map(|f| f / h).collect();
+        let fine = law.map(|law| {
+            contact_integral(&xs, l, &active, &contact.gap, &local, |p| law.area(p).0) / l
+        });
+        let rows = comp.modal_rows(&contact.force, law.map(|_| &fx[..]));
+        let density = row_dissipation(&mesh, &rows, &branches, &omega);
+        let bulk: f64 = density
+            .iter()
+            .enumerate()
+            .map(|(j, d)| d * (mesh.ys[j + 1] - mesh.ys[j]) * l)
+            .sum();
+        let mu = (fx_road + fx_law) / load;
+        observer(&Progress {
+            phase: Phase::Sliding,
+            step: o + 1,
+            fraction: (o + 1) as f64 / OFFSETS as f64,
+            time: s / v,
+            sliding_distance: s,
+            mu,
+            area,
+            run,
+            pressure: problem.pressure,
+            finished: o + 1 == OFFSETS,
+        });
+        points.push(Offset {
+            s,
+            y0,
+            mu,
+            friction: fx_law / load,
+            energy: bulk / (load * v),
+            area,
+            fine,
+            local,
+            density,
+            contact,
+            fx,
+        });
+    }
+    let mean = |f: &dyn Fn(&Offset) -> f64| points.iter().map(f).sum::<f64>() / OFFSETS as f64;
+    let mu_hys = mean(&|p| p.mu);
+    let mu_energy_friction = mean(&|p| p.friction);
+    let mu_energy = mean(&|p| p.energy) + mu_energy_friction;
+    let area = mean(&|p| p.area);
+    let fine = law.map(|_| mean(&|p| p.fine.unwrap_or(0.0)));
+    let density: Vec<f64> = (0..ny).map(|j| mean(&|p| p.density[j])).collect();
+    let visited: Vec<f64> = points
+        .iter()
+        .flat_map(|p| p.local.iter().copied().filter(|p| *p > 0.0))
+        .collect();
+    // the fields of the state at offset 0, the road in its place
+    let first = &points[0];
+    let c = &first.contact;
+    let field = comp.field_xy(&c.force, law.map(|_| &first.fx[..]));
+    let dissipation = (0..ny)
+        .flat_map(|j| std::iter::repeat_n(density[j], nx))
+        .collect();
+    let deformed = DeformedMesh::build(
+        &mesh,
+        first.y0,
+        &road,
+        0.0,
+        |i, j| {
+            let u = field[j * nx + i % nx];
+            [u[0], u[1] + c.approach]
+        },
+        dissipation,
+    );
+    // one node passage: the state repeats after every whole node spacing
+    let mut timeseries: Vec<Sample> = points
+        .iter()
+        .map(|p| Sample {
+            time: p.s / v,
+            sliding_distance: p.s,
+            fx: p.mu * load,
+            fz: load,
+            mu: p.mu,
+            area: p.area,
+        })
+        .collect();
+    timeseries.push(Sample {
+        time: h / v,
+        sliding_distance: h,
+        ..timeseries[0]
+    });
+    let stats = Stats {
+        steps: 1,
+        newton_iterations: iterations,
+        wall_seconds: start.elapsed().as_secs_f64(),
+        dofs: mesh.unknowns(),
+        elements: mesh.elements(),
+        condensed: true,
+        steady_state: true,
+        ..Stats::default()
+    };
+    Ok(MicroResult {
+        mu_hys,
+        mu_energy,
+        mu_energy_friction,
+        contact_area_ratio: area,
+        fine_contact_area_ratio: fine,
+        local_pressure_quantiles: quantiles(visited),
+        period_mu: vec![mu_hys],
+        periodic_error: 0.0,
+        hold_time: 0.0,
+        block_height: mesh.ys[ny],
+        timeseries,
+        pressure: xs.iter().zip(&first.local).map(|(x, p)| (*x, *p)).collect(),
+        gap: c.gap.clone(),
+        mesh: deformed,
+        stats,
+    })
+}
