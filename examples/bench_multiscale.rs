@@ -37,6 +37,8 @@ fn main() {
                 "periods" => n.sliding_periods = v.parse().ok(),
                 "ptol" => n.periodic_tolerance = v.parse().ok(),
                 "ntol" => n.newton_tolerance = v.parse().ok(),
+                "small" => n.model = rfx::solver::Model::SmallStrain,
+                "full" => n.small_strain_solver = Some(rfx::solver::ElasticSolver::Full),
                 "v" => scene.conditions.velocities = vec![v.parse().unwrap_or(1e-3)],
                 _ => eprintln!("unknown key {k}"),
             }

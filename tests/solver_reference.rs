@@ -22,8 +22,8 @@ fn run(material: Material, h0: f64, lambda: f64, p0: f64, v: f64, model: Model) 
     run_with(material, h0, lambda, p0, v, model, ElasticSolver::default())
 }
 
-/// [`run`] with the elastic solver `elastic` (the condensed face or the full FE system; only
-/// elastic small-strain scenes tell them apart).
+/// [`run`] with the small-strain solver `elastic` (the condensed face, quasi-static or steady
+/// sliding, or the full FE system, time-stepped).
 fn run_with(
     material: Material,
     h0: f64,
@@ -139,7 +139,8 @@ fn sls() -> Material {
 
 /// Full-contact viscoelastic sliding over a sinusoid (standard linear solid, loss peak near
 /// `k v tau = 1`): `mu = k^2 h0^2 Im E*(k v) / (4 p0)` over three decades of velocity, and
-/// `mu_energy = mu_hys`.
+/// `mu_energy = mu_hys`, by the steady solver (the default of a small-strain scene) and by time
+/// stepping the full FE system.
 ///
 /// The closed form is the linear half-space theory, which drops the horizontal component of the
 /// mean pressure on the sloped flanks (a shear traction `p0 z'` on the surface); its share of
@@ -151,16 +152,20 @@ fn full_contact_viscoelastic_friction() {
     let (h0, lambda) = (1.0e-6, 1.0e-3);
     let k = 2.0 * PI / lambda;
     let tau = m.branches[0].relaxation_time;
-    for kvt in [0.01, 1.0, 10.0] {
+    for (kvt, solver) in [0.01, 1.0, 10.0]
+        .into_iter()
+        .flat_map(|x| [(x, ElasticSolver::Condensed), (x, ElasticSolver::Full)])
+    {
         let v = kvt / (k * tau);
         let es = m.plane_strain_modulus(k * v, 20.0);
         let p0 = 1.5 * (k * h0 / 2.0) * es.norm();
         let exact = k * k * h0 * h0 * es.im / (4.0 * p0);
-        let r = run(m.clone(), h0, lambda, p0, v, Model::SmallStrain);
+        let r = run_with(m.clone(), h0, lambda, p0, v, Model::SmallStrain, solver);
+        assert_eq!(r.stats.steady_state, solver == ElasticSolver::Condensed);
         let err = r.mu_hys / exact - 1.0;
         let err_e = r.mu_energy / r.mu_hys - 1.0;
         println!(
-            "k v tau = {kvt}: mu_hys = {:.5e}, exact {exact:.5e}, rel. error {err:+.2e}; mu_energy/mu_hys - 1 = {err_e:+.2e}; {} periods, {} steps, {} Newton its, {} LU, assembly {:.2} s, LU {:.2} s, total {:.2} s",
+            "{solver:?}, k v tau = {kvt}: mu_hys = {:.5e}, exact {exact:.5e}, rel. error {err:+.2e}; mu_energy/mu_hys - 1 = {err_e:+.2e}; {} periods, {} steps, {} Newton its, {} LU, assembly {:.2} s, LU {:.2} s, total {:.2} s",
             r.mu_hys,
             r.period_mu.len(),
             r.stats.steps,

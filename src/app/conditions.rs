@@ -137,6 +137,11 @@ impl ConditionsPanel {
             egui::ComboBox::from_id_salt("model")
                 .selected_text(model_name(*m))
                 .show_ui(ui, |ui| {
+                    ui.label(
+                        "Small strain: linear viscoelasticity, its steady sliding solved \
+                         directly (no time step): a sweep in seconds. Finite strain: the Simo \
+                         model, time-stepped over several periods: minutes.",
+                    );
                     ui.selectable_value(m, Model::FiniteStrain, model_name(Model::FiniteStrain));
                     ui.selectable_value(m, Model::SmallStrain, model_name(Model::SmallStrain));
                 });
@@ -162,6 +167,6 @@ impl ConditionsPanel {
 fn model_name(m: Model) -> &'static str {
     match m {
         Model::FiniteStrain => "finite strain (Simo viscoelastic)",
-        Model::SmallStrain => "small strain (linear viscoelastic)",
+        Model::SmallStrain => "small strain (linear viscoelastic, steady state)",
     }
 }

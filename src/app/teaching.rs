@@ -8,7 +8,7 @@ use std::path::PathBuf;
 use crate::scene::{
     ConditionsFile, MaterialFile, Numbers, ScalesFile, SceneFile, SurfaceFile, SurfaceKind,
 };
-use crate::solver::{Numerics, Quality};
+use crate::solver::{Model, Numerics, Quality};
 
 /// `n` log-spaced velocities from `lo` to `hi` (m/s), both included.
 pub fn log_velocities(lo: f64, hi: f64, n: usize) -> Vec<f64> {
@@ -112,9 +112,9 @@ pub const DEFAULT_SAMPLE: &str = "fine_asphalt.csv";
 /// The scene the explorer opens with (the same as `assets/scenes/default.toml`): `filled_sbr`
 /// sliding dry at 0.2 MPa over a 2 cm window of the bundled synthetic fine asphalt, in two
 /// scales (macro: 20 mm down to the 5 mm cut-off; micro: 5 mm down to 2.5 mm, tabulated as
-/// `mu(p)`, `A/A0(p)`), over five velocities from 0.1 mm/s to 1 m/s. The running point's
-/// `mu(t)` and `A/A0(t)` stream in at once; a point takes several seconds (see the README's
-/// multiscale table). Where the bundled samples are not found (a binary run away from its
+/// `mu(p)`, `A/A0(p)`), over five velocities from 0.1 mm/s to 1 m/s, with the small-strain
+/// model solved for its steady state: the whole sweep takes about a second (the finite-strain
+/// model, time-stepped, takes minutes; see the README's multiscale section). Where the bundled samples are not found (a binary run away from its
 /// source tree), the fallback is [`sinusoid_scene`].
 pub fn default_scene() -> (SceneFile, PathBuf) {
     let sample = super::surface_panel::bundled_samples()
@@ -133,7 +133,12 @@ pub fn default_scene() -> (SceneFile, PathBuf) {
         cutoffs: vec![5.0e-3],
         shortest_wavelength: Some(2.5e-3),
     };
-    s.numerics = Numerics::default();
+    // the small-strain model's steady state: the sweep in about a second (see
+    // `assets/scenes/default.toml`)
+    s.numerics = Numerics {
+        model: Model::SmallStrain,
+        ..Numerics::default()
+    };
     (s, here())
 }
 

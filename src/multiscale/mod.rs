@@ -46,10 +46,13 @@
 //!
 //! # Numerics of rough windows
 //!
-//! For windows cut from a measured or generated profile (not sinusoids), keys the scene leaves
-//! unset take [`ROUGH_ELEMENTS_PER_WAVELENGTH`], [`ROUGH_STEPS_PER_WAVELENGTH`] and
+//! For windows cut from a measured or generated profile (not sinusoids) solved by time stepping
+//! (finite strain, or `numerics.small_strain_solver = "full"`), keys the scene leaves unset
+//! take [`ROUGH_ELEMENTS_PER_WAVELENGTH`], [`ROUGH_STEPS_PER_WAVELENGTH`] and
 //! [`ROUGH_NEWTON_TOLERANCE`] instead of the sinusoid-grade `standard` defaults (see their docs
-//! for the accuracy check).
+//! for the accuracy check). Windows solved for their steady state (`solver::steady`, the
+//! small-strain default) keep the quality preset: they have no time step, and 64 elements per
+//! shortest wavelength cost them a few milliseconds.
 
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
@@ -86,8 +89,13 @@ pub const MIN_PRESSURE_RATIO: f64 = 1e-3;
 /// against a finer resolution.
 pub const ROUGH_ELEMENTS_PER_WAVELENGTH: usize = 16;
 
-/// Sliding time steps per shortest wavelength on rough windows, unless set in the scene.
-pub const ROUGH_STEPS_PER_WAVELENGTH: usize = 8;
+/// Sliding time steps per shortest wavelength on rough windows, unless set in the scene: one
+/// node column per step at [`ROUGH_ELEMENTS_PER_WAVELENGTH`], so that the factorisation of the
+/// last step serves the shifted state. On the fine window of the default scene (0.2 MPa,
+/// 1 cm/s, finite strain) `mu_hys` is 0.0324 at 8 steps, 0.0421 at 16, 0.0425 at 32 and 0.0440
+/// at 64 (README, "Time step of rough windows"): 8 steps were 27 % low, 16 are within 5 % of
+/// 64, at 1.6 times the cost of 8 through the whole two-scale chain.
+pub const ROUGH_STEPS_PER_WAVELENGTH: usize = 16;
 
 /// Newton tolerance on rough windows (relative to the largest nodal force of the step, see
 /// `Solver::newton`), unless set in the scene. The default `1e-9` is chosen for the closed-form
@@ -224,6 +232,11 @@ pub const MAX_WAVELENGTHS_PER_WINDOW: f64 = 256.0;
 /// The scene's numerics for a rough window: unset mesh and step keys take the rough defaults.
 pub fn rough_numerics(n: &Numerics) -> Numerics {
     let mut n = n.clone();
+    if crate::solver::steady::solves(&n) {
+        // the steady solver has no time step, and its mesh costs little: the quality
+        // preset's resolution (see `tests/solver_steady.rs`)
+        return n;
+    }
     n.elements_per_wavelength = n
         .elements_per_wavelength
         .or(Some(ROUGH_ELEMENTS_PER_WAVELENGTH));

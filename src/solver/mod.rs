@@ -6,6 +6,10 @@
 //! [`road`], Lagrange multipliers, semi-smooth Newton) -> [`linsolve`] (faer sparse LU, symbolic
 //! analysis once) -> [`micro`] (loading, time stepping, Newton, homogenisation).
 //!
+//! Small-strain scenes are by default solved on the block condensed onto its contact face:
+//! [`condensed`] (elastic, frictionless: quasi-static) and [`steady`] (sliding: the periodic
+//! steady state directly, per Fourier mode with the complex modulus).
+//!
 //! Entry point: [`solve`] on a [`MicroProblem`].
 
 pub mod condensed;

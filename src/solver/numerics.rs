@@ -20,18 +20,22 @@ pub enum Model {
     SmallStrain,
 }
 
-/// How an elastic small-strain frictionless scene is solved (see `solver::condensed`).
+/// How a small-strain scene is solved (`numerics.small_strain_solver`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum ElasticSolver {
     /// The FE block condensed exactly onto its contact face (one 2x2 block-tridiagonal solve per
     /// Fourier mode of the periodic mesh), the contact solved on the face with small-slope
     /// kinematics (vertical gap at the reference node position, vertical contact force), as in
-    /// the linear theory of Westergaard and of boundary-element codes.
+    /// the linear theory of Westergaard and of boundary-element codes. An elastic frictionless
+    /// scene is solved quasi-statically (`solver::condensed`); a sliding one (Prony branches or
+    /// a local friction law) for its periodic steady state, with the complex modulus of each
+    /// mode's sliding frequency (`solver::steady`): no time step, no transient.
     #[default]
     Condensed,
-    /// The full FE system with the normal gap to the road at the current node positions, as for
-    /// every other scene.
+    /// The full FE system with the normal gap to the road at the current node positions (the
+    /// linearised gap on frictionless scales), time-stepped through compression, hold and
+    /// sliding like every finite-strain scene.
     Full,
 }
 

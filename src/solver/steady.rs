@@ -50,7 +50,7 @@ use super::micro::{
     DeformedMesh, MicroProblem, MicroResult, Phase, Progress, Sample, SolverError, Stats,
     block_mesh, next_run, quantiles,
 };
-use super::numerics::{ElasticSolver, Model};
+use super::numerics::{ElasticSolver, Model, Numerics};
 use super::road::Road;
 
 /// Road positions per node spacing whose steady states are averaged: the discrete state
@@ -80,15 +80,19 @@ const MAX_DENSE: usize = 6000;
 /// Whether `problem` is solved here: small strain, `numerics.small_strain_solver` not
 /// `"full"`, and a block that dissipates (a branch with a modulus) or a local friction law.
 pub fn applies(problem: &MicroProblem) -> bool {
-    let n = &problem.numerics;
-    n.model == Model::SmallStrain
-        && n.small_strain_solver() == ElasticSolver::Condensed
+    solves(&problem.numerics)
         && (problem.local_law.is_some()
             || problem
                 .material
                 .branches
                 .iter()
                 .any(|b| b.shear_modulus > 0.0))
+}
+
+/// Whether scenes with these numerics are solved here when they slide: small strain and
+/// `numerics.small_strain_solver` not `"full"`.
+pub fn solves(n: &Numerics) -> bool {
+    n.model == Model::SmallStrain && n.small_strain_solver() == ElasticSolver::Condensed
 }
 
 /// The converged steady contact on the face.

@@ -1,0 +1,260 @@
+//! The steady sliding solver (`solver::steady`) of small-strain scenes: the limit of the
+//! transient FE solver, its mesh convergence on a rough window, the energy balance, and the
+//! local friction law of a coarser scale.
+
+use std::f64::consts::PI;
+use std::path::Path;
+use std::sync::Arc;
+use std::sync::atomic::AtomicBool;
+
+use rfx::material::{Branch, Material, Wlf};
+use rfx::multiscale::Chain;
+use rfx::scene::Scene;
+use rfx::solver::{ElasticSolver, LocalLaw, MicroProblem, MicroResult, Model, Numerics, solve};
+use rfx::surface::Profile;
+
+/// Standard linear solid with its own parameters (loss peak near `omega tau = 3`).
+fn sls() -> Material {
+    Material {
+        name: "sls".into(),
+        shear_modulus: 1.0e6,
+        bulk_modulus: 2.0e9,
+        branches: vec![Branch {
+            shear_modulus: 9.0e6,
+            relaxation_time: 1.0e-3,
+        }],
+        wlf: Wlf::default(),
+        adhesion: None,
+    }
+}
+
+fn elastic(g: f64) -> Material {
+    Material {
+        branches: Vec::new(),
+        shear_modulus: g,
+        ..sls()
+    }
+}
+
+fn run(problem: &MicroProblem) -> MicroResult {
+    match solve(problem, &mut |_| {}, &AtomicBool::new(false)) {
+        Ok(r) => r,
+        Err(e) => panic!("solver failed: {e}"),
+    }
+}
+
+/// A small-slope sinusoid (`k h0 = 0.0628`) of wavelength 1 mm at `p_ratio` times Westergaard's
+/// full-contact pressure `p*` of the relaxed rubber.
+fn sinusoid_problem(material: Material, p_ratio: f64, v: f64, numerics: Numerics) -> MicroProblem {
+    let lambda = 1.0e-3;
+    let h0 = 0.0628 * lambda / (2.0 * PI);
+    let ps = PI * material.plane_strain_modulus(0.0, 20.0).re * h0 / lambda;
+    MicroProblem {
+        profile: Profile::sinusoid(h0, lambda, 128),
+        material,
+        temperature: 20.0,
+        pressure: p_ratio * ps,
+        velocity: v,
+        shortest_wavelength: lambda,
+        numerics,
+        local_law: None,
+    }
+}
+
+fn small(solver: ElasticSolver, epw: usize, spw: Option<usize>) -> Numerics {
+    Numerics {
+        model: Model::SmallStrain,
+        small_strain_solver: Some(solver),
+        elements_per_wavelength: Some(epw),
+        steps_per_wavelength: spw,
+        ..Numerics::default()
+    }
+}
+
+/// In partial contact the transient solver's time-step error of `mu_hys` falls towards the
+/// steady state as its step falls (same mesh), and its `A/A0` and `mu_energy` agree with it.
+#[test]
+fn steady_state_is_the_limit_of_time_stepping() {
+    let m = sls();
+    // k v tau = 1 near the loss peak, p0 = 0.4 p*: partial contact
+    let v = 1.0e-3 / (2.0 * PI * 1.0e-3);
+    let epw = 32;
+    let steady = run(&sinusoid_problem(
+        m.clone(),
+        0.4,
+        v,
+        small(ElasticSolver::Condensed, epw, None),
+    ));
+    assert!(steady.stats.steady_state);
+    assert!(steady.contact_area_ratio > 0.05 && steady.contact_area_ratio < 0.5);
+    println!(
+        "steady: mu_hys {:.5e} mu_energy {:.5e} A/A0 {:.4} in {:.3} s",
+        steady.mu_hys, steady.mu_energy, steady.contact_area_ratio, steady.stats.wall_seconds
+    );
+    let mut last = f64::INFINITY;
+    let mut last_e_a = (0.0, 0.0);
+    for spw in [16, 64] {
+        let t = run(&sinusoid_problem(
+            m.clone(),
+            0.4,
+            v,
+            small(ElasticSolver::Full, epw, Some(spw)),
+        ));
+        assert!(!t.stats.steady_state);
+        let err = t.mu_hys / steady.mu_hys - 1.0;
+        let err_e = t.mu_energy / steady.mu_energy - 1.0;
+        let err_a = t.contact_area_ratio / steady.contact_area_ratio - 1.0;
+        println!(
+            "transient {spw} steps/wavelength: mu_hys {:.5e} ({err:+.2e}), mu_energy {:.5e} ({err_e:+.2e}), A/A0 {:.4} ({err_a:+.2e}), {:.2} s",
+            t.mu_hys, t.mu_energy, t.contact_area_ratio, t.stats.wall_seconds
+        );
+        assert!(err.abs() < last, "the time-step error must fall");
+        last = err.abs();
+        assert!(err_e.abs() < 0.03);
+        assert!(err_a.abs() < 0.05);
+        last_e_a = (err_e, err_a);
+    }
+    // measured: -0.71 %, +0.16 %, +0.07 % at 64 steps per wavelength
+    assert!(last < 0.015);
+    assert!(last_e_a.0.abs() < 0.005 && last_e_a.1.abs() < 0.005);
+}
+
+/// On a rough window (the micro band of the default scene's fine asphalt, rms slope 0.39) the
+/// steady `mu_hys`, `mu_energy` and `A/A0` converge with the mesh, and `mu_energy` meets
+/// `mu_hys` (the energy balance of the steady state).
+#[test]
+fn rough_window_mesh_convergence() {
+    let scene = Scene::load(Path::new("assets/scenes/default.toml")).unwrap();
+    let chain = Chain::new(&scene).unwrap();
+    let w = &chain.windows[1];
+    let mut rows = Vec::new();
+    for epw in [16, 32, 64, 128] {
+        let r = run(&MicroProblem {
+            profile: w.profile.clone(),
+            material: scene.material.clone(),
+            temperature: 20.0,
+            pressure: 2.0e5,
+            velocity: 1.0e-2,
+            shortest_wavelength: w.shortest_wavelength,
+            numerics: small(ElasticSolver::Condensed, epw, None),
+            local_law: None,
+        });
+        println!(
+            "{epw} elements/wavelength: mu_hys {:.5e} mu_energy {:.5e} (gap {:+.2e}) A/A0 {:.4} in {:.3} s",
+            r.mu_hys,
+            r.mu_energy,
+            r.mu_energy / r.mu_hys - 1.0,
+            r.contact_area_ratio,
+            r.stats.wall_seconds
+        );
+        rows.push(r);
+    }
+    let mu: Vec<f64> = rows.iter().map(|r| r.mu_hys).collect();
+    let d: Vec<f64> = mu.windows(2).map(|p| (p[1] - p[0]).abs()).collect();
+    for k in 1..d.len() {
+        assert!(d[k] < 0.75 * d[k - 1], "mu_hys changes must shrink: {d:?}");
+    }
+    // at the default 64 elements per wavelength within 1 % of the finest
+    assert!((mu[2] / mu[3] - 1.0).abs() < 0.01);
+    let a: Vec<f64> = rows.iter().map(|r| r.contact_area_ratio).collect();
+    assert!((a[2] / a[3] - 1.0).abs() < 0.02);
+    for r in &rows[2..] {
+        assert!((r.mu_energy / r.mu_hys - 1.0).abs() < 0.01);
+    }
+}
+
+/// An elastic block under a local law `mu(p) = 0.3`, `a(p) = 0.5` slides with exactly the law's
+/// friction (no bulk dissipation), and the fine contact area is half the resolved one.
+#[test]
+fn local_law_on_an_elastic_block() {
+    let law = LocalLaw::new(vec![1.0e4, 1.0e7], vec![0.3, 0.3], vec![0.5, 0.5]).unwrap();
+    let phi = 1.0 / (1.0 + law.slip_regularisation.powi(2)).sqrt();
+    let mut p = sinusoid_problem(
+        elastic(1.0e6),
+        0.4,
+        0.1,
+        small(ElasticSolver::Condensed, 64, None),
+    );
+    p.local_law = Some(Arc::new(law));
+    let r = run(&p);
+    assert!(r.stats.steady_state);
+    println!(
+        "mu_hys {:.6e} mu_energy {:.6e} (friction {:.6e}) A/A0 {:.4} fine {:?}",
+        r.mu_hys,
+        r.mu_energy,
+        r.mu_energy_friction,
+        r.contact_area_ratio,
+        r.fine_contact_area_ratio
+    );
+    assert!((r.mu_hys / (0.3 * phi) - 1.0).abs() < 1e-4);
+    assert!((r.mu_energy / (0.3 * phi) - 1.0).abs() < 1e-12);
+    let fine = r.fine_contact_area_ratio.unwrap();
+    assert!((fine / (0.5 * r.contact_area_ratio) - 1.0).abs() < 1e-9);
+}
+
+/// A viscoelastic block with a pressure-dependent local law: steady and transient (fine time
+/// step) agree, the law's share of the friction included.
+#[test]
+fn local_law_on_a_viscoelastic_block_matches_time_stepping() {
+    let law = Arc::new(
+        LocalLaw::new(
+            vec![1.0e3, 1.0e5, 1.0e7],
+            vec![0.4, 0.2, 0.05],
+            vec![0.05, 0.2, 0.9],
+        )
+        .unwrap(),
+    );
+    let v = 1.0e-3 / (2.0 * PI * 1.0e-3);
+    let mut results = Vec::new();
+    for (solver, spw) in [
+        (ElasticSolver::Condensed, None),
+        (ElasticSolver::Full, Some(64)),
+    ] {
+        let mut p = sinusoid_problem(sls(), 0.4, v, small(solver, 32, spw));
+        p.local_law = Some(law.clone());
+        let r = run(&p);
+        println!(
+            "{solver:?}: mu_hys {:.5e} mu_energy {:.5e} (friction {:.5e}) A/A0 {:.4} fine {:.4} in {:.2} s",
+            r.mu_hys,
+            r.mu_energy,
+            r.mu_energy_friction,
+            r.contact_area_ratio,
+            r.fine_contact_area_ratio.unwrap(),
+            r.stats.wall_seconds
+        );
+        results.push(r);
+    }
+    let (s, t) = (&results[0], &results[1]);
+    assert!(s.mu_energy_friction > 0.3 * s.mu_hys, "the law must matter");
+    assert!((t.mu_hys / s.mu_hys - 1.0).abs() < 0.01);
+    assert!((t.mu_energy / s.mu_energy - 1.0).abs() < 0.01);
+    assert!((t.contact_area_ratio / s.contact_area_ratio - 1.0).abs() < 0.02);
+    let (fs, ft) = (
+        s.fine_contact_area_ratio.unwrap(),
+        t.fine_contact_area_ratio.unwrap(),
+    );
+    assert!((ft / fs - 1.0).abs() < 0.02);
+}
+
+/// The steady state's time series covers one node passage (the state repeats after it), and
+/// the contact pressures it reports carry the load.
+#[test]
+fn steady_result_shape() {
+    let r = run(&sinusoid_problem(
+        sls(),
+        0.4,
+        0.05,
+        small(ElasticSolver::Condensed, 64, None),
+    ));
+    let n = r.timeseries.len();
+    assert_eq!(n, rfx::solver::steady::OFFSETS + 1);
+    let h = 1.0e-3 / 64.0;
+    assert!((r.timeseries[n - 1].sliding_distance - h).abs() < 1e-15);
+    assert_eq!(r.timeseries[0].mu, r.timeseries[n - 1].mu);
+    let mean_mu = r.timeseries[..n - 1].iter().map(|s| s.mu).sum::<f64>() / (n - 1) as f64;
+    assert!((mean_mu / r.mu_hys - 1.0).abs() < 1e-12);
+    let load: f64 = r.pressure.iter().map(|(_, p)| p * h).sum();
+    let p0 = r.timeseries[0].fz / 1.0e-3;
+    assert!((load / (p0 * 1.0e-3) - 1.0).abs() < 1e-9);
+    assert!(r.pressure.iter().all(|(_, p)| *p >= 0.0));
+}
