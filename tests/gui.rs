@@ -87,6 +87,39 @@ fn default_scene_opens_valid() {
     h.get_by_label("Surface");
 }
 
+/// The scene the explorer opens with (two scales on the bundled fine asphalt, five velocities,
+/// the small-strain steady state) runs to the end well within a minute, and its friction rises
+/// with velocity below the compound's loss peak while the real contact area falls.
+#[test]
+fn default_scene_runs_in_seconds() {
+    let mut h = harness(RfxApp::new(Picker::Scripted(VecDeque::new())));
+    h.run_steps(2);
+    let t0 = Instant::now();
+    h.get_by_label("Run").click();
+    assert!(
+        step_until(&mut h, Duration::from_secs(60), |a| !a.is_running()
+            && a.run.is_some()),
+        "the default scene did not finish within 60 s"
+    );
+    println!(
+        "default scene: 5 velocities in {:.2} s",
+        t0.elapsed().as_secs_f64()
+    );
+    let app = h.state();
+    assert!(app.last_error().is_none(), "{:?}", app.last_error());
+    let pts = &app.results.points;
+    assert_eq!(pts.len(), 5);
+    let mut pts: Vec<_> = pts.iter().collect();
+    pts.sort_by(|a, b| a.velocity.total_cmp(&b.velocity));
+    for w in pts.windows(2) {
+        assert!(w[1].mu_hys > w[0].mu_hys, "mu_hys rises with v");
+        assert!(
+            w[1].contact_area_ratio < w[0].contact_area_ratio,
+            "A/A0 falls with v"
+        );
+    }
+}
+
 #[test]
 fn run_small_scene_and_see_results() {
     let mut app = RfxApp::new(Picker::Scripted(VecDeque::new()));
@@ -118,6 +151,8 @@ fn cancel_stops_within_100_ms() {
     let mut doc = small_scene();
     doc.conditions.velocities = vec![1e-4, 1e-3, 1e-2, 1e-1, 1.0];
     doc.numerics.quality = rfx::solver::Quality::Standard;
+    // time-stepped, so that the run lasts (the small-strain steady state takes milliseconds)
+    doc.numerics.model = rfx::solver::Model::FiniteStrain;
     app.set_doc(doc, PathBuf::from("test.toml"));
     let mut h = harness(app);
     h.run_steps(1);
@@ -483,6 +518,8 @@ fn convergence_window_shows_plot_and_rows() {
     doc.conditions.velocities = vec![1.0e-2];
     doc.numerics.elements_per_wavelength = Some(8);
     doc.numerics.steps_per_wavelength = Some(8);
+    // time-stepped: the study lasts several frames
+    doc.numerics.model = rfx::solver::Model::FiniteStrain;
     app.set_doc(doc, PathBuf::from("test.toml"));
     let mut h = harness(app);
     h.run_steps(2);
@@ -528,6 +565,7 @@ fn convergence_study_cancels() {
     let mut app = RfxApp::new(Picker::Scripted(VecDeque::new()));
     let mut doc = small_scene();
     doc.numerics.quality = rfx::solver::Quality::Standard;
+    doc.numerics.model = rfx::solver::Model::FiniteStrain;
     app.set_doc(doc, PathBuf::from("test.toml"));
     let mut h = harness(app);
     h.run_steps(2);

@@ -15,6 +15,11 @@ use rfx::app::files::Picker;
 #[test]
 fn frame_time_while_solving() {
     let mut app = RfxApp::new(Picker::Scripted(VecDeque::new()));
+    // the default scene with the finite-strain model: time-stepped, so that it runs for a while
+    // (its small-strain steady state is done in about a second)
+    let (mut doc, origin) = rfx::app::teaching::default_scene();
+    doc.numerics.model = rfx::solver::Model::FiniteStrain;
+    app.set_doc(doc, origin);
     app.autostart = true;
     let mut h = Harness::builder()
         .with_size([1400.0, 900.0])
