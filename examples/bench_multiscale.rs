@@ -1,10 +1,13 @@
 //! Speed of the scale chain (release): `cargo run --release --no-default-features --example
-//! bench_multiscale -- [SCENE.toml] [epw=N] [spw=N] [periods=N] [ptol=X]`.
+//! bench_multiscale -- [SCENE.toml] [epw=N] [spw=N] [periods=N] [ptol=X] [ntol=X] [v=V]
+//! [small=1 | finite=1] [full=1]`.
 //!
 //! Runs the scene's whole velocity sweep as `rfx run` does (points in parallel with rayon, tables
 //! in parallel inside each point) and prints one row per velocity, the time until the first
 //! point was done and the total wall time. The `key=value` options override numerics keys (for
-//! the accuracy check against a finer resolution). Default scene: `assets/scenes/default.toml`.
+//! the accuracy check against a finer resolution); `small=1` / `finite=1` set the model,
+//! `full=1` time-steps a small-strain scene instead of solving its steady state. Default scene:
+//! `assets/scenes/default.toml`.
 
 use std::path::Path;
 use std::sync::Mutex;
@@ -38,6 +41,7 @@ fn main() {
                 "ptol" => n.periodic_tolerance = v.parse().ok(),
                 "ntol" => n.newton_tolerance = v.parse().ok(),
                 "small" => n.model = rfx::solver::Model::SmallStrain,
+                "finite" => n.model = rfx::solver::Model::FiniteStrain,
                 "full" => n.small_strain_solver = Some(rfx::solver::ElasticSolver::Full),
                 "v" => scene.conditions.velocities = vec![v.parse().unwrap_or(1e-3)],
                 _ => eprintln!("unknown key {k}"),
