@@ -39,6 +39,7 @@ fn main() {
                 "ptol" => numerics.periodic_tolerance = x.parse().ok(),
                 "reuse" => numerics.jacobian_reuse = x.parse().ok(),
                 "small" => numerics.model = rfx::solver::Model::SmallStrain,
+                "finite" => numerics.model = rfx::solver::Model::FiniteStrain,
                 "full" => numerics.small_strain_solver = Some(rfx::solver::ElasticSolver::Full),
                 "hold" => numerics.hold_time = x.parse().ok(),
                 "grading" => numerics.grading = x.parse().ok(),
