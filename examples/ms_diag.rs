@@ -50,7 +50,10 @@ fn main() {
     }
     // a time-stepped run of a window the chain solves for its steady state: the rough-window
     // defaults of the time-stepped solver for the keys left unset
-    if a[4..].iter().any(|k| k.starts_with("finite") || k.starts_with("full")) {
+    if a[4..]
+        .iter()
+        .any(|k| k.starts_with("finite") || k.starts_with("full"))
+    {
         numerics = rfx::multiscale::rough_numerics(&numerics);
     }
     let prob = MicroProblem {
