@@ -18,12 +18,9 @@ fn rubber(g_eq: f64, k: f64, branches: Vec<Branch>) -> Material {
     }
 }
 
-fn run(material: Material, h0: f64, lambda: f64, p0: f64, v: f64, model: Model) -> MicroResult {
-    run_with(material, h0, lambda, p0, v, model, ElasticSolver::default())
-}
-
-/// [`run`] with the small-strain solver `elastic` (the condensed face, quasi-static or steady
-/// sliding, or the full FE system, time-stepped).
+/// One sinusoid run with the default numerics, the model `model` and the small-strain solver
+/// `elastic` (the condensed face, quasi-static or steady sliding, or the full FE system,
+/// time-stepped).
 fn run_with(
     material: Material,
     h0: f64,
