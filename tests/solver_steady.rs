@@ -257,4 +257,22 @@ fn steady_result_shape() {
     let p0 = r.timeseries[0].fz / 1.0e-3;
     assert!((load / (p0 * 1.0e-3) - 1.0).abs() < 1e-9);
     assert!(r.pressure.iter().all(|(_, p)| *p >= 0.0));
+    // the instantaneous dissipation field of the state drawn carries the period mean's total
+    // (a steady state dissipates at a constant rate; centre-point against Gauss quadrature)
+    let m = &r.mesh;
+    let area = |e: usize| {
+        let q = m.quads[e];
+        let p = |k: usize| m.reference[q[k]];
+        (p(1)[0] - p(0)[0]) * (p(3)[1] - p(0)[1])
+    };
+    let total = |d: &[f64]| d.iter().enumerate().map(|(e, d)| d * area(e)).sum::<f64>();
+    let (now, mean) = (total(&m.dissipation_now), total(&m.dissipation));
+    println!("dissipation: now {now:.5e} W/m, period mean {mean:.5e} W/m");
+    assert!(mean > 0.0 && (now / mean - 1.0).abs() < 0.02);
+    // and it is not uniform along the surface row: it follows the contact patches
+    let row: Vec<f64> = m.dissipation_now[..m.nx].to_vec();
+    let (lo, hi) = row
+        .iter()
+        .fold((f64::INFINITY, 0.0f64), |(a, b), d| (a.min(*d), b.max(*d)));
+    assert!(hi > 3.0 * lo, "surface row {lo:e} .. {hi:e}");
 }

@@ -18,7 +18,8 @@ pub struct MicroView {
     pub nodes: Vec<[f64; 2]>,
     /// Elements as four node indices, counter-clockwise.
     pub quads: Vec<[usize; 4]>,
-    /// Dissipation density per element (W/m^3, time-averaged), same order as `quads`.
+    /// Dissipation density per element (W/m^3) at the instant drawn (the road and the contact
+    /// pressure of the same state), same order as `quads`.
     pub dissipation: Vec<f64>,
     /// The road under the block at the time of the fields: (x, z) in m.
     pub road: Vec<[f64; 2]>,
@@ -236,7 +237,14 @@ impl MicroView {
             length: if hi > lo { hi - lo } else { 0.0 },
             nodes: m.nodes.clone(),
             quads: m.quads.clone(),
-            dissipation: m.dissipation.clone(),
+            // the instant the road and p(x) show (the period mean is nearly uniform along
+            // each element row: every element sees the whole road pass); older results
+            // without it fall back to the mean
+            dissipation: if m.dissipation_now.len() == m.quads.len() {
+                m.dissipation_now.clone()
+            } else {
+                m.dissipation.clone()
+            },
             road: m.road.clone(),
             pressure: r.pressure.clone(),
         }

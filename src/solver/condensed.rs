@@ -609,6 +609,7 @@ pub fn solve(
             [u[0], u[1] + c.approach]
         },
         vec![0.0; mesh.elements()],
+        vec![0.0; mesh.elements()],
     );
     let stats = Stats {
         steps: n_ramp,

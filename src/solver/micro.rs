@@ -236,8 +236,13 @@ pub struct DeformedMesh {
     pub reference: Vec<[f64; 2]>,
     /// Counter-clockwise node indices of each quad, index `j nx + i`.
     pub quads: Vec<[usize; 4]>,
-    /// Dissipation density per element (W/m^3), time mean over the homogenisation window.
+    /// Dissipation density per element (W/m^3), time mean over the homogenisation window (in
+    /// periodic steady state nearly the same along each element row: every element sees the
+    /// whole road pass in a period).
     pub dissipation: Vec<f64>,
+    /// Dissipation density per element (W/m^3) at the end of the run, the state drawn with
+    /// `road` and the contact pressure: where the asperities work the rubber at that instant.
+    pub dissipation_now: Vec<f64>,
     /// The road surface at the end of the run, `(x, z)` (m).
     pub road: Vec<[f64; 2]>,
 }
@@ -1344,6 +1349,14 @@ impl<'a> Solver<'a> {
     }
 
     fn deformed_mesh(&self, dissipation: Vec<f64>) -> DeformedMesh {
+        let nx = self.mesh.nx;
+        let now = self
+            .dissipation()
+            .1
+            .iter()
+            .enumerate()
+            .map(|(e, d)| d / self.geo[e / nx].vol)
+            .collect();
         DeformedMesh::build(
             &self.mesh,
             self.y0,
@@ -1357,6 +1370,7 @@ impl<'a> Solver<'a> {
                 ]
             },
             dissipation,
+            now,
         )
     }
 }
@@ -1364,7 +1378,7 @@ impl<'a> Solver<'a> {
 impl DeformedMesh {
     /// The block `mesh` (bottom face at height `y0`) displaced by `displacement(i, j)` of node
     /// column `i = 0 ..= nx` (the last one the first's periodic copy), row `j`, with the road
-    /// shifted by `s`.
+    /// shifted by `s`, with the period-mean and the instantaneous dissipation densities.
     pub(crate) fn build(
         mesh: &BlockMesh,
         y0: f64,
@@ -1372,6 +1386,7 @@ impl DeformedMesh {
         s: f64,
         displacement: impl Fn(usize, usize) -> [f64; 2],
         dissipation: Vec<f64>,
+        dissipation_now: Vec<f64>,
     ) -> DeformedMesh {
         let (nx, ny) = (mesh.nx, mesh.ny);
         let h = mesh.h();
@@ -1407,6 +1422,7 @@ impl DeformedMesh {
             reference,
             quads,
             dissipation,
+            dissipation_now,
             road,
         }
     }

@@ -50,6 +50,14 @@ pub enum Quality {
 }
 
 /// The `[numerics]` table.
+///
+/// The time-axis keys (`steps_per_wavelength`, `ramp_steps`, `ramp_time`, `hold_time`,
+/// `sliding_periods`, `periodic_tolerance`, `max_newton_iterations`, `jacobian_reuse`,
+/// `lump_spectrum`, `max_cutbacks`) govern the time-stepped solver. The steady solver of a
+/// sliding small-strain scene (`solver::steady`) has no time axis and does not read them: its
+/// result is the periodic steady state itself, which no compression history or hold changes
+/// (the limit of the time-stepped run after many periods). The condensed elastic solver reads
+/// `ramp_steps` and `ramp_time` (its load steps).
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Numerics {

@@ -70,6 +70,8 @@ struct Offset {
     fine: Option<f64>,
     local: Vec<f64>,
     density: Vec<f64>,
+    /// Modal node-row displacements (offset 0 only: the fields drawn).
+    rows: Vec<Vec<[C64; 2]>>,
     contact: SteadyContact,
     fx: Vec<f64>,
 }
@@ -297,6 +299,80 @@ fn row_dissipation(
     out
 }
 
+/// Instantaneous bulk dissipation density (W/m^3) of every element (index `j nx + i`) at the
+/// state of the modal node rows `rows`, from the strain at the element centre (the mean of the
+/// Gauss-point gradients): per branch the Maxwell overstress of every mode, back to the columns
+/// by an inverse FFT.
+fn element_dissipation_now(
+    comp: &FaceCompliance,
+    mesh: &super::mesh::BlockMesh,
+    rows: &[Vec<[C64; 2]>],
+    branches: &[(f64, f64)],
+    omega: &dyn Fn(usize) -> f64,
+) -> Vec<f64> {
+    const NODES: [(usize, usize); 4] = [(0, 0), (0, 1), (1, 1), (1, 0)];
+    let (nx, ny) = (mesh.nx, mesh.ny);
+    let mut out = vec![0.0; nx * ny];
+    if branches.is_empty() || rows.len() < ny + 1 {
+        return out;
+    }
+    let modes = rows[0].len();
+    for j in 0..ny {
+        let Some(geo) = Geo::new(&mesh.row_corners(j)) else {
+            continue;
+        };
+        // centre strain deviator (xx, yy, xy) of each mode
+        let e: Vec<[C64; 3]> = (0..modes)
+            .map(|k| {
+                let theta = 2.0 * std::f64::consts::PI * k as f64 / nx as f64;
+                let phase = [C64::new(1.0, 0.0), C64::from_polar(1.0, theta)];
+                let mut re = [0.0; 8];
+                let mut im = [0.0; 8];
+                for (a, (ra, ca)) in NODES.iter().enumerate() {
+                    for c in 0..2 {
+                        let u = rows[j + ra][k][c] * phase[*ca];
+                        re[2 * a + c] = u.re;
+                        im[2 * a + c] = u.im;
+                    }
+                }
+                let (hr, hi) = (geo.grads(&re), geo.grads(&im));
+                let h = |a: usize, b: usize| {
+                    C64::new(
+                        hr.iter().map(|g| g[a][b]).sum::<f64>() / 4.0,
+                        hi.iter().map(|g| g[a][b]).sum::<f64>() / 4.0,
+                    )
+                };
+                let tr = h(0, 0) + h(1, 1);
+                [
+                    h(0, 0) - tr / 3.0,
+                    h(1, 1) - tr / 3.0,
+                    (h(0, 1) + h(1, 0)) * 0.5,
+                ]
+            })
+            .collect();
+        let row = &mut out[j * nx..(j + 1) * nx];
+        for (gi, tau) in branches {
+            let q: Vec<Vec<f64>> = (0..3)
+                .map(|c| {
+                    let spec = (0..modes)
+                        .map(|k| {
+                            let iwt = C64::new(0.0, omega(k) * tau);
+                            iwt / (1.0 + iwt) * (2.0 * gi) * e[k][c]
+                        })
+                        .collect();
+                    comp.inverse(spec)
+                })
+                .collect();
+            for (i, d) in row.iter_mut().enumerate() {
+                let (xx, yy, xy) = (q[0][i], q[1][i], q[2][i]);
+                let zz = -(xx + yy);
+                *d += (xx * xx + yy * yy + zz * zz + 2.0 * xy * xy) / (2.0 * gi * tau);
+            }
+        }
+    }
+    out
+}
+
 /// Runs a small-strain sliding problem ([`applies`]) for its periodic steady state; the result
 /// has the shape of the transient solver's, with a time series of the (constant) steady state
 /// over one period.
@@ -429,6 +505,7 @@ pub fn solve(
         });
         let rows = comp.modal_rows(&contact.force, law.map(|_| &fx[..]));
         let density = row_dissipation(&mesh, &rows, &branches, &omega);
+        let rows = if o == 0 { rows } else { Vec::new() };
         let bulk: f64 = density
             .iter()
             .enumerate()
@@ -457,6 +534,7 @@ pub fn solve(
             fine,
             local,
             density,
+            rows,
             contact,
             fx,
         });
@@ -489,6 +567,7 @@ pub fn solve(
             [u[0], u[1] + c.approach]
         },
         dissipation,
+        element_dissipation_now(&comp, &mesh, &first.rows, &branches, &omega),
     );
     // one node passage: the state repeats after every whole node spacing
     let mut timeseries: Vec<Sample> = points
