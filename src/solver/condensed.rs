@@ -88,6 +88,10 @@ fn mul2(a: &M2, b: &M2) -> M2 {
     c
 }
 
+/// Element node `a` (counter-clockwise from bottom left) -> (node row offset, node column
+/// offset) within its element.
+pub(crate) const ELEMENT_NODES: [(usize, usize); 4] = [(0, 0), (0, 1), (1, 1), (1, 0)];
+
 /// The FE block condensed onto its bottom face, per Fourier mode.
 pub struct FaceCompliance {
     nx: usize,
@@ -173,8 +177,6 @@ impl FaceCompliance {
         let mut face = Vec::with_capacity(modes);
         let mut face_x = Vec::with_capacity(modes);
         let mut transfer = vec![[[zero; 2]; 2]; modes * ny];
-        // element node a -> (row offset, column offset)
-        const NODES: [(usize, usize); 4] = [(0, 0), (0, 1), (1, 1), (1, 0)];
         let mut diag = vec![[[zero; 2]; 2]; ny + 1];
         let mut upper = vec![[[zero; 2]; 2]; ny];
         let mut lower = vec![[[zero; 2]; 2]; ny];
@@ -186,8 +188,8 @@ impl FaceCompliance {
                 *b = [[zero; 2]; 2];
             }
             for (j, (kd, kv)) in tangents.iter().enumerate() {
-                for (a, (ra, ca)) in NODES.iter().enumerate() {
-                    for (b, (rb, cb)) in NODES.iter().enumerate() {
+                for (a, (ra, ca)) in ELEMENT_NODES.iter().enumerate() {
+                    for (b, (rb, cb)) in ELEMENT_NODES.iter().enumerate() {
                         let f = phase[*ca].conj() * phase[*cb];
                         let block = match (ra, rb) {
                             (0, 0) => &mut diag[j],

@@ -43,7 +43,7 @@ use faer::Mat;
 use faer::linalg::solvers::Solve;
 use num_complex::Complex64 as C64;
 
-use super::condensed::{FaceCompliance, polonsky_keer};
+use super::condensed::{ELEMENT_NODES, FaceCompliance, polonsky_keer};
 use super::contact::{contact_integral, contact_length};
 use super::element::Geo;
 use super::micro::{
@@ -234,6 +234,33 @@ fn full_contact(comp: &FaceCompliance, heights: &[f64], load: f64) -> (Vec<f64>,
     (f, w)
 }
 
+/// Displacement gradients `H[i][j]` at the four Gauss points of an element.
+type GaussGrads = [[[f64; 2]; 2]; 4];
+
+/// Real and imaginary parts of the Gauss-point displacement gradients of the element of row
+/// `j`, column 0, in mode `k` of the modal node rows `rows` (element `i` is this times
+/// `exp(i theta_k i)`).
+fn modal_grads(
+    geo: &Geo,
+    rows: &[Vec<[C64; 2]>],
+    nx: usize,
+    j: usize,
+    k: usize,
+) -> (GaussGrads, GaussGrads) {
+    let theta = 2.0 * std::f64::consts::PI * k as f64 / nx as f64;
+    let phase = [C64::new(1.0, 0.0), C64::from_polar(1.0, theta)];
+    let mut re = [0.0; 8];
+    let mut im = [0.0; 8];
+    for (a, (ra, ca)) in ELEMENT_NODES.iter().enumerate() {
+        for c in 0..2 {
+            let u = rows[j + ra][k][c] * phase[*ca];
+            re[2 * a + c] = u.re;
+            im[2 * a + c] = u.im;
+        }
+    }
+    (geo.grads(&re), geo.grads(&im))
+}
+
 /// Time-mean bulk dissipation (W/m^3) of each element row under the modal node-row
 /// displacements `rows` (see [`FaceCompliance::modal_rows`]): Parseval over the modes of the
 /// Maxwell overstresses at each Gauss point.
@@ -243,7 +270,6 @@ fn row_dissipation(
     branches: &[(f64, f64)],
     omega: &dyn Fn(usize) -> f64,
 ) -> Vec<f64> {
-    const NODES: [(usize, usize); 4] = [(0, 0), (0, 1), (1, 1), (1, 0)];
     let (nx, ny) = (mesh.nx, mesh.ny);
     let modes = rows[0].len();
     let nyquist = nx.is_multiple_of(2).then_some(modes - 1);
@@ -255,19 +281,8 @@ fn row_dissipation(
             continue;
         };
         let mut power = 0.0;
-        for (k, (lower, upper)) in rows[j].iter().zip(&rows[j + 1]).enumerate().skip(1) {
-            let theta = 2.0 * std::f64::consts::PI * k as f64 / nx as f64;
-            let phase = [C64::new(1.0, 0.0), C64::from_polar(1.0, theta)];
-            let mut re = [0.0; 8];
-            let mut im = [0.0; 8];
-            for (a, (ra, ca)) in NODES.iter().enumerate() {
-                for c in 0..2 {
-                    let u = if *ra == 0 { lower[c] } else { upper[c] } * phase[*ca];
-                    re[2 * a + c] = u.re;
-                    im[2 * a + c] = u.im;
-                }
-            }
-            let (hr, hi) = (geo.grads(&re), geo.grads(&im));
+        for k in 1..modes {
+            let (hr, hi) = modal_grads(&geo, rows, nx, j, k);
             let w_k = if Some(k) == nyquist { 1.0 } else { 2.0 };
             let om = omega(k);
             for g in 0..4 {
@@ -310,7 +325,6 @@ fn element_dissipation_now(
     branches: &[(f64, f64)],
     omega: &dyn Fn(usize) -> f64,
 ) -> Vec<f64> {
-    const NODES: [(usize, usize); 4] = [(0, 0), (0, 1), (1, 1), (1, 0)];
     let (nx, ny) = (mesh.nx, mesh.ny);
     let mut out = vec![0.0; nx * ny];
     if branches.is_empty() || rows.len() < ny + 1 {
@@ -324,18 +338,7 @@ fn element_dissipation_now(
         // centre strain deviator (xx, yy, xy) of each mode
         let e: Vec<[C64; 3]> = (0..modes)
             .map(|k| {
-                let theta = 2.0 * std::f64::consts::PI * k as f64 / nx as f64;
-                let phase = [C64::new(1.0, 0.0), C64::from_polar(1.0, theta)];
-                let mut re = [0.0; 8];
-                let mut im = [0.0; 8];
-                for (a, (ra, ca)) in NODES.iter().enumerate() {
-                    for c in 0..2 {
-                        let u = rows[j + ra][k][c] * phase[*ca];
-                        re[2 * a + c] = u.re;
-                        im[2 * a + c] = u.im;
-                    }
-                }
-                let (hr, hi) = (geo.grads(&re), geo.grads(&im));
+                let (hr, hi) = modal_grads(&geo, rows, nx, j, k);
                 let h = |a: usize, b: usize| {
                     C64::new(
                         hr.iter().map(|g| g[a][b]).sum::<f64>() / 4.0,
