@@ -308,6 +308,29 @@ impl FaceCompliance {
         self.inverse(spec)
     }
 
+    /// Slope `d u_y / d x` of the vertical face displacement of a face of length `length` (m)
+    /// under the vertical and horizontal bottom-node forces `f`, `fx` (N/m), by spectral
+    /// differentiation of the face's Fourier modes (the Nyquist term has none: its derivative
+    /// vanishes at the nodes).
+    pub fn face_slope(&self, f: &[f64], fx: Option<&[f64]>, length: f64) -> Vec<f64> {
+        let mut spec = self.spectrum(f);
+        let fxs = fx.map(|fx| self.spectrum(fx));
+        let modes = spec.len();
+        for (k, s) in spec.iter_mut().enumerate() {
+            let mut u = self.c[k] * *s;
+            if let Some(x) = &fxs {
+                u += self.cyx[k] * x[k];
+            }
+            let dq = 2.0 * std::f64::consts::PI * k as f64 / length;
+            *s = if k == 0 || (self.nx.is_multiple_of(2) && k == modes - 1) {
+                C64::new(0.0, 0.0)
+            } else {
+                u * C64::new(0.0, dq)
+            };
+        }
+        self.inverse(spec)
+    }
+
     /// Vertical face displacements (m) of horizontal bottom-node forces `fx` (N/m).
     pub fn apply_x(&self, fx: &[f64]) -> Vec<f64> {
         let mut spec = self.spectrum(fx);

@@ -27,14 +27,20 @@
 //! swaps the nodes that pull or penetrate. It starts from the contact set of the symmetric part
 //! (Polonsky-Keer conjugate gradient). A full contact is solved by Fourier division.
 //!
-//! **Friction.** `mu_hys = F_x / F_z` with the road's force `F_x = -sum F_i z'(x_i)` (the linear
-//! theory's horizontal force, the road's work rate over `v`), plus, on a coarser scale, the
-//! local law's tangential forces `T_i = mu(p_i) F_i phi(v)` (every node slips at the sliding
-//! velocity), found by fixed-point iteration with the normal contact. `mu_energy` is the time
-//! mean of the bulk dissipation `sum_i |q_i|^2 / (2 G_i tau_i)` (the Maxwell overstresses
+//! **Friction.** `mu_hys = F_x / F_z` with the road's force `F_x = -sum F_i du_i/dx`: its work
+//! rate over `v`, the contact forces on the face times the face's velocity `du/dt = -v du/dx`
+//! (spectral derivative of the face modes), the steady state's own time derivative. (The linear
+//! theory's `-sum F_i z'(x_i)`, the road slope at the nodes, is the same where the contact is
+//! resolved, since the contact nodes then follow the road; on a contact narrower than an element
+//! it samples the slope beside the true contact point and gave a `mu` 200 times the
+//! dissipation.) On a coarser scale the local law's tangential forces `T_i = mu(p_i) F_i phi(v)`
+//! (every node slips at the sliding velocity) add to `F_x`; they are found by fixed-point
+//! iteration with the normal contact. `mu_energy` is the time mean of the bulk dissipation
+//! `sum_i |q_i|^2 / (2 G_i tau_i)` (the Maxwell overstresses
 //! `q_i = 2 G_i (i omega tau_i / (1 + i omega tau_i)) e` of every mode at every Gauss point,
-//! averaged over a period by Parseval's identity) plus the frictional work, over `F_z v`: an
-//! independent check of `mu_hys` (the energy balance of the steady state).
+//! averaged over a period by Parseval's identity) plus the frictional work, over `F_z v`. The
+//! two agree by the discrete energy balance of the steady state up to the sampling of the node
+//! passage (a check of the solver, not of its resolution: `rfx convergence` measures that).
 
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
@@ -431,15 +437,9 @@ pub fn solve(
     for o in 0..OFFSETS {
         // the road advanced by o / OFFSETS of a node spacing
         let s = o as f64 / OFFSETS as f64 * h;
-        let zs: Vec<(f64, f64)> = xs
-            .iter()
-            .map(|x| {
-                let (z, dz, _) = road.eval(x - s);
-                (z, dz)
-            })
-            .collect();
-        let y0 = zs.iter().map(|z| z.0).fold(f64::NEG_INFINITY, f64::max);
-        let heights: Vec<f64> = zs.iter().map(|z| z.0 - y0).collect();
+        let zs: Vec<f64> = xs.iter().map(|x| road.eval(x - s).0).collect();
+        let y0 = zs.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let heights: Vec<f64> = zs.iter().map(|z| z - y0).collect();
         let start = match set.take() {
             Some(set) => set,
             None => {
@@ -493,11 +493,13 @@ pub fn solve(
             }
         };
         set = Some(current);
-        let fx_road: f64 = -contact
+        // the road's work rate over v: the contact forces on the face times its velocity,
+        // with the steady state's own time derivative d/dt = -v d/dx
+        let fx_road = -contact
             .force
             .iter()
-            .zip(&zs)
-            .map(|(f, z)| f * z.1)
+            .zip(comp.face_slope(&contact.force, law.map(|_| &fx[..]), l))
+            .map(|(f, d)| f * d)
             .sum::<f64>();
         let fx_law: f64 = fx.iter().sum();
         let active: Vec<bool> = contact.force.iter().map(|f| *f > 0.0).collect();
