@@ -7,7 +7,9 @@
 //!   7.2 MPa / 2 ms) sliding at `k v tau = 1` under `p0 = 1.5 (k h0 / 2) |E*(k v)|`, quantity
 //!   `mu_hys`, exact `k^2 h0^2 Im E*(k v) / (4 p0)`.
 //!
-//! Both with the small-strain model (the exact formulas are small-strain half-space results) and a
+//! Each with the default solver of a small-strain scene (the block condensed onto its contact
+//! face: quasi-static for Westergaard, the steady state for the sliding case) and with the full FE
+//! system time-stepped (`small_strain_solver = "full"`). All with the small-strain model (the exact formulas are small-strain half-space results) and a
 //! block two wavelengths deep (`depth_factor = 2`: the sinusoid's field decays like `exp(-k y)`,
 //! `exp(-4 pi)` ~ 3e-6 at the plate). Each case runs [`rfx::convergence::study_levels`] at seven
 //! levels from 16/8 to 128/64 surface elements / time steps per wavelength (factors 1/4 ... 2 of
@@ -52,13 +54,17 @@ fn sls() -> Material {
     }
 }
 
-fn scene(branches: &str, pressure: f64, velocity: f64) -> Scene {
+/// `solver`: `small_strain_solver`, `"condensed"` (the default: the condensed face, quasi-static
+/// for Westergaard, the steady state for the sliding case) or `"full"` (the full FE system,
+/// time-stepped).
+fn scene(branches: &str, pressure: f64, velocity: f64, solver: &str) -> Scene {
     let text = format!(
         "[surface]\nkind = \"sinusoid\"\namplitude = {H0:e}\nwavelength = {LAMBDA:e}\n\n\
          [material]\nshear_modulus = 0.8e6\nbulk_modulus = 2.0e9\nbranches = {branches}\n\n\
          [conditions]\npressure = {pressure:e}\nvelocities = [{velocity:e}]\n\
          temperature = 20.0\nwet = true\n\n\
-         [numerics]\nmodel = \"small_strain\"\nquality = \"standard\"\ndepth_factor = 2.0\n"
+         [numerics]\nmodel = \"small_strain\"\nquality = \"standard\"\ndepth_factor = 2.0\n\
+         small_strain_solver = \"{solver}\"\n"
     );
     Scene::from_toml(&text, Path::new(".")).expect("reference scene is valid")
 }
@@ -156,7 +162,7 @@ fn print(c: &Case) {
         let t = (c.truth)(l).unwrap_or(f64::NAN);
         let e = (c.estimate)(l);
         println!(
-            "| {} | {} / {} | {:.2} | {:.6e} | {:.3} % | {:.3} % | {:.2} |",
+            "| {} | {} / {} | {:.4} | {:.6e} | {:.3} % | {:.3} % | {:.2} |",
             l.level,
             l.elements_per_wavelength,
             l.steps_per_wavelength,
@@ -179,7 +185,7 @@ fn print(c: &Case) {
         .collect();
     println!();
     for tol in [0.1, 0.01, 0.001] {
-        let fmt = |v: Option<f64>| v.map_or("not reached".to_string(), |s| format!("{s:.2} s"));
+        let fmt = |v: Option<f64>| v.map_or("not reached".to_string(), |s| format!("{s:.4} s"));
         println!(
             "seconds to {:>5} % error: true {}, by the estimate {}",
             100.0 * tol,
@@ -209,29 +215,37 @@ fn main() {
     elastic.branches.clear();
     let e0 = elastic.plane_strain_modulus(0.0, 20.0).re;
     let p_star = PI * e0 * H0 / LAMBDA;
-    let west = scene("[]", 0.4 * p_star, 1.0e-2);
-    // full contact at k v tau = 1
     let v = 1.0 / (k * TAU);
     let es = m.plane_strain_modulus(k * v, 20.0);
     let p0 = 1.5 * (k * H0 / 2.0) * es.norm();
-    let full = scene(
-        "[ { shear_modulus = 7.2e6, relaxation_time = 2.0e-3 } ]",
-        p0,
-        v,
-    );
+    let sls_branch = "[ { shear_modulus = 7.2e6, relaxation_time = 2.0e-3 } ]";
     let cases = [
         run(
-            "Westergaard, p0 = 0.4 p*",
-            "Westergaard",
+            "Westergaard, p0 = 0.4 p*, condensed face",
+            "Westergaard, condensed",
             "A/A0",
-            &west,
+            &scene("[]", 0.4 * p_star, 1.0e-2, "condensed"),
             true,
         ),
         run(
-            "full-contact viscoelastic sinusoid, k v tau = 1",
-            "full contact",
+            "Westergaard, p0 = 0.4 p*, full FE",
+            "Westergaard, full FE",
+            "A/A0",
+            &scene("[]", 0.4 * p_star, 1.0e-2, "full"),
+            true,
+        ),
+        run(
+            "full-contact viscoelastic sinusoid, k v tau = 1, steady state",
+            "full contact, steady",
             "mu_hys",
-            &full,
+            &scene(sls_branch, p0, v, "condensed"),
+            false,
+        ),
+        run(
+            "full-contact viscoelastic sinusoid, k v tau = 1, full FE time-stepped",
+            "full contact, time-stepped",
+            "mu_hys",
+            &scene(sls_branch, p0, v, "full"),
             false,
         ),
     ];
@@ -251,7 +265,8 @@ fn main() {
                     c.study
                         .levels
                         .iter()
-                        .map(|l| (l.wall_seconds, f(l)))
+                        // a log axis: the condensed runs take a millisecond or less
+                        .map(|l| (l.wall_seconds.max(1e-4), f(l)))
                         .collect()
                 };
                 fig = fig
