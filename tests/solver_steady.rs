@@ -276,3 +276,27 @@ fn steady_result_shape() {
         .fold((f64::INFINITY, 0.0f64), |(a, b), d| (a.min(*d), b.max(*d)));
     assert!(hi > 3.0 * lo, "surface row {lo:e} .. {hi:e}");
 }
+
+/// A contact set too large for the dense pivoting solve is refused with a clear solver error
+/// (no panic, no attempt at a multi-gigabyte matrix).
+#[test]
+fn oversized_contact_set_is_a_clean_error() {
+    // 8192 surface nodes across the wavelength (1024 per eighth of it), 80 % of them in contact
+    // (slow sliding: the relaxed modulus, Westergaard's A/A0 = 0.80)
+    let mut p = sinusoid_problem(
+        sls(),
+        0.9,
+        1.0e-8,
+        small(ElasticSolver::Condensed, 1024, None),
+    );
+    p.shortest_wavelength /= 8.0;
+    match solve(&p, &mut |_| {}, &AtomicBool::new(false)) {
+        Err(rfx::solver::SolverError::NotConverged { reason, .. }) => {
+            println!("{reason}");
+            assert!(reason.contains("contact nodes"), "{reason}");
+            assert!(reason.contains("small_strain_solver"), "{reason}");
+        }
+        Ok(r) => panic!("expected a refusal, got A/A0 = {}", r.contact_area_ratio),
+        Err(e) => panic!("unexpected error {e}"),
+    }
+}
