@@ -488,23 +488,48 @@ fn save_and_open_scene_round_trip() {
     assert_eq!(app.origin, path);
 }
 
+/// A lesson runs its scenes one after the other and ends with one labelled curve per scene on
+/// the comparison plot; Cancel ends a lesson.
 #[test]
-fn teaching_lesson_queues_its_scenes() {
+fn teaching_lesson_runs_its_scenes() {
     let mut h = harness(RfxApp::new(Picker::Scripted(VecDeque::new())));
     h.run_steps(1);
     h.get_by_label("Teaching scenes").click();
     h.run_steps(2);
     h.get_by_label("Three compounds on one road").click();
-    h.run_steps(2);
+    h.run_steps(1);
+    assert!(
+        step_until(&mut h, Duration::from_secs(120), |a| !a.is_running()
+            && a.queue.is_empty()),
+        "the lesson did not finish"
+    );
     {
         let app = h.state();
-        assert!(app.is_running(), "the first compound runs at once");
-        assert_eq!(app.doc.material.preset.as_deref(), Some("soft_tread"));
-        assert_eq!(app.queue.len(), 2, "two compounds wait");
-        assert!(app.doc.conditions.wet);
+        assert!(app.last_error().is_none(), "{:?}", app.last_error());
+        let labels: Vec<&str> = app
+            .results
+            .history
+            .iter()
+            .map(|r| r.label.as_str())
+            .collect();
+        assert_eq!(labels, ["soft_tread", "filled_sbr", "high_tg_tread"]);
+        assert!(
+            app.results
+                .history
+                .iter()
+                .all(|r| r.wet && r.points.len() == 4)
+        );
+        assert_eq!(app.doc.material.preset.as_deref(), Some("high_tg_tread"));
     }
-    h.get_by_label("Cancel").click();
-    assert!(step_until(&mut h, Duration::from_secs(5), |a| !a.is_running()));
+    // started again and cancelled at once: the lesson ends (nothing left queued)
+    h.get_by_label("Teaching scenes").click();
+    h.run_steps(2);
+    h.get_by_label("Three compounds on one road").click();
+    h.run_steps(1);
+    if h.state().is_running() {
+        h.get_by_label("Cancel").click();
+    }
+    assert!(step_until(&mut h, Duration::from_secs(60), |a| !a.is_running()));
     assert!(h.state().queue.is_empty(), "cancel ends the lesson");
 }
 

@@ -8,7 +8,7 @@ use std::path::PathBuf;
 use crate::scene::{
     ConditionsFile, MaterialFile, Numbers, ScalesFile, SceneFile, SurfaceFile, SurfaceKind,
 };
-use crate::solver::{Model, Numerics, Quality};
+use crate::solver::{Model, Numerics};
 
 /// `n` log-spaced velocities from `lo` to `hi` (m/s), both included.
 pub fn log_velocities(lo: f64, hi: f64, n: usize) -> Vec<f64> {
@@ -94,8 +94,11 @@ fn scene(surface: SurfaceFile, material: &str, velocities: Vec<f64>, wet: bool) 
             wet,
         },
         adhesion: None,
+        // small strain, solved for its steady state: every lesson scene in well under a
+        // second at the standard resolution (the roads' slopes are at most 0.1, where the
+        // finite-strain model differs by well under 1 %)
         numerics: Numerics {
-            quality: Quality::Draft,
+            model: Model::SmallStrain,
             ..Default::default()
         },
     }
@@ -143,7 +146,7 @@ pub fn default_scene() -> (SceneFile, PathBuf) {
 }
 
 /// A sinusoid (lambda = 1 mm, h0 = 10 um) under 0.3 MPa, `filled_sbr`, wet, a sweep over five
-/// decades of velocity at draft resolution: every point in about a second, the hysteresis peak
+/// decades of velocity (small strain, steady state): the sweep in a fraction of a second, the hysteresis peak
 /// in view.
 pub fn sinusoid_scene() -> (SceneFile, PathBuf) {
     let mut s = scene(
