@@ -118,6 +118,9 @@ fn default_scene_runs_in_seconds() {
             "A/A0 falls with v"
         );
     }
+    // the time-series plot says what it shows: one node passage of a steady state
+    h.run_steps(2);
+    h.get_by_label_contains("steady state, one node passage");
 }
 
 #[test]

@@ -66,6 +66,9 @@ pub struct ResultsPanel {
     pub scale: Option<usize>,
     /// Scales of the current run's scene.
     pub n_scales: usize,
+    /// The current run's scene is solved for its steady state (small strain): its time series
+    /// is one node passage of a state that does not change otherwise.
+    pub steady: bool,
     /// The current run is also the last entry of `history` (drawn once, as the current run).
     archived: bool,
 }
@@ -86,6 +89,7 @@ impl Default for ResultsPanel {
             fields: BTreeMap::new(),
             scale: None,
             n_scales: 1,
+            steady: false,
             archived: false,
         }
     }
@@ -110,6 +114,9 @@ impl ResultsPanel {
         self.shown = None;
         self.total = scene.conditions.velocities.len();
         self.n_scales = scene.scales.cutoffs.len() + 1;
+        // an elastic single scale is a compression only (its series is the load ramp)
+        self.steady = crate::solver::steady::solves(&scene.numerics)
+            && (self.n_scales > 1 || !scene.material.is_elastic());
         self.wet = scene.conditions.wet;
         self.label = label.unwrap_or_else(|| {
             format!(
@@ -278,6 +285,10 @@ impl ResultsPanel {
                 })
                 .unwrap_or_default();
             let title = match self.shown_series() {
+                Some((v, _)) if self.steady => format!(
+                    "μ at v = {} m/s: steady state, one node passage",
+                    format_number(v)
+                ),
                 Some((v, _)) => format!("μ(t) at v = {} m/s{phase}", format_number(v)),
                 None => "μ(t) of the running point".into(),
             };
