@@ -56,3 +56,30 @@ fn two_sinusoids_as_two_scales_match_the_exact_sum() {
         assert!(r.scales[1].runs <= 5);
     }
 }
+
+/// The same check with the small-strain model, whose scales are solved for their steady state
+/// (`solver::steady`: the micro table frictionless, the macro scale with the table as its
+/// local law): the chain matches the exact sum at both velocities.
+#[test]
+fn two_sinusoids_as_two_steady_scales_match_the_exact_sum() {
+    let mut scene = Scene::load(Path::new("assets/scenes/two_sinusoids.toml")).unwrap();
+    scene.numerics.model = rfx::solver::Model::SmallStrain;
+    assert!(rfx::solver::steady::solves(&scene.numerics));
+    let chain = Chain::new(&scene).unwrap();
+    let theory = theory_points(&scene).unwrap();
+    let cancel = AtomicBool::new(false);
+    for t in &theory {
+        let exact = t.mu_exact.expect("the scene is in full contact");
+        let r = chain
+            .solve_velocity_sync(t.velocity, &|_, _| {}, &cancel)
+            .unwrap();
+        let err = r.mu_hys / exact - 1.0;
+        println!(
+            "steady, v = {} m/s: mu = {:.5e}, exact sum {exact:.5e} ({err:+.2e}); mu_energy {:.5e}; A/A0 {:.6}; micro runs {}",
+            t.velocity, r.mu_hys, r.mu_energy, r.contact_area_ratio, r.scales[1].runs
+        );
+        assert!(err.abs() < 0.02);
+        assert!((r.mu_energy / r.mu_hys - 1.0).abs() < 0.01);
+        assert!(r.contact_area_ratio > 0.999);
+    }
+}

@@ -300,3 +300,73 @@ fn oversized_contact_set_is_a_clean_error() {
         Err(e) => panic!("unexpected error {e}"),
     }
 }
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig { cases: 64, ..proptest::prelude::ProptestConfig::default() })]
+
+    /// Random small-strain sinusoid scenes (slopes up to 0.5, from nearly no contact to 20 times
+    /// the full-contact pressure, six decades of velocity and of relaxation time, stiffness ratios
+    /// to 1000, `K/G` 100 to 1e5, 16 to 64 elements per wavelength): the steady solver returns
+    /// finite, physical numbers or a clean solver error, and its friction from the road's work
+    /// meets the bulk dissipation (the energy balance of the steady state) within 10 % wherever
+    /// the dissipation is not negligible. (In 1000 cases run once the largest gap seen was 6.3 %,
+    /// on a contact a few elements wide at `A/A0` = 0.06; resolved contacts agree to 1e-4.)
+    #[test]
+    fn random_steady_scenes_balance_energy(
+        slope in 0.01f64..0.5,
+        log_p in -3.0f64..1.3,
+        log_v in -6.0f64..1.0,
+        g_ratio in 1.5f64..1000.0,
+        log_tau in -6.0f64..0.0,
+        log_k in 2.0f64..5.0,
+        epw in 16usize..64,
+    ) {
+        let g_eq = 1.0e6;
+        let material = Material {
+            name: "random".into(),
+            shear_modulus: g_eq,
+            bulk_modulus: g_eq * 10f64.powf(log_k),
+            branches: vec![Branch {
+                shear_modulus: g_eq * (g_ratio - 1.0),
+                relaxation_time: 10f64.powf(log_tau),
+            }],
+            wlf: Wlf::default(),
+            adhesion: None,
+        };
+        let lambda = 1.0e-3;
+        let h0 = slope * lambda / (2.0 * PI);
+        let ps = PI * material.plane_strain_modulus(0.0, 20.0).re * h0 / lambda;
+        let p0 = 10f64.powf(log_p) * ps;
+        proptest::prop_assume!(p0 < 0.05 * material.bulk_modulus);
+        let problem = MicroProblem {
+            profile: Profile::sinusoid(h0, lambda, 128),
+            material,
+            temperature: 20.0,
+            pressure: p0,
+            velocity: 10f64.powf(log_v),
+            shortest_wavelength: lambda,
+            numerics: small(ElasticSolver::Condensed, epw, None),
+            local_law: None,
+        };
+        match solve(&problem, &mut |_| {}, &AtomicBool::new(false)) {
+            Ok(r) => {
+                proptest::prop_assert!(r.stats.steady_state);
+                proptest::prop_assert!(r.mu_hys.is_finite() && r.mu_energy.is_finite());
+                proptest::prop_assert!(r.mu_energy >= 0.0);
+                proptest::prop_assert!((0.0..=1.0).contains(&r.contact_area_ratio));
+                // the natural scale: the full-contact value at a loss tangent of 1
+                let k = 2.0 * PI / lambda;
+                let es = problem.material.plane_strain_modulus(k * problem.velocity, 20.0).norm();
+                let scale = (k * h0).powi(2) * es / (4.0 * p0);
+                if r.mu_energy > 1e-4 * scale {
+                    let gap = r.mu_hys / r.mu_energy - 1.0;
+                    proptest::prop_assert!(gap.abs() < 0.1, "mu_hys {} mu_energy {} A {}", r.mu_hys, r.mu_energy, r.contact_area_ratio);
+                }
+            }
+            Err(e) => proptest::prop_assert!(
+                matches!(e, rfx::solver::SolverError::NotConverged { .. }),
+                "unexpected error {e}"
+            ),
+        }
+    }
+}
