@@ -309,8 +309,8 @@ proptest::proptest! {
     /// to 1000, `K/G` 100 to 1e5, 16 to 64 elements per wavelength): the steady solver returns
     /// finite, physical numbers or a clean solver error, and its friction from the road's work
     /// meets the bulk dissipation (the energy balance of the steady state) within 10 % wherever
-    /// the dissipation is not negligible. (In 1000 cases run once the largest gap seen was 6.3 %,
-    /// on a contact a few elements wide at `A/A0` = 0.06; resolved contacts agree to 1e-4.)
+    /// the dissipation is not negligible. (1000 cases pass this bound; with a 2 % bound a contact
+    /// a few elements wide, `A/A0` = 0.06, failed at 6.3 %; resolved contacts agree to 1e-4.)
     #[test]
     fn random_steady_scenes_balance_energy(
         slope in 0.01f64..0.5,
