@@ -158,8 +158,9 @@ pub fn steady_contact(
         } else {
             if m > MAX_DENSE {
                 return Err(format!(
-                    "{m} contact nodes: above the {MAX_DENSE} the dense steady-state contact \
-                     solve takes (use a shorter window or numerics.small_strain_solver = \"full\")"
+                    "{m} contact nodes: more than the {MAX_DENSE} the steady solver's dense \
+                     contact solve accepts (use a shorter window, or numerics.small_strain_solver \
+                     = \"full\")"
                 ));
             }
             let a = Mat::<f64>::from_fn(m + 1, m + 1, |r, c| match (r < m, c < m) {
