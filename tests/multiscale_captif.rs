@@ -99,3 +99,44 @@ fn captif_two_scales_dry_and_wet() {
         "A/A0 must fall with velocity: {rows:?}"
     );
 }
+
+/// The shipped three-scale scene (down to 0.225 mm, small strain, steady state) on the same
+/// window: each added scale multiplies into `A/A0` and adds hysteresis, and `mu_total` is the sum.
+#[test]
+fn captif_three_scales_resolve_the_micro_texture() {
+    if !Path::new(PROFILE).exists() {
+        println!(
+            "skipping: {PROFILE} is missing (the shared data folder is not next to the crate)"
+        );
+        return;
+    }
+    let three = Scene::load(Path::new("assets/scenes/captif_three_scale.toml")).unwrap();
+    let two = Scene::load(Path::new("assets/scenes/captif_two_scale.toml")).unwrap();
+    let cancel = AtomicBool::new(false);
+    let v = 1.0e-2;
+    let r3 = Chain::new(&three)
+        .unwrap()
+        .solve_velocity_sync(v, &|_, _| {}, &cancel)
+        .unwrap();
+    let r2 = Chain::new(&two)
+        .unwrap()
+        .solve_velocity_sync(v, &|_, _| {}, &cancel)
+        .unwrap();
+    println!(
+        "three scales: mu_hys {:.4e}, A/A0 {:.4}; two scales: mu_hys {:.4e}, A/A0 {:.4}",
+        r3.mu_hys, r3.contact_area_ratio, r2.mu_hys, r2.contact_area_ratio
+    );
+    assert_eq!(r3.scales.len(), 3);
+    assert!(
+        r3.mu_hys > 5.0 * r2.mu_hys,
+        "the micro-texture adds hysteresis"
+    );
+    assert!(r3.contact_area_ratio < 0.5 * r2.contact_area_ratio);
+    // the product through the scales: below every scale's own ratio
+    for s in &r3.scales {
+        assert!(r3.contact_area_ratio < s.contact_area_ratio);
+    }
+    assert!((r3.mu_energy / r3.mu_hys - 1.0).abs() < 0.01);
+    let (adh, _) = adhesive_friction(&three, v, r3.contact_area_ratio);
+    assert!(adh > 0.0);
+}
