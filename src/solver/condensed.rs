@@ -291,59 +291,52 @@ impl FaceCompliance {
 
     /// Vertical face displacements `C F` (m) of the bottom-node forces `f` (N/m), top clamped.
     pub fn apply(&self, f: &[f64]) -> Vec<f64> {
-        let mut spec = self.spectrum(f);
-        for (s, c) in spec.iter_mut().zip(&self.c) {
-            *s *= *c;
-        }
-        self.inverse(spec)
+        self.multiply(f, |k| self.c[k])
     }
 
     /// `C F` with the symmetric part of `C` (the real part of each mode's response): the
     /// compliance of the elastic energy alone.
     pub fn apply_symmetric(&self, f: &[f64]) -> Vec<f64> {
-        let mut spec = self.spectrum(f);
-        for (s, c) in spec.iter_mut().zip(&self.c) {
-            *s *= c.re;
-        }
-        self.inverse(spec)
-    }
-
-    /// Slope `d u_y / d x` of the vertical face displacement of a face of length `length` (m)
-    /// under the vertical and horizontal bottom-node forces `f`, `fx` (N/m), by spectral
-    /// differentiation of the face's Fourier modes (the Nyquist term has none: its derivative
-    /// vanishes at the nodes).
-    pub fn face_slope(&self, f: &[f64], fx: Option<&[f64]>, length: f64) -> Vec<f64> {
-        let mut spec = self.spectrum(f);
-        let fxs = fx.map(|fx| self.spectrum(fx));
-        let modes = spec.len();
-        for (k, s) in spec.iter_mut().enumerate() {
-            let mut u = self.c[k] * *s;
-            if let Some(x) = &fxs {
-                u += self.cyx[k] * x[k];
-            }
-            let dq = 2.0 * std::f64::consts::PI * k as f64 / length;
-            *s = if k == 0 || (self.nx.is_multiple_of(2) && k == modes - 1) {
-                C64::new(0.0, 0.0)
-            } else {
-                u * C64::new(0.0, dq)
-            };
-        }
-        self.inverse(spec)
+        self.multiply(f, |k| C64::new(self.c[k].re, 0.0))
     }
 
     /// Vertical face displacements (m) of horizontal bottom-node forces `fx` (N/m).
     pub fn apply_x(&self, fx: &[f64]) -> Vec<f64> {
-        let mut spec = self.spectrum(fx);
-        for (s, c) in spec.iter_mut().zip(&self.cyx) {
-            *s *= *c;
+        self.multiply(fx, |k| self.cyx[k])
+    }
+
+    /// The circulant operator of the mode symbol `symbol(k)` applied to the nodal values `f`.
+    fn multiply(&self, f: &[f64], symbol: impl Fn(usize) -> C64) -> Vec<f64> {
+        let mut spec = self.spectrum(f);
+        for (k, s) in spec.iter_mut().enumerate() {
+            *s *= symbol(k);
         }
+        self.inverse(spec)
+    }
+
+    /// Slope `d u_y / d x` at the nodes of a face of length `length` (m) whose modal
+    /// displacements are `face` (row 0 of [`FaceCompliance::modal_rows`]), by spectral
+    /// differentiation (the Nyquist term has none: its derivative vanishes at the nodes).
+    pub(crate) fn face_slope(&self, face: &[[C64; 2]], length: f64) -> Vec<f64> {
+        let modes = face.len();
+        let spec = face
+            .iter()
+            .enumerate()
+            .map(|(k, u)| {
+                if k == 0 || (self.nx.is_multiple_of(2) && k == modes - 1) {
+                    C64::new(0.0, 0.0)
+                } else {
+                    u[1] * C64::new(0.0, 2.0 * std::f64::consts::PI * k as f64 / length)
+                }
+            })
+            .collect();
         self.inverse(spec)
     }
 
     /// Displacements `[u_x, u_y]` of every node row `j = 0 ..= ny` (top clamped: zeros), node
     /// `i` of row `j` at `j nx + i`, under the vertical bottom-node forces `f`.
     pub fn field(&self, f: &[f64]) -> Vec<[f64; 2]> {
-        self.field_xy(f, None)
+        self.field_of_rows(&self.modal_rows(f, None))
     }
 
     /// Modal displacements `U_j(k)` (`[u_x, u_y]`, unnormalised DFT of the node row) of the
@@ -374,10 +367,10 @@ impl FaceCompliance {
         rows
     }
 
-    /// [`FaceCompliance::field`] with horizontal bottom-node forces `fx` too.
-    pub fn field_xy(&self, f: &[f64], fx: Option<&[f64]>) -> Vec<[f64; 2]> {
+    /// The displacements of [`FaceCompliance::field`] from modal node rows
+    /// ([`FaceCompliance::modal_rows`]).
+    pub(crate) fn field_of_rows(&self, rows: &[Vec<[C64; 2]>]) -> Vec<[f64; 2]> {
         let (nx, ny) = (self.nx, self.ny);
-        let rows = self.modal_rows(f, fx);
         let mut out = vec![[0.0; 2]; nx * (ny + 1)];
         for (j, row) in rows.iter().enumerate().take(ny) {
             for c in 0..2 {

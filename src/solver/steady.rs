@@ -79,7 +79,6 @@ struct Offset {
     /// Modal node-row displacements (offset 0 only: the fields drawn).
     rows: Vec<Vec<[C64; 2]>>,
     contact: SteadyContact,
-    fx: Vec<f64>,
 }
 
 /// Largest contact set solved by dense LU (about 10 s per factorisation on one core).
@@ -494,12 +493,13 @@ pub fn solve(
             }
         };
         set = Some(current);
+        let rows = comp.modal_rows(&contact.force, law.map(|_| &fx[..]));
         // the road's work rate over v: the contact forces on the face times its velocity,
         // with the steady state's own time derivative d/dt = -v d/dx
         let fx_road = -contact
             .force
             .iter()
-            .zip(comp.face_slope(&contact.force, law.map(|_| &fx[..]), l))
+            .zip(comp.face_slope(&rows[0], l))
             .map(|(f, d)| f * d)
             .sum::<f64>();
         let fx_law: f64 = fx.iter().sum();
@@ -509,7 +509,6 @@ pub fn solve(
         let fine = law.map(|law| {
             contact_integral(&xs, l, &active, &contact.gap, &local, |p| law.area(p).0) / l
         });
-        let rows = comp.modal_rows(&contact.force, law.map(|_| &fx[..]));
         let density = row_dissipation(&mesh, &rows, &branches, &omega);
         let rows = if o == 0 { rows } else { Vec::new() };
         let bulk: f64 = density
@@ -542,7 +541,6 @@ pub fn solve(
             density,
             rows,
             contact,
-            fx,
         });
     }
     let mean = |f: &dyn Fn(&Offset) -> f64| points.iter().map(f).sum::<f64>() / OFFSETS as f64;
@@ -559,7 +557,7 @@ pub fn solve(
     // the fields of the state at offset 0, the road in its place
     let first = &points[0];
     let c = &first.contact;
-    let field = comp.field_xy(&c.force, law.map(|_| &first.fx[..]));
+    let field = comp.field_of_rows(&first.rows);
     let dissipation = (0..ny)
         .flat_map(|j| std::iter::repeat_n(density[j], nx))
         .collect();
