@@ -3,6 +3,8 @@
 use std::path::Path;
 use std::sync::atomic::AtomicBool;
 
+mod common;
+
 use rfx::multiscale::Chain;
 use rfx::scene::Scene;
 use rfx::sweep::theory_points;
@@ -30,20 +32,7 @@ fn two_sinusoids_as_two_scales_match_the_exact_sum() {
             "v = {} m/s: mu = {:.5e}, exact sum {exact:.5e} ({err:+.2e}); mu_energy {:.5e}; A/A0 {:.6}",
             t.velocity, r.mu_hys, r.mu_energy, r.contact_area_ratio
         );
-        for s in &r.scales {
-            println!(
-                "  scale {}: window {:.3e} m, mu {:.5e}, A/A0 {:.5}, {} run(s), table {:?}",
-                s.scale,
-                s.window_length,
-                s.mu_hys,
-                s.contact_area_ratio,
-                s.runs,
-                s.table
-                    .iter()
-                    .map(|p| (p.pressure, p.mu_hys))
-                    .collect::<Vec<_>>()
-            );
-        }
+        common::print_scales(&r);
         assert!(
             err.abs() < 0.02,
             "two-scale mu {} vs exact {exact}",

@@ -5,6 +5,8 @@
 use std::path::Path;
 use std::sync::atomic::AtomicBool;
 
+mod common;
+
 use rfx::multiscale::Chain;
 use rfx::scene::Scene;
 use rfx::sweep::adhesive_friction;
@@ -68,18 +70,7 @@ fn captif_two_scales_dry_and_wet() {
             r.mu_hys + adh_dry,
             r.mu_hys + adh_wet
         );
-        for s in &r.scales {
-            println!(
-                "  scale {}: window {:.1} mm, mu {:.5}, A/A0 {:.4}, {} run(s), visited p {:.3e}..{:.3e} Pa",
-                s.scale,
-                s.window_length * 1e3,
-                s.mu_hys,
-                s.contact_area_ratio,
-                s.runs,
-                s.visited_pressures[0],
-                s.visited_pressures[1]
-            );
-        }
+        common::print_scales(&r);
         assert_eq!(adh_wet, 0.0);
         let expected = tau * r.contact_area_ratio / dry.conditions.pressure;
         assert!((adh_dry - expected).abs() <= 1e-12 * expected);

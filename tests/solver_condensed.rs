@@ -6,7 +6,7 @@ use std::f64::consts::PI;
 use std::sync::atomic::AtomicBool;
 
 use rfx::material::{Material, Wlf};
-use rfx::solver::condensed::FaceCompliance;
+use rfx::solver::face_compliance::FaceCompliance;
 use rfx::solver::mesh::BlockMesh;
 use rfx::solver::{ElasticSolver, MicroProblem, MicroResult, Model, Numerics, solve};
 use rfx::surface::Profile;

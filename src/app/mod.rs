@@ -18,6 +18,7 @@ pub mod files;
 pub mod material_panel;
 pub mod micro_view;
 pub mod results;
+pub mod samples;
 pub mod surface_panel;
 pub mod teaching;
 pub mod widgets;

@@ -13,9 +13,9 @@ use egui_plot::{Legend, Line, Plot, PlotPoints, VLine};
 use super::PanelOutput;
 use super::export::Table;
 use super::files::FileTarget;
-use super::teaching::surface_of;
+use super::samples::bundled_samples;
 use super::widgets::{ERROR_COLOR, NumField, heading, log_xy_plot, non_degenerate, sig};
-use crate::scene::{Numbers, Scene, SceneFile, SurfaceKind};
+use crate::scene::{Numbers, Scene, SceneFile, SurfaceFile, SurfaceKind};
 use crate::surface::{self, Profile, Psd};
 
 /// Most points drawn per profile curve; longer profiles are shown as a min/max envelope.
@@ -74,32 +74,6 @@ fn len_field(label: &'static str, unit: &'static str, scale: f64, v: f64) -> Num
 /// The first number of a one-or-many value (a sum of sinusoids is edited by its first term).
 fn first(n: &Option<Numbers>) -> Option<f64> {
     n.as_ref().and_then(|n| n.to_vec().first().copied())
-}
-
-/// Bundled sample profiles: `sample_surfaces/*` beside the crate (or the working directory).
-pub fn bundled_samples() -> Vec<PathBuf> {
-    let mut dirs = vec![PathBuf::from(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/sample_surfaces"
-    ))];
-    dirs.push(PathBuf::from("sample_surfaces"));
-    for d in dirs {
-        if let Ok(rd) = std::fs::read_dir(&d) {
-            let mut v: Vec<PathBuf> = rd
-                .filter_map(|e| e.ok().map(|e| e.path()))
-                .filter(|p| {
-                    p.extension()
-                        .and_then(|e| e.to_str())
-                        .is_some_and(|e| matches!(e, "csv" | "dat" | "txt"))
-                })
-                .collect();
-            v.sort();
-            if !v.is_empty() {
-                return v;
-            }
-        }
-    }
-    Vec::new()
 }
 
 impl SurfacePanel {
@@ -228,10 +202,10 @@ impl SurfacePanel {
         };
         surface::load_profile(path, &opts).map_err(|e| e.to_string())?;
         let invert = doc.surface.invert.filter(|&i| i);
-        doc.surface = crate::scene::SurfaceFile {
+        doc.surface = SurfaceFile {
             path: Some(path.to_string_lossy().into_owned()),
             invert,
-            ..surface_of(SurfaceKind::File)
+            ..SurfaceFile::of_kind(SurfaceKind::File)
         };
         self.path_text = path.to_string_lossy().into_owned();
         self.use_window = false;
@@ -270,10 +244,10 @@ impl SurfacePanel {
         match self.source {
             Source::Sinusoid => {
                 if let (Some(a), Some(l)) = (self.amplitude.value(), self.wavelength.value()) {
-                    *s = crate::scene::SurfaceFile {
+                    *s = SurfaceFile {
                         amplitude: Some(Numbers::One(a)),
                         wavelength: Some(Numbers::One(l)),
-                        ..surface_of(SurfaceKind::Sinusoid)
+                        ..SurfaceFile::of_kind(SurfaceKind::Sinusoid)
                     };
                 }
             }
@@ -286,14 +260,14 @@ impl SurfacePanel {
                     self.roll_off.value(),
                     self.seed.value(),
                 ) {
-                    *s = crate::scene::SurfaceFile {
+                    *s = SurfaceFile {
                         hurst: Some(h),
                         rms: Some(r),
                         length: Some(l),
                         points: Some(n as usize),
                         roll_off: Some(ro),
                         seed: Some(seed as u64),
-                        ..surface_of(SurfaceKind::SelfAffine)
+                        ..SurfaceFile::of_kind(SurfaceKind::SelfAffine)
                     };
                 }
             }

@@ -27,30 +27,11 @@ pub fn log_velocities(lo: f64, hi: f64, n: usize) -> Vec<f64> {
         .collect()
 }
 
-/// An empty `[surface]` of the given kind.
-pub fn surface_of(kind: SurfaceKind) -> SurfaceFile {
-    SurfaceFile {
-        kind,
-        amplitude: None,
-        wavelength: None,
-        path: None,
-        window: None,
-        units: None,
-        invert: None,
-        hurst: None,
-        rms: None,
-        length: None,
-        points: None,
-        roll_off: None,
-        seed: None,
-    }
-}
-
 fn sinusoid(amplitude: f64, wavelength: f64) -> SurfaceFile {
     SurfaceFile {
         amplitude: Some(Numbers::One(amplitude)),
         wavelength: Some(Numbers::One(wavelength)),
-        ..surface_of(SurfaceKind::Sinusoid)
+        ..SurfaceFile::of_kind(SurfaceKind::Sinusoid)
     }
 }
 
@@ -64,7 +45,7 @@ fn sum_of_sinusoids(terms: &[(f64, f64)]) -> SurfaceFile {
     SurfaceFile {
         amplitude: Some(Numbers::Many(terms.iter().map(|t| t.0).collect())),
         wavelength: Some(Numbers::Many(terms.iter().map(|t| t.1).collect())),
-        ..surface_of(SurfaceKind::Sinusoid)
+        ..SurfaceFile::of_kind(SurfaceKind::Sinusoid)
     }
 }
 
@@ -120,7 +101,7 @@ pub const DEFAULT_SAMPLE: &str = "fine_asphalt.csv";
 /// model, time-stepped, takes minutes; see the README's multiscale section). Where the bundled samples are not found (a binary run away from its
 /// source tree), the fallback is [`sinusoid_scene`].
 pub fn default_scene() -> (SceneFile, PathBuf) {
-    let sample = super::surface_panel::bundled_samples()
+    let sample = super::samples::bundled_samples()
         .into_iter()
         .find(|p| p.file_name().is_some_and(|n| n == DEFAULT_SAMPLE));
     let Some(path) = sample else {
@@ -129,7 +110,7 @@ pub fn default_scene() -> (SceneFile, PathBuf) {
     let surface = SurfaceFile {
         path: Some(path.to_string_lossy().into_owned()),
         window: Some(vec![0.0, 0.02]),
-        ..surface_of(SurfaceKind::File)
+        ..SurfaceFile::of_kind(SurfaceKind::File)
     };
     let mut s = scene(surface, "filled_sbr", log_velocities(1e-4, 1.0, 5), false);
     s.scales = ScalesFile {

@@ -160,7 +160,7 @@ impl Material {
     ///
     /// The glassy modulus `G_eq + sum G_i` and the relaxed one are unchanged. The solver uses
     /// this to skip the branches that only act as a damper below the time step or as a spring
-    /// over the whole run (see `solver::micro`): the material update costs in proportion to
+    /// over the whole run (see `solver::transient`): the material update costs in proportion to
     /// the number of branches.
     pub fn lumped(&self, tau_fast: f64, tau_slow: f64) -> Material {
         let mut m = self.clone();

@@ -54,6 +54,9 @@
 //! small-strain default) keep the quality preset: they have no time step, and 64 elements per
 //! shortest wavelength cost them a few milliseconds.
 
+mod table;
+mod window;
+
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 
@@ -61,80 +64,21 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::material::Material;
-use crate::scene::{Scene, SurfaceSpec};
-use crate::solver::{
-    self, LocalLaw, MicroProblem, MicroResult, Numerics, Progress, Sample, SolverError,
+use crate::scene::Scene;
+use crate::solver::{self, LocalLaw, MicroProblem, Progress, Sample, SolverError};
+
+use table::Table;
+pub use table::{MAX_TABLE_POINTS, TABLE_TOLERANCE, TablePoint};
+pub use window::{
+    MAX_WAVELENGTHS_PER_WINDOW, ROUGH_ELEMENTS_PER_WAVELENGTH, ROUGH_NEWTON_TOLERANCE,
+    ROUGH_STEPS_PER_WAVELENGTH, ScaleWindow, WAVELENGTHS_PER_FINE_WINDOW, rough_numerics,
 };
-use crate::surface::{self, Profile, split};
-
-/// Longest wavelengths per finer-scale window.
-pub const WAVELENGTHS_PER_FINE_WINDOW: f64 = 4.0;
-
-/// Target relative log-log interpolation error of a finer scale's table.
-pub const TABLE_TOLERANCE: f64 = 0.02;
-
-/// Most points of one table.
-pub const MAX_TABLE_POINTS: usize = 9;
 
 /// Factor by which the estimated pressure range is widened at both ends.
 pub const PRESSURE_RANGE_MARGIN: f64 = 1.25;
 
 /// Lowest table pressure relative to the highest (below it `mu` is constant and `a` linear).
 pub const MIN_PRESSURE_RATIO: f64 = 1e-3;
-
-/// Surface elements per shortest wavelength on rough windows, unless the scene sets
-/// `numerics.elements_per_wavelength`. A band-limited rough profile carries little amplitude at
-/// its shortest wavelength (the PSD falls like `q^-(1+2H)`), so its contact needs fewer
-/// elements there than a pure sinusoid; see `examples/bench_multiscale.rs` for the check
-/// against a finer resolution.
-pub const ROUGH_ELEMENTS_PER_WAVELENGTH: usize = 16;
-
-/// Sliding time steps per shortest wavelength on rough windows, unless set in the scene: one
-/// node column per step at [`ROUGH_ELEMENTS_PER_WAVELENGTH`], so that the factorisation of the
-/// last step serves the shifted state. On the fine window of the default scene (0.2 MPa,
-/// 1 cm/s, finite strain) `mu_hys` is 0.0324 at 8 steps, 0.0421 at 16, 0.0425 at 32 and 0.0440
-/// at 64 (README, "Time step of rough windows"): 8 steps were 27 % low, 16 are within 5 % of
-/// 64, at 1.6 times the cost of 8 through the whole two-scale chain.
-pub const ROUGH_STEPS_PER_WAVELENGTH: usize = 16;
-
-/// Newton tolerance on rough windows (relative to the largest nodal force of the step, see
-/// `Solver::newton`), unless set in the scene. The default `1e-9` is chosen for the closed-form
-/// sinusoid references; on the default scene's windows `1e-5` changes `mu_hys`, `mu_energy`
-/// and `A/A0` of a table run by less than `1e-7` relatively (fine window at 1 MPa and 0.1 mm/s,
-/// and at 0.2 MPa and 1 cm/s: `examples/ms_diag.rs ... ntol=1e-5`) and the two-scale point at
-/// 0.1 mm/s not at all in its printed 5 digits, with a third fewer Newton iterations (the last,
-/// quadratic iteration of most steps is saved).
-pub const ROUGH_NEWTON_TOLERANCE: f64 = 1e-5;
-
-/// One point of a finer scale's table `mu(p)`, `a(p)`.
-#[derive(Debug, Clone, Serialize)]
-pub struct TablePoint {
-    /// Local (nominal) pressure of the run (Pa).
-    pub pressure: f64,
-    /// Friction of this scale and all finer ones.
-    pub mu_hys: f64,
-    pub mu_energy: f64,
-    /// A/A0 of this scale alone.
-    pub contact_area_ratio: f64,
-    /// A/A0 of this scale and all finer ones (what the coarser scale's law uses).
-    pub fine_contact_area_ratio: f64,
-    /// Local pressure quantiles of the run ([`solver::LOCAL_PRESSURE_FRACTIONS`]).
-    pub local_pressure_quantiles: [f64; 5],
-    pub newton_iterations: usize,
-    pub cutbacks: usize,
-    pub wall_seconds: f64,
-    /// The run's full result (fields for the views); only the table point nearest the scale's
-    /// representative pressure keeps it in the velocity's result (see [`ScaleResult::fields`]).
-    #[serde(skip)]
-    pub fields: Option<Arc<solver::MicroResult>>,
-}
-
-impl TablePoint {
-    fn with_fields(mut self, r: solver::MicroResult) -> TablePoint {
-        self.fields = Some(Arc::new(r));
-        self
-    }
-}
 
 /// Per-scale values of one velocity point.
 #[derive(Debug, Clone, Serialize)]
@@ -209,16 +153,6 @@ impl From<SolverError> for ChainError {
     }
 }
 
-/// One scale's FE window.
-#[derive(Debug, Clone)]
-pub struct ScaleWindow {
-    pub profile: Profile,
-    pub longest_wavelength: f64,
-    pub shortest_wavelength: f64,
-    /// Numerics of this window (the scene's, with the rough-window defaults filled in).
-    pub numerics: Numerics,
-}
-
 /// The prepared chain of a scene: windows per scale, coarsest first.
 #[derive(Debug, Clone)]
 pub struct Chain<'a> {
@@ -226,148 +160,7 @@ pub struct Chain<'a> {
     pub windows: Vec<ScaleWindow>,
 }
 
-/// Most surface elements a single FE window may need before rfx asks for cut-offs or a window.
-pub const MAX_WAVELENGTHS_PER_WINDOW: f64 = 256.0;
-
-/// The scene's numerics for a rough window: unset mesh and step keys take the rough defaults.
-pub fn rough_numerics(n: &Numerics) -> Numerics {
-    let mut n = n.clone();
-    if crate::solver::steady::solves(&n) {
-        // the steady solver has no time step, and its mesh costs little: the quality
-        // preset's resolution (see `tests/solver_steady.rs`)
-        return n;
-    }
-    n.elements_per_wavelength = n
-        .elements_per_wavelength
-        .or(Some(ROUGH_ELEMENTS_PER_WAVELENGTH));
-    n.steps_per_wavelength = n.steps_per_wavelength.or(Some(ROUGH_STEPS_PER_WAVELENGTH));
-    n.newton_tolerance = n.newton_tolerance.or(Some(ROUGH_NEWTON_TOLERANCE));
-    n
-}
-
-/// A sum of cosines `sum a_i cos(2 pi x / lambda_i)` over `window`, sampled with
-/// [`crate::scene::SINUSOID_POINTS`]-like density (1024 samples per shortest term).
-fn sinusoid_sum(terms: &[(f64, f64)], window: f64) -> Profile {
-    let shortest = terms.iter().map(|t| t.1).fold(f64::INFINITY, f64::min);
-    let n = ((window / shortest).round() as usize).max(1) * 1024;
-    let dx = window / n as f64;
-    let z = (0..n)
-        .map(|i| {
-            let x = i as f64 * dx;
-            terms
-                .iter()
-                .map(|(a, l)| a * (2.0 * std::f64::consts::PI * x / l).cos())
-                .sum()
-        })
-        .collect();
-    Profile {
-        dx,
-        z,
-        x0: 0.0,
-        dropouts: 0,
-        source: format!("{} sinusoid(s) over {window} m", terms.len()),
-    }
-}
-
 impl<'a> Chain<'a> {
-    pub fn new(scene: &'a Scene) -> Result<Chain<'a>, String> {
-        let cut = &scene.scales.cutoffs;
-        let windows = match &scene.surface {
-            SurfaceSpec::Sinusoid { terms } if cut.is_empty() => vec![ScaleWindow {
-                profile: scene.profile.clone(),
-                longest_wavelength: terms[0].1,
-                shortest_wavelength: terms.iter().map(|t| t.1).fold(f64::INFINITY, f64::min),
-                numerics: scene.numerics.clone(),
-            }],
-            SurfaceSpec::Sinusoid { terms } => {
-                let shortest = scene
-                    .scales
-                    .shortest_wavelength
-                    .unwrap_or_else(|| terms.iter().map(|t| t.1).fold(f64::INFINITY, f64::min));
-                let bands = split::bands(cut, shortest);
-                let mut out = Vec::new();
-                for (k, (short, long)) in bands.iter().enumerate() {
-                    let inside: Vec<(f64, f64)> = terms
-                        .iter()
-                        .copied()
-                        .filter(|t| split::in_band(t.1, *short, *long))
-                        .collect();
-                    if inside.is_empty() {
-                        return Err(format!(
-                            "scale {} (wavelengths {short} m to {}) holds no sinusoid term: move \
-                             scales.cutoffs between the terms' wavelengths",
-                            bands.len() - k,
-                            long.map_or("inf".into(), |l| format!("{l} m"))
-                        ));
-                    }
-                    let window = inside.iter().map(|t| t.1).fold(0.0, f64::max);
-                    if let Some(t) = inside.iter().find(|t| {
-                        let r = window / t.1;
-                        (r - r.round()).abs() > 1e-6 * r
-                    }) {
-                        return Err(format!(
-                            "scale {}: the wavelength {} m does not divide the band's longest {window} m \
-                             a whole number of times: its window would not be periodic",
-                            bands.len() - k,
-                            t.1
-                        ));
-                    }
-                    let short_term = inside.iter().map(|t| t.1).fold(f64::INFINITY, f64::min);
-                    out.push(ScaleWindow {
-                        profile: sinusoid_sum(&inside, window),
-                        longest_wavelength: window,
-                        shortest_wavelength: short_term,
-                        numerics: scene.numerics.clone(),
-                    });
-                }
-                out
-            }
-            _ => {
-                let p = &scene.profile;
-                let short = scene
-                    .scales
-                    .shortest_wavelength
-                    .unwrap_or_else(|| surface::default_shortest_wavelength(p.dx));
-                let bands = split::bands(cut, short);
-                let mut out = Vec::new();
-                for (k, (short, long)) in bands.iter().enumerate() {
-                    let number = bands.len() - k;
-                    let length = match long {
-                        None => p.len(),
-                        Some(l) => (WAVELENGTHS_PER_FINE_WINDOW * l).min(p.len()),
-                    };
-                    if long.is_none() && *short >= p.len() {
-                        return Err(format!(
-                            "the cut-off {short} m is not shorter than the window {} m: the coarsest \
-                             scale would be flat; lower scales.cutoffs[0] or lengthen surface.window",
-                            p.len()
-                        ));
-                    }
-                    let waves = length / short;
-                    if waves > MAX_WAVELENGTHS_PER_WINDOW {
-                        return Err(format!(
-                            "scale {number}: the window ({length:.3e} m) holds {waves:.0} shortest \
-                             wavelengths ({short:.3e} m): more than {MAX_WAVELENGTHS_PER_WINDOW} for \
-                             one FE scale; add or move scales.cutoffs, shorten surface.window or \
-                             lengthen scales.shortest_wavelength"
-                        ));
-                    }
-                    let points = (waves * 16.0).ceil().max(64.0) as usize;
-                    let profile = surface::band_window(p, p.x0, length, *long, *short, points)
-                        .map_err(|e| format!("scale {number}: {e}"))?;
-                    out.push(ScaleWindow {
-                        profile,
-                        longest_wavelength: long.unwrap_or(length),
-                        shortest_wavelength: *short,
-                        numerics: rough_numerics(&scene.numerics),
-                    });
-                }
-                out
-            }
-        };
-        Ok(Chain { scene, windows })
-    }
-
     /// PHYSICS.md number of the window at `index` (coarsest first): 1 = finest.
     fn number(&self, index: usize) -> usize {
         self.windows.len() - index
@@ -593,112 +386,6 @@ impl<'a> Chain<'a> {
             fields: Some(Box::new(r)),
         })
     }
-
-    /// One table point: window `index` at nominal pressure `p`.
-    fn table_point(
-        &self,
-        index: usize,
-        p: f64,
-        velocity: f64,
-        law: &Option<Arc<LocalLaw>>,
-        on_progress: &(dyn Fn(usize, &Progress) + Sync),
-        cancel: &AtomicBool,
-    ) -> Result<TablePoint, ChainError> {
-        let number = self.number(index);
-        let problem = self.problem(index, p, velocity, law.clone());
-        let r: MicroResult = solver::solve(
-            &problem,
-            &mut |pr: &Progress| on_progress(number, pr),
-            cancel,
-        )
-        .map_err(|e| context(e, number, p))?;
-        Ok(TablePoint {
-            fields: None,
-            pressure: p,
-            mu_hys: r.mu_hys,
-            mu_energy: r.mu_energy,
-            contact_area_ratio: r.contact_area_ratio,
-            fine_contact_area_ratio: r.fine_contact_area_ratio.unwrap_or(r.contact_area_ratio),
-            local_pressure_quantiles: r.local_pressure_quantiles,
-            newton_iterations: r.stats.newton_iterations,
-            cutbacks: r.stats.cutbacks,
-            wall_seconds: r.stats.wall_seconds,
-        }
-        .with_fields(r))
-    }
-
-    /// The adaptive table of window `index` over the local pressures `range` (see the module
-    /// doc).
-    fn build_table(
-        &self,
-        index: usize,
-        velocity: f64,
-        range: [f64; 2],
-        law: Option<Arc<LocalLaw>>,
-        on_progress: &(dyn Fn(usize, &Progress) + Sync),
-        cancel: &AtomicBool,
-    ) -> Result<Table, ChainError> {
-        let [lo, hi] = range;
-        let ratio = (hi / lo).max(1.0);
-        let n0 = ((ratio.ln() / 3f64.ln()).ceil() as usize + 1).clamp(3, 5);
-        let first: Vec<f64> = (0..n0)
-            .map(|i| lo * ratio.powf(i as f64 / (n0 - 1) as f64))
-            .collect();
-        let run = |ps: &[f64]| -> Result<Vec<TablePoint>, ChainError> {
-            ps.par_iter()
-                .map(|&p| self.table_point(index, p, velocity, &law, on_progress, cancel))
-                .collect()
-        };
-        let mut points = run(&first)?;
-        let mut check_error = 0.0f64;
-        // (midpoint pressure, estimate of the interval it split) of the last round
-        let mut parents: Vec<(f64, f64)> = Vec::new();
-        while points.len() < MAX_TABLE_POINTS {
-            let flagged: Vec<(usize, f64)> = flagged_intervals(&points)
-                .into_iter()
-                .filter(|&(i, e)| {
-                    // a half of a split interval is split again only where the split reduced
-                    // the estimate at least by half (a smooth curve: by 4); otherwise the
-                    // table has reached the scatter of the runs' values (the window's contact
-                    // configurations change with the pressure) and more points would chase it
-                    let parent = parents
-                        .iter()
-                        .find(|(m, _)| *m == points[i].pressure || *m == points[i + 1].pressure);
-                    parent.is_none_or(|(_, ep)| e <= 0.5 * ep)
-                })
-                .collect();
-            if flagged.is_empty() {
-                break;
-            }
-            let room = MAX_TABLE_POINTS - points.len();
-            let mids: Vec<f64> = flagged
-                .iter()
-                .take(room)
-                .map(|&(i, _)| (points[i].pressure * points[i + 1].pressure).sqrt())
-                .collect();
-            parents = flagged
-                .iter()
-                .take(room)
-                .zip(&mids)
-                .map(|(&(_, e), &m)| (m, e))
-                .collect();
-            let new = run(&mids)?;
-            for q in &new {
-                let (m, a) = interpolate(&points, q.pressure);
-                check_error = check_error
-                    .max(rel(m, q.mu_hys, &points, |t| t.mu_hys))
-                    .max(rel(a, q.fine_contact_area_ratio, &points, |t| {
-                        t.fine_contact_area_ratio
-                    }));
-            }
-            points.extend(new);
-            points.sort_by(|a, b| a.pressure.total_cmp(&b.pressure));
-        }
-        Ok(Table {
-            points,
-            check_error,
-        })
-    }
 }
 
 /// A solver error with the scale and the nominal pressure of the run.
@@ -707,170 +394,4 @@ fn context(e: SolverError, scale: usize, pressure: f64) -> ChainError {
         SolverError::Cancelled => ChainError::Cancelled,
         other => ChainError::Solver(format!("scale {scale} at p = {pressure:.4e} Pa: {other}")),
     }
-}
-
-/// A finer scale's computed table.
-#[derive(Debug, Clone)]
-struct Table {
-    /// Sorted by pressure.
-    points: Vec<TablePoint>,
-    check_error: f64,
-}
-
-impl Table {
-    fn law(&self) -> Result<LocalLaw, ChainError> {
-        LocalLaw::new(
-            self.points.iter().map(|p| p.pressure).collect(),
-            self.points.iter().map(|p| p.mu_hys.max(0.0)).collect(),
-            self.points
-                .iter()
-                .map(|p| p.fine_contact_area_ratio.clamp(0.0, 1.0))
-                .collect(),
-        )
-        .map_err(ChainError::Solver)
-    }
-
-    /// The scale's values interpolated at the nominal pressure `p`.
-    fn result(&self, number: usize, w: &ScaleWindow, p: f64) -> ScaleResult {
-        let ps: Vec<f64> = self.points.iter().map(|t| t.pressure).collect();
-        let at = |f: &dyn Fn(&TablePoint) -> f64| {
-            let ys: Vec<f64> = self.points.iter().map(f).collect();
-            loglog(&ps, &ys, p)
-        };
-        let lo = self
-            .points
-            .iter()
-            .map(|t| t.local_pressure_quantiles[1])
-            .fold(f64::INFINITY, f64::min);
-        let hi = self
-            .points
-            .iter()
-            .map(|t| t.local_pressure_quantiles[4])
-            .fold(0.0, f64::max);
-        ScaleResult {
-            scale: number,
-            longest_wavelength: w.longest_wavelength,
-            shortest_wavelength: w.shortest_wavelength,
-            window_length: w.profile.len(),
-            pressure: p,
-            mu_hys: at(&|t| t.mu_hys),
-            mu_energy: at(&|t| t.mu_energy),
-            contact_area_ratio: at(&|t| t.contact_area_ratio).clamp(0.0, 1.0),
-            fine_contact_area_ratio: at(&|t| t.fine_contact_area_ratio).clamp(0.0, 1.0),
-            table: self
-                .points
-                .iter()
-                .map(|t| TablePoint {
-                    fields: None,
-                    ..t.clone()
-                })
-                .collect(),
-            table_check_error: self.check_error,
-            visited_pressures: [lo, hi],
-            newton_iterations: self.points.iter().map(|t| t.newton_iterations).sum(),
-            cutbacks: self.points.iter().map(|t| t.cutbacks).sum(),
-            runs: self.points.len(),
-            fields: self
-                .points
-                .iter()
-                .filter(|t| t.fields.is_some())
-                .min_by(|a, b| {
-                    let d = |t: &TablePoint| (t.pressure / p).ln().abs();
-                    d(a).total_cmp(&d(b))
-                })
-                .and_then(|t| t.fields.clone()),
-        }
-    }
-}
-
-/// Log-log interpolation (lin-log where a value is `<= 0`), constant outside the table.
-fn loglog(ps: &[f64], ys: &[f64], p: f64) -> f64 {
-    let n = ps.len();
-    if p <= ps[0] {
-        return ys[0];
-    }
-    if p >= ps[n - 1] {
-        return ys[n - 1];
-    }
-    let k = ps.partition_point(|&q| q <= p).clamp(1, n - 1) - 1;
-    let t = (p / ps[k]).ln() / (ps[k + 1] / ps[k]).ln();
-    let (y0, y1) = (ys[k], ys[k + 1]);
-    if y0 > 0.0 && y1 > 0.0 {
-        y0 * (y1 / y0).powf(t)
-    } else {
-        y0 + (y1 - y0) * t
-    }
-}
-
-/// `(mu, a)` interpolated from the table points at `p`.
-fn interpolate(points: &[TablePoint], p: f64) -> (f64, f64) {
-    let ps: Vec<f64> = points.iter().map(|t| t.pressure).collect();
-    let mu: Vec<f64> = points.iter().map(|t| t.mu_hys).collect();
-    let a: Vec<f64> = points.iter().map(|t| t.fine_contact_area_ratio).collect();
-    (loglog(&ps, &mu, p), loglog(&ps, &a, p))
-}
-
-/// Relative difference of an interpolated value against the computed one, with a floor of
-/// `1e-3` of the table's largest value (so that a quantity that vanishes is not refined
-/// forever).
-fn rel(interp: f64, actual: f64, points: &[TablePoint], f: impl Fn(&TablePoint) -> f64) -> f64 {
-    let floor = 1e-3 * points.iter().map(|t| f(t).abs()).fold(0.0, f64::max);
-    (interp - actual).abs() / actual.abs().max(floor).max(1e-300)
-}
-
-/// Intervals `[i, i+1]` whose estimated log-log interpolation error exceeds
-/// [`TABLE_TOLERANCE`] in `mu` or `a`: the quadratic (in `ln p`) through three neighbouring
-/// points against the chord, at the interval's log-midpoint; the larger of the estimates from
-/// the triples on either side. Sorted by decreasing estimate, with the estimate.
-fn flagged_intervals(points: &[TablePoint]) -> Vec<(usize, f64)> {
-    let n = points.len();
-    if n < 3 {
-        return Vec::new();
-    }
-    let x: Vec<f64> = points.iter().map(|t| t.pressure.ln()).collect();
-    let est = |ys: &[f64], i: usize, j: usize| -> f64 {
-        // triple j..j+3, interval i..i+1 inside it
-        let positive = ys[j..j + 3].iter().all(|y| *y > 0.0);
-        let floor = 1e-3 * ys.iter().map(|y| y.abs()).fold(0.0, f64::max);
-        let y: Vec<f64> = if positive {
-            ys[j..j + 3].iter().map(|v| v.ln()).collect()
-        } else {
-            ys[j..j + 3].to_vec()
-        };
-        let xs = &x[j..j + 3];
-        let xm = 0.5 * (x[i] + x[i + 1]);
-        let lag = |k: usize| {
-            let mut w = 1.0;
-            for m in 0..3 {
-                if m != k {
-                    w *= (xm - xs[m]) / (xs[k] - xs[m]);
-                }
-            }
-            w
-        };
-        let quad: f64 = (0..3).map(|k| lag(k) * y[k]).sum();
-        let (yi, yj) = (y[i - j], y[i + 1 - j]);
-        let chord = 0.5 * (yi + yj);
-        if positive {
-            (quad - chord).abs()
-        } else {
-            (quad - chord).abs() / chord.abs().max(floor).max(1e-300)
-        }
-    };
-    let mu: Vec<f64> = points.iter().map(|t| t.mu_hys).collect();
-    let a: Vec<f64> = points.iter().map(|t| t.fine_contact_area_ratio).collect();
-    let mut out: Vec<(usize, f64)> = Vec::new();
-    for i in 0..n - 1 {
-        let mut e = 0.0f64;
-        for j in [i.wrapping_sub(1), i] {
-            if j <= n - 3 {
-                e = e.max(est(&mu, i, j)).max(est(&a, i, j));
-            }
-        }
-        if e > TABLE_TOLERANCE {
-            out.push((i, e));
-        }
-    }
-    out.sort_by(|a, b| b.1.total_cmp(&a.1));
-    out
 }

@@ -71,6 +71,27 @@ pub struct SurfaceFile {
     pub seed: Option<u64>,
 }
 
+impl SurfaceFile {
+    /// An empty `[surface]` of the given kind (every optional key unset).
+    pub fn of_kind(kind: SurfaceKind) -> SurfaceFile {
+        SurfaceFile {
+            kind,
+            amplitude: None,
+            wavelength: None,
+            path: None,
+            window: None,
+            units: None,
+            invert: None,
+            hurst: None,
+            rms: None,
+            length: None,
+            points: None,
+            roll_off: None,
+            seed: None,
+        }
+    }
+}
+
 /// One number or a list of numbers.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(untagged)]

@@ -1,35 +1,68 @@
 //! The micro-scale finite-element solver (PHYSICS.md section 4): a viscoelastic block in plane
 //! strain sliding over a rigid periodic profile.
 //!
-//! Reads like the method: [`mesh`] (graded periodic block, dof map) -> [`element`] (Q1/P0 with
-//! [`constitutive`] update, tangent by [`dual`] numbers) -> [`contact`] (normal gap to the
-//! [`road`], Lagrange multipliers, semi-smooth Newton) -> [`linsolve`] (faer sparse LU, symbolic
-//! analysis once) -> [`micro`] (loading, time stepping, Newton, homogenisation).
+//! One room per part:
+//! * [`problem`]: the shared types of every solver: [`MicroProblem`], [`MicroResult`],
+//!   [`Progress`], [`Phase`], [`Sample`], [`DeformedMesh`], [`Stats`], [`SolverError`], the
+//!   block mesh of a problem;
+//! * the FE discretisation: [`mesh`] (graded periodic block, dof map), [`element`] (Q1/P0 with
+//!   the [`constitutive`] update, tangent by [`dual`] numbers), [`contact`] (normal gap to the
+//!   road, Lagrange multipliers, a local friction law's terms, contact length), [`law`] (the
+//!   finer scale's table as a friction law);
+//! * `transient`: the time-stepped solver (compression, hold, sliding over periods,
+//!   homogenisation in time), its Newton step with cut-backs in `transient/newton.rs`, and
+//!   `linsolve` (faer sparse LDLT / LU, symbolic analysis once);
+//! * the small-strain face solvers: [`face_compliance`] (the block condensed onto its contact
+//!   face per Fourier mode), [`polonsky_keer`] (the elastic face contact), [`condensed`]
+//!   (elastic, frictionless: quasi-static), [`steady_contact`] (the steady sliding contact
+//!   problem) and [`steady`] (sliding: the periodic steady state directly, per Fourier mode with
+//!   the complex modulus).
 //!
-//! Small-strain scenes are by default solved on the block condensed onto its contact face:
-//! [`condensed`] (elastic, frictionless: quasi-static) and [`steady`] (sliding: the periodic
-//! steady state directly, per Fourier mode with the complex modulus).
-//!
-//! Entry point: [`solve`] on a [`MicroProblem`].
+//! Entry point: [`solve`] on a [`MicroProblem`], which hands it to the solver that applies.
 
 pub mod condensed;
 pub mod constitutive;
 pub mod contact;
 pub mod dual;
 pub mod element;
+pub mod face_compliance;
 pub mod law;
 mod linsolve;
 pub mod mesh;
-pub mod micro;
 pub mod numerics;
+pub mod polonsky_keer;
+pub mod problem;
 mod road;
 pub mod steady;
+pub mod steady_contact;
+mod transient;
+
+use std::sync::atomic::AtomicBool;
 
 pub use constitutive::MaterialPoint;
 pub use element::element_force_tangent;
 pub use law::LocalLaw;
-pub use micro::{
-    DeformedMesh, LOCAL_PRESSURE_FRACTIONS, MicroProblem, MicroResult, Phase, Progress, Sample,
-    SolverError, Stats, solve,
-};
 pub use numerics::{ElasticSolver, Model, Numerics, Quality};
+pub use problem::{
+    DeformedMesh, LOCAL_PRESSURE_FRACTIONS, MicroProblem, MicroResult, Phase, Progress, Sample,
+    SolverError, Stats,
+};
+
+/// Runs the micro problem with the solver that applies to it: the condensed face for an
+/// elastic small-strain frictionless scene ([`condensed::applies`]), the steady state for a
+/// small-strain sliding one ([`steady::applies`]), otherwise the time-stepped full FE system.
+/// `observer` is called after every converged step; `cancel` is checked between steps and in
+/// every iteration.
+pub fn solve(
+    problem: &MicroProblem,
+    observer: &mut dyn FnMut(&Progress),
+    cancel: &AtomicBool,
+) -> Result<MicroResult, SolverError> {
+    if condensed::applies(problem) {
+        condensed::solve(problem, observer, cancel)
+    } else if steady::applies(problem) {
+        steady::solve(problem, observer, cancel)
+    } else {
+        transient::solve(problem, observer, cancel)
+    }
+}

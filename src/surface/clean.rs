@@ -27,17 +27,12 @@
 //! makes the statistics those of the interpolant, hence 20 %. CAPTIF texture records have about
 //! 5 % to 7 % drop-outs in gaps of up to about 6 mm and pass with the defaults.
 
-use serde::Serialize;
-
-use super::load::{FileFormat, LoadOptions, LoadReport, MIN_POINTS, PlateMode, RawData};
+pub use super::options::{
+    DEFAULT_MAX_GAP, DEFAULT_MAX_GAP_FRACTION, DEFAULT_MAX_MISSING_FRACTION, PlateCut,
+};
+use super::options::{FileFormat, LoadOptions, LoadReport, MIN_POINTS, PlateMode, RawData};
 use super::{Profile, SurfaceError};
 
-/// Default largest fraction of missing heights in a window.
-pub const DEFAULT_MAX_MISSING_FRACTION: f64 = 0.2;
-/// Upper bound of the default longest bridged gap (m).
-pub const DEFAULT_MAX_GAP: f64 = 10e-3;
-/// The default longest bridged gap as a fraction of the record length.
-pub const DEFAULT_MAX_GAP_FRACTION: f64 = 0.05;
 /// The abscissa counts as uniform when every `x_i` is within this fraction of the mean step of
 /// `x_0 + i dx`.
 pub const UNIFORM_TOLERANCE: f64 = 0.1;
@@ -57,16 +52,6 @@ pub const PLATE_BUFFER: f64 = 2e-3;
 /// Default longest bridged gap for a record of length `record` (m): `min(10 mm, 5 % record)`.
 pub fn default_max_gap(record: f64) -> f64 {
     DEFAULT_MAX_GAP.min(DEFAULT_MAX_GAP_FRACTION * record)
-}
-
-/// Where the texture lies between reference plates (file abscissa, m). `None`: no plate found at
-/// that end.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct PlateCut {
-    /// First abscissa of the texture (after the start plate and its buffer).
-    pub start: Option<f64>,
-    /// Last abscissa of the texture (before the end plate and its buffer).
-    pub end: Option<f64>,
 }
 
 /// Median of a slice (reorders it); `None` if empty.

@@ -2,7 +2,9 @@
 //!
 //! A [`Profile`] is always uniformly sampled and treated as periodic with period `len() = n dx`.
 //!
-//! * [`load`]: files to a [`Profile`] (two-column text, CAPTIF `.dat`), [`LoadOptions`];
+//! * [`options`]: what the loader takes and reports ([`LoadOptions`], units, [`LoadReport`]) and
+//!   the parsed columns before cleaning, shared by the parser and the cleaning chain;
+//! * [`load`]: files to a [`Profile`] (two-column text, CAPTIF `.dat`);
 //! * [`clean`]: reference plates, window, drop-outs, resampling, spikes, trend (the chain the
 //!   loader runs, and its parts);
 //! * [`stats`]: `Rq`, `Ra`, `Rz`, rms slope and curvature, `C_z(l)`;
@@ -19,18 +21,17 @@ pub mod clean;
 mod error;
 pub mod generate;
 pub mod load;
+pub mod options;
 pub mod psd;
 pub mod report;
 pub mod split;
 pub mod stats;
 
-pub use clean::PlateCut;
 pub use error::SurfaceError;
 pub use generate::{SelfAffine, self_affine};
-pub use load::{
-    FileFormat, LengthUnit, LoadOptions, LoadReport, PlateMode, Units, load_profile,
-    load_profile_with_report, read_profile,
-};
+pub use load::{load_profile, load_profile_with_report, read_profile};
+pub use options::PlateCut;
+pub use options::{FileFormat, LengthUnit, LoadOptions, LoadReport, PlateMode, Units};
 pub use psd::{PowerLawFit, psd};
 pub use report::{ScaleInfo, SurfaceReport, surface_report, write_psd_csv};
 pub use split::{band_window, default_shortest_wavelength, split_scales};

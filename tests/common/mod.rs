@@ -1,3 +1,25 @@
 //! Helpers shared by integration tests (and, by `#[path]`, by examples).
 
 pub mod tamaas;
+
+/// Prints one line per scale of a chain point: window, `mu`, `A/A0`, runs, the local pressures
+/// visited and the table `(p, mu)` of a finer scale.
+#[allow(dead_code)]
+pub fn print_scales(r: &rfx::multiscale::PointResult) {
+    for s in &r.scales {
+        println!(
+            "  scale {}: window {:.3e} m, mu {:.5e}, A/A0 {:.5}, {} run(s), visited p {:.3e}..{:.3e} Pa, table {:?}",
+            s.scale,
+            s.window_length,
+            s.mu_hys,
+            s.contact_area_ratio,
+            s.runs,
+            s.visited_pressures[0],
+            s.visited_pressures[1],
+            s.table
+                .iter()
+                .map(|p| (p.pressure, p.mu_hys))
+                .collect::<Vec<_>>()
+        );
+    }
+}

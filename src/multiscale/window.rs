@@ -1,0 +1,188 @@
+//! The windows of the scale chain: each scale's periodic FE window, its band and its numerics
+//! (see the module doc of [`super`], "Windows" and "Numerics of rough windows").
+
+use crate::scene::{Scene, SurfaceSpec};
+use crate::solver::Numerics;
+use crate::surface::{self, Profile, split};
+
+use super::Chain;
+
+/// Longest wavelengths per finer-scale window.
+pub const WAVELENGTHS_PER_FINE_WINDOW: f64 = 4.0;
+
+/// Most surface elements a single FE window may need before rfx asks for cut-offs or a window.
+pub const MAX_WAVELENGTHS_PER_WINDOW: f64 = 256.0;
+
+/// Surface elements per shortest wavelength on rough windows, unless the scene sets
+/// `numerics.elements_per_wavelength`. A band-limited rough profile carries little amplitude at
+/// its shortest wavelength (the PSD falls like `q^-(1+2H)`), so its contact needs fewer
+/// elements there than a pure sinusoid; see `examples/bench_multiscale.rs` for the check
+/// against a finer resolution.
+pub const ROUGH_ELEMENTS_PER_WAVELENGTH: usize = 16;
+
+/// Sliding time steps per shortest wavelength on rough windows, unless set in the scene: one
+/// node column per step at [`ROUGH_ELEMENTS_PER_WAVELENGTH`], so that the factorisation of the
+/// last step serves the shifted state. On the fine window of the default scene (0.2 MPa,
+/// 1 cm/s, finite strain) `mu_hys` is 0.0324 at 8 steps, 0.0421 at 16, 0.0425 at 32 and 0.0440
+/// at 64 (README, "Time step of rough windows"): 8 steps were 27 % low, 16 are within 5 % of
+/// 64, at 1.6 times the cost of 8 through the whole two-scale chain.
+pub const ROUGH_STEPS_PER_WAVELENGTH: usize = 16;
+
+/// Newton tolerance on rough windows (relative to the largest nodal force of the step, see
+/// `Solver::newton`), unless set in the scene. The default `1e-9` is chosen for the closed-form
+/// sinusoid references; on the default scene's windows `1e-5` changes `mu_hys`, `mu_energy`
+/// and `A/A0` of a table run by less than `1e-7` relatively (fine window at 1 MPa and 0.1 mm/s,
+/// and at 0.2 MPa and 1 cm/s: `examples/ms_diag.rs ... ntol=1e-5`) and the two-scale point at
+/// 0.1 mm/s not at all in its printed 5 digits, with a third fewer Newton iterations (the last,
+/// quadratic iteration of most steps is saved).
+pub const ROUGH_NEWTON_TOLERANCE: f64 = 1e-5;
+
+/// One scale's FE window.
+#[derive(Debug, Clone)]
+pub struct ScaleWindow {
+    pub profile: Profile,
+    pub longest_wavelength: f64,
+    pub shortest_wavelength: f64,
+    /// Numerics of this window (the scene's, with the rough-window defaults filled in).
+    pub numerics: Numerics,
+}
+
+/// The scene's numerics for a rough window: unset mesh and step keys take the rough defaults.
+pub fn rough_numerics(n: &Numerics) -> Numerics {
+    let mut n = n.clone();
+    if crate::solver::steady::solves(&n) {
+        // the steady solver has no time step, and its mesh costs little: the quality
+        // preset's resolution (see `tests/solver_steady.rs`)
+        return n;
+    }
+    n.elements_per_wavelength = n
+        .elements_per_wavelength
+        .or(Some(ROUGH_ELEMENTS_PER_WAVELENGTH));
+    n.steps_per_wavelength = n.steps_per_wavelength.or(Some(ROUGH_STEPS_PER_WAVELENGTH));
+    n.newton_tolerance = n.newton_tolerance.or(Some(ROUGH_NEWTON_TOLERANCE));
+    n
+}
+
+/// A sum of cosines `sum a_i cos(2 pi x / lambda_i)` over `window`, sampled with
+/// [`crate::scene::SINUSOID_POINTS`]-like density (1024 samples per shortest term).
+fn sinusoid_sum(terms: &[(f64, f64)], window: f64) -> Profile {
+    let shortest = terms.iter().map(|t| t.1).fold(f64::INFINITY, f64::min);
+    let n = ((window / shortest).round() as usize).max(1) * 1024;
+    let dx = window / n as f64;
+    let z = (0..n)
+        .map(|i| {
+            let x = i as f64 * dx;
+            terms
+                .iter()
+                .map(|(a, l)| a * (2.0 * std::f64::consts::PI * x / l).cos())
+                .sum()
+        })
+        .collect();
+    Profile {
+        dx,
+        z,
+        x0: 0.0,
+        dropouts: 0,
+        source: format!("{} sinusoid(s) over {window} m", terms.len()),
+    }
+}
+
+impl<'a> Chain<'a> {
+    pub fn new(scene: &'a Scene) -> Result<Chain<'a>, String> {
+        let cut = &scene.scales.cutoffs;
+        let windows = match &scene.surface {
+            SurfaceSpec::Sinusoid { terms } if cut.is_empty() => vec![ScaleWindow {
+                profile: scene.profile.clone(),
+                longest_wavelength: terms[0].1,
+                shortest_wavelength: terms.iter().map(|t| t.1).fold(f64::INFINITY, f64::min),
+                numerics: scene.numerics.clone(),
+            }],
+            SurfaceSpec::Sinusoid { terms } => {
+                let shortest = scene
+                    .scales
+                    .shortest_wavelength
+                    .unwrap_or_else(|| terms.iter().map(|t| t.1).fold(f64::INFINITY, f64::min));
+                let bands = split::bands(cut, shortest);
+                let mut out = Vec::new();
+                for (k, (short, long)) in bands.iter().enumerate() {
+                    let inside: Vec<(f64, f64)> = terms
+                        .iter()
+                        .copied()
+                        .filter(|t| split::in_band(t.1, *short, *long))
+                        .collect();
+                    if inside.is_empty() {
+                        return Err(format!(
+                            "scale {} (wavelengths {short} m to {}) holds no sinusoid term: move \
+                             scales.cutoffs between the terms' wavelengths",
+                            bands.len() - k,
+                            long.map_or("inf".into(), |l| format!("{l} m"))
+                        ));
+                    }
+                    let window = inside.iter().map(|t| t.1).fold(0.0, f64::max);
+                    if let Some(t) = inside.iter().find(|t| {
+                        let r = window / t.1;
+                        (r - r.round()).abs() > 1e-6 * r
+                    }) {
+                        return Err(format!(
+                            "scale {}: the wavelength {} m does not divide the band's longest {window} m \
+                             a whole number of times: its window would not be periodic",
+                            bands.len() - k,
+                            t.1
+                        ));
+                    }
+                    let short_term = inside.iter().map(|t| t.1).fold(f64::INFINITY, f64::min);
+                    out.push(ScaleWindow {
+                        profile: sinusoid_sum(&inside, window),
+                        longest_wavelength: window,
+                        shortest_wavelength: short_term,
+                        numerics: scene.numerics.clone(),
+                    });
+                }
+                out
+            }
+            _ => {
+                let p = &scene.profile;
+                let short = scene
+                    .scales
+                    .shortest_wavelength
+                    .unwrap_or_else(|| surface::default_shortest_wavelength(p.dx));
+                let bands = split::bands(cut, short);
+                let mut out = Vec::new();
+                for (k, (short, long)) in bands.iter().enumerate() {
+                    let number = bands.len() - k;
+                    let length = match long {
+                        None => p.len(),
+                        Some(l) => (WAVELENGTHS_PER_FINE_WINDOW * l).min(p.len()),
+                    };
+                    if long.is_none() && *short >= p.len() {
+                        return Err(format!(
+                            "the cut-off {short} m is not shorter than the window {} m: the coarsest \
+                             scale would be flat; lower scales.cutoffs[0] or lengthen surface.window",
+                            p.len()
+                        ));
+                    }
+                    let waves = length / short;
+                    if waves > MAX_WAVELENGTHS_PER_WINDOW {
+                        return Err(format!(
+                            "scale {number}: the window ({length:.3e} m) holds {waves:.0} shortest \
+                             wavelengths ({short:.3e} m): more than {MAX_WAVELENGTHS_PER_WINDOW} for \
+                             one FE scale; add or move scales.cutoffs, shorten surface.window or \
+                             lengthen scales.shortest_wavelength"
+                        ));
+                    }
+                    let points = (waves * 16.0).ceil().max(64.0) as usize;
+                    let profile = surface::band_window(p, p.x0, length, *long, *short, points)
+                        .map_err(|e| format!("scale {number}: {e}"))?;
+                    out.push(ScaleWindow {
+                        profile,
+                        longest_wavelength: long.unwrap_or(length),
+                        shortest_wavelength: *short,
+                        numerics: rough_numerics(&scene.numerics),
+                    });
+                }
+                out
+            }
+        };
+        Ok(Chain { scene, windows })
+    }
+}

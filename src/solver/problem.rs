@@ -1,0 +1,477 @@
+//! The shared types of every micro solver: the problem ([`MicroProblem`]: one periodic window
+//! of one scale under `p0` at `v`), its result ([`MicroResult`], with the [`DeformedMesh`] drawn
+//! and the solver [`Stats`]), the progress reports ([`Progress`], [`Phase`], [`Sample`]) and the
+//! errors ([`SolverError`]); the block mesh of a problem ([`block_mesh`]) and its sliding step
+//! ([`sliding_step`]).
+//!
+//! The solvers (`super::transient`, `super::condensed`, `super::steady`) import these and
+//! nothing of each other; `super::solve` dispatches a problem to one of them.
+
+use std::fmt;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use serde::Serialize;
+
+use super::law::LocalLaw;
+use super::mesh::BlockMesh;
+use super::numerics::Numerics;
+use super::road::Road;
+use crate::material::Material;
+use crate::surface::Profile;
+
+/// One micro-scale run: a periodic window of one scale under `p0` at velocity `v`.
+#[derive(Debug, Clone)]
+pub struct MicroProblem {
+    /// One periodic scale window (its period is the block length `L`).
+    pub profile: Profile,
+    /// The rubber, at its reference temperature.
+    pub material: Material,
+    /// Temperature (degrees C); shifts the relaxation times by WLF.
+    pub temperature: f64,
+    /// Nominal pressure `p0` (Pa).
+    pub pressure: f64,
+    /// Sliding velocity `v` (m/s).
+    pub velocity: f64,
+    /// Shortest wavelength kept on this scale (m): sets the surface element size and time step.
+    pub shortest_wavelength: f64,
+    pub numerics: Numerics,
+    /// Local friction law from the finer scale (PHYSICS.md section 5): `None` is frictionless
+    /// contact (the finest scale); `Some` makes the contact frictional with
+    /// `t_T = mu(p) p phi(v_slip)` (see [`super::contact::FrictionTerms`]), so that `mu_hys`
+    /// holds the finer scales' hysteresis too, and fills
+    /// [`MicroResult::fine_contact_area_ratio`].
+    pub local_law: Option<Arc<LocalLaw>>,
+}
+
+impl MicroProblem {
+    /// Checks the inputs; the message names the field and the problem.
+    pub fn validate(&self) -> Result<(), String> {
+        self.numerics.validate()?;
+        if let Some(law) = &self.local_law {
+            law.validate()?;
+        }
+        let p = &self.profile;
+        if p.points() < 4 {
+            return Err(format!("profile: {} points, need at least 4", p.points()));
+        }
+        if !(p.dx > 0.0 && p.dx.is_finite()) {
+            return Err(format!("profile: sampling step {} m is not positive", p.dx));
+        }
+        if let Some(i) = p.z.iter().position(|z| !z.is_finite()) {
+            return Err(format!("profile: height {i} is not finite"));
+        }
+        let m = &self.material;
+        if !(m.shear_modulus > 0.0 && m.shear_modulus.is_finite()) {
+            return Err(format!(
+                "material.shear_modulus = {} must be positive",
+                m.shear_modulus
+            ));
+        }
+        if !(m.bulk_modulus > 0.0 && m.bulk_modulus.is_finite()) {
+            return Err(format!(
+                "material.bulk_modulus = {} must be positive",
+                m.bulk_modulus
+            ));
+        }
+        for (i, b) in m.branches.iter().enumerate() {
+            if !(b.shear_modulus >= 0.0 && b.shear_modulus.is_finite()) {
+                return Err(format!("material.branches[{i}].shear_modulus must be >= 0"));
+            }
+            if !(b.relaxation_time > 0.0 && b.relaxation_time.is_finite()) {
+                return Err(format!(
+                    "material.branches[{i}].relaxation_time must be positive"
+                ));
+            }
+        }
+        let a = m.shift_factor(self.temperature);
+        if !(a > 0.0 && a.is_finite()) {
+            return Err(format!(
+                "conditions.temperature = {} C: WLF shift factor {a} is not finite",
+                self.temperature
+            ));
+        }
+        if !(self.pressure > 0.0 && self.pressure.is_finite()) {
+            return Err(format!(
+                "conditions.pressure = {} must be positive",
+                self.pressure
+            ));
+        }
+        if !(self.velocity > 0.0 && self.velocity.is_finite()) {
+            return Err(format!(
+                "conditions.velocity = {} must be positive",
+                self.velocity
+            ));
+        }
+        let l = p.len();
+        if !(self.shortest_wavelength > 0.0 && self.shortest_wavelength <= l * (1.0 + 1e-9)) {
+            return Err(format!(
+                "scales.shortest_wavelength = {} m must be in (0, {l}] (the window length)",
+                self.shortest_wavelength
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// Loading phase.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Phase {
+    Compression,
+    Hold,
+    Sliding,
+}
+
+impl fmt::Display for Phase {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Phase::Compression => "compression",
+            Phase::Hold => "hold",
+            Phase::Sliding => "sliding",
+        })
+    }
+}
+
+/// Reported after every converged step.
+#[derive(Debug, Clone, Serialize)]
+pub struct Progress {
+    pub phase: Phase,
+    /// Step number within the phase (from 1).
+    pub step: usize,
+    /// Fraction of the run done (0..1, an estimate while sliding).
+    pub fraction: f64,
+    /// Time (s).
+    pub time: f64,
+    /// Sliding distance (m).
+    pub sliding_distance: f64,
+    /// Instantaneous `F_x / F_z`.
+    pub mu: f64,
+    /// Instantaneous `A / A0`.
+    pub area: f64,
+    /// Identifies the run (unique within the process): a multi-scale point runs several FE
+    /// problems at once, and a live view follows one of them.
+    pub run: u64,
+    /// Nominal pressure of the run (Pa).
+    pub pressure: f64,
+    /// The run's last report (sent once, after its last step).
+    pub finished: bool,
+}
+
+/// Source of [`Progress::run`].
+static NEXT_RUN: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
+
+/// A new [`Progress::run`] id.
+pub(crate) fn next_run() -> u64 {
+    NEXT_RUN.fetch_add(1, Ordering::Relaxed)
+}
+
+/// One time-series point (per converged step). Forces per metre of thickness.
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct Sample {
+    /// Time (s).
+    pub time: f64,
+    /// Sliding distance `s = v t` (m, 0 before sliding).
+    pub sliding_distance: f64,
+    /// Horizontal force of the road on the rubber (N/m), positive along the road's motion.
+    pub fx: f64,
+    /// Vertical contact force (N/m).
+    pub fz: f64,
+    /// `fx / fz`.
+    pub mu: f64,
+    /// Real contact area ratio `A / A0`.
+    pub area: f64,
+}
+
+/// The deformed block for display.
+#[derive(Debug, Clone, Serialize)]
+pub struct DeformedMesh {
+    /// Node columns `nx + 1` (the last duplicates the first, shifted by `L`).
+    pub nx: usize,
+    /// Element rows.
+    pub ny: usize,
+    /// Current node positions (m), reference + displacement, index `j (nx + 1) + i`.
+    pub nodes: Vec<[f64; 2]>,
+    /// Reference node positions (m).
+    pub reference: Vec<[f64; 2]>,
+    /// Counter-clockwise node indices of each quad, index `j nx + i`.
+    pub quads: Vec<[usize; 4]>,
+    /// Dissipation density per element (W/m^3), time mean over the homogenisation window (in
+    /// periodic steady state nearly the same along each element row: every element sees the
+    /// whole road pass in a period).
+    pub dissipation: Vec<f64>,
+    /// Dissipation density per element (W/m^3) at the end of the run, the state drawn with
+    /// `road` and the contact pressure: where the asperities work the rubber at that instant.
+    pub dissipation_now: Vec<f64>,
+    /// The road surface at the end of the run, `(x, z)` (m).
+    pub road: Vec<[f64; 2]>,
+}
+
+/// Solver statistics.
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct Stats {
+    /// Converged (macro) steps.
+    pub steps: usize,
+    pub newton_iterations: usize,
+    pub cutbacks: usize,
+    pub wall_seconds: f64,
+    /// Unknowns (displacements, plate, multipliers).
+    pub dofs: usize,
+    pub elements: usize,
+    /// Numeric factorisations (LDLT or LU).
+    pub factorisations: usize,
+    /// The symmetric LDLT was in use at the end of the run (frictionless scales); false: the LU.
+    pub symmetric_solver: bool,
+    /// LDLT factorisations or solves that failed their check and were redone by the LU.
+    pub solver_fallbacks: usize,
+    /// Time spent in assembly (s).
+    pub assembly_seconds: f64,
+    /// Time spent in the sparse factorisations and solves (s).
+    pub linear_seconds: f64,
+    /// Of which in the numeric factorisations (s).
+    pub factor_seconds: f64,
+    /// Travelling-wave starts of the branch history while sliding (see `travelling_wave_history`).
+    pub wave_restarts: usize,
+    /// Travelling-wave starts abandoned because the next step did not converge (the run went on
+    /// from the time-integrated history).
+    pub wave_fallbacks: usize,
+    /// The elastic scene was solved on the condensed contact face (`numerics.small_strain_solver =
+    /// "condensed"`): `dofs` are those of the FE system it stands for, `newton_iterations` the
+    /// contact iterations on the face, no sparse factorisation.
+    pub condensed: bool,
+    /// The periodic steady state of a small-strain sliding scene was solved directly
+    /// (`solver::steady`): `steps` is 1, `newton_iterations` the contact iterations.
+    pub steady_state: bool,
+    /// Relative residual sequence (`|R|_inf / (p0 h)`) of each compression ramp step.
+    pub compression_residuals: Vec<Vec<f64>>,
+}
+
+/// Result of one micro run.
+#[derive(Debug, Clone, Serialize)]
+pub struct MicroResult {
+    /// Hysteretic friction coefficient `int F_x dt / int F_z dt` over the last period.
+    pub mu_hys: f64,
+    /// Friction from the dissipated energy, `(W_bulk + W_fric) / (int F_z dt v)`, same window:
+    /// `W_bulk` the bulk dissipation of the Maxwell branches, `W_fric = sum_steps sum_i T_i w_i`
+    /// the work of the local friction law (tangential nodal force times slip; 0 on a
+    /// frictionless scale). On a frictional scale the frictional work stands for the finer
+    /// scales' hysteresis, so in periodic steady state `mu_energy = mu_hys` still holds (the
+    /// road's work `int F_x v dt` is dissipated in the bulk or at the interface).
+    pub mu_energy: f64,
+    /// The frictional part `W_fric / (int F_z dt v)` of `mu_energy` (0 without a local law).
+    pub mu_energy_friction: f64,
+    /// Time mean of `A / A0` over the window (the compressed state for an elastic material).
+    pub contact_area_ratio: f64,
+    /// With a local law: time mean over the same window of
+    /// `(1/L) int over the contact zone of a(p(x)) dx`, the real contact area ratio down to the
+    /// finest scale (PHYSICS.md section 5); `p(x)` piecewise linear through the active nodes'
+    /// local pressures, falling to 0 at the patch edges placed as for `contact_area_ratio`.
+    pub fine_contact_area_ratio: Option<f64>,
+    /// Quantiles of the local contact pressure `p = lambda t_x / h` (Pa) of the active nodes
+    /// over every step of the homogenisation window (the compressed state for an elastic
+    /// material), at the fractions [`LOCAL_PRESSURE_FRACTIONS`]: the pressures a finer scale's
+    /// table must cover. Zeros when no node was in contact.
+    pub local_pressure_quantiles: [f64; 5],
+    /// `mu` of each sliding period.
+    pub period_mu: Vec<f64>,
+    /// Estimated remaining relative change of `mu_hys` and `mu_energy` with more periods.
+    pub periodic_error: f64,
+    /// Hold time used (s).
+    pub hold_time: f64,
+    /// Block height `H` (m).
+    pub block_height: f64,
+    pub timeseries: Vec<Sample>,
+    /// Contact pressure `(x, p)` (m, Pa) at the bottom nodes at the end of the run, sorted by
+    /// the current `x` (wrapped into the window); nodal force over the node spacing.
+    pub pressure: Vec<(f64, f64)>,
+    /// Normal gap (m) at the same nodes and in the same order as `pressure`.
+    pub gap: Vec<f64>,
+    pub mesh: DeformedMesh,
+    pub stats: Stats,
+}
+
+/// Fractions of [`MicroResult::local_pressure_quantiles`]: minimum, 2 %, median, 98 %,
+/// maximum (each active node at each step counts once: equal node spacing).
+pub const LOCAL_PRESSURE_FRACTIONS: [f64; 5] = [0.0, 0.02, 0.5, 0.98, 1.0];
+
+/// Quantiles at [`LOCAL_PRESSURE_FRACTIONS`] (nearest rank).
+pub(crate) fn quantiles(mut v: Vec<f64>) -> [f64; 5] {
+    if v.is_empty() {
+        return [0.0; 5];
+    }
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    LOCAL_PRESSURE_FRACTIONS.map(|f| v[((f * (n - 1) as f64).round() as usize).min(n - 1)])
+}
+
+/// Why a run failed.
+#[derive(Debug, Clone, thiserror::Error)]
+pub enum SolverError {
+    #[error("invalid micro problem: {0}")]
+    Invalid(String),
+    #[error(
+        "Newton did not converge at {phase} step {step} (t = {time:.6e} s, s = {distance:.6e} m) after {cutbacks} cut-backs: {reason}"
+    )]
+    NotConverged {
+        phase: Phase,
+        step: usize,
+        time: f64,
+        distance: f64,
+        cutbacks: usize,
+        reason: String,
+    },
+    #[error("linear solver: {0}")]
+    Linear(String),
+    #[error("cancelled")]
+    Cancelled,
+}
+
+/// The block mesh of `problem`: `nx = round(L / lambda_min * elements_per_wavelength)` (at
+/// least 4) equal columns, height `depth_factor * L`, graded rows; an error past 4 million
+/// unknowns.
+pub(crate) fn block_mesh(problem: &MicroProblem) -> Result<BlockMesh, SolverError> {
+    let num = &problem.numerics;
+    let l = problem.profile.len();
+    let ne = num.elements_per_wavelength() as f64;
+    let nx = ((l / problem.shortest_wavelength * ne).round() as usize).max(4);
+    let mesh = BlockMesh::new(l, num.depth_factor() * l, nx, num.grading());
+    if mesh.unknowns() > 4_000_000 {
+        return Err(SolverError::Invalid(format!(
+            "mesh of {} x {} elements is too large (window {l} m against shortest wavelength {} m)",
+            mesh.nx, mesh.ny, problem.shortest_wavelength
+        )));
+    }
+    Ok(mesh)
+}
+
+impl DeformedMesh {
+    /// The block `mesh` (bottom face at height `y0`) displaced by `displacement(i, j)` of node
+    /// column `i = 0 ..= nx` (the last one the first's periodic copy), row `j`, with the road
+    /// shifted by `s`, with the period-mean and the instantaneous dissipation densities.
+    pub(crate) fn build(
+        mesh: &BlockMesh,
+        y0: f64,
+        road: &Road,
+        s: f64,
+        displacement: impl Fn(usize, usize) -> [f64; 2],
+        dissipation: Vec<f64>,
+        dissipation_now: Vec<f64>,
+    ) -> DeformedMesh {
+        let (nx, ny) = (mesh.nx, mesh.ny);
+        let h = mesh.h();
+        let mut nodes = Vec::with_capacity((nx + 1) * (ny + 1));
+        let mut reference = Vec::with_capacity((nx + 1) * (ny + 1));
+        for j in 0..=ny {
+            for i in 0..=nx {
+                let u = displacement(i, j);
+                let xr = [i as f64 * h, y0 + mesh.ys[j]];
+                reference.push(xr);
+                nodes.push([xr[0] + u[0], xr[1] + u[1]]);
+            }
+        }
+        let mut quads = Vec::with_capacity(nx * ny);
+        for j in 0..ny {
+            for i in 0..nx {
+                let n = |i: usize, j: usize| j * (nx + 1) + i;
+                quads.push([n(i, j), n(i + 1, j), n(i + 1, j + 1), n(i, j + 1)]);
+            }
+        }
+        let l = mesh.length;
+        let nr = 4 * nx;
+        let road = (0..=nr)
+            .map(|k| {
+                let x = k as f64 * l / nr as f64;
+                [x, road.eval(x - s).0]
+            })
+            .collect();
+        DeformedMesh {
+            nx,
+            ny,
+            nodes,
+            reference,
+            quads,
+            dissipation,
+            dissipation_now,
+            road,
+        }
+    }
+}
+
+/// Sliding time steps per period (window) of `problem`, at least 4, and the step `dt` (s):
+/// `steps_per_wavelength` per shortest wavelength. The compression ramp's default duration is
+/// `ramp_steps` such steps.
+pub(crate) fn sliding_step(problem: &MicroProblem, length: f64) -> (usize, f64) {
+    let num = &problem.numerics;
+    let per_period = ((length / problem.shortest_wavelength * num.steps_per_wavelength() as f64)
+        .round() as usize)
+        .max(4);
+    (per_period, length / (problem.velocity * per_period as f64))
+}
+
+/// What the face solvers ([`super::condensed`], [`super::steady`]) set up before their contact
+/// solve: the validated problem's block mesh and its sizes, the material at the scene
+/// temperature, the road, the reference abscissae of the bottom nodes and the total load.
+pub(crate) struct FaceSetup {
+    pub start: std::time::Instant,
+    pub mesh: BlockMesh,
+    /// Node columns, element rows, window length (m), node spacing (m).
+    pub nx: usize,
+    pub ny: usize,
+    pub l: f64,
+    pub h: f64,
+    /// The material with its relaxation times shifted to the scene temperature.
+    pub material: Material,
+    pub road: Road,
+    /// Reference abscissae `i h` of the bottom nodes (m).
+    pub xs: Vec<f64>,
+    /// `p0 L` (N/m).
+    pub load: f64,
+}
+
+impl FaceSetup {
+    /// Validates `problem` and builds its mesh (the clock starts here).
+    pub fn new(problem: &MicroProblem) -> Result<FaceSetup, SolverError> {
+        let start = std::time::Instant::now();
+        problem.validate().map_err(SolverError::Invalid)?;
+        let mesh = block_mesh(problem)?;
+        let (nx, ny, l) = (mesh.nx, mesh.ny, mesh.length);
+        let h = mesh.h();
+        Ok(FaceSetup {
+            start,
+            nx,
+            ny,
+            l,
+            h,
+            material: problem.material.at_temperature(problem.temperature),
+            road: Road::new(&problem.profile),
+            xs: (0..nx).map(|i| i as f64 * h).collect(),
+            load: problem.pressure * l,
+            mesh,
+        })
+    }
+}
+
+impl SolverError {
+    /// A contact iteration's failure in `phase` step `step` at time `time`: `Cancelled` when
+    /// `cancel` is set (the iteration stopped for it), otherwise `NotConverged` with `reason`.
+    pub(crate) fn face_failure(
+        cancel: &AtomicBool,
+        phase: Phase,
+        step: usize,
+        time: f64,
+        reason: String,
+    ) -> SolverError {
+        if cancel.load(Ordering::Relaxed) {
+            SolverError::Cancelled
+        } else {
+            SolverError::NotConverged {
+                phase,
+                step,
+                time,
+                distance: 0.0,
+                cutbacks: 0,
+                reason,
+            }
+        }
+    }
+}

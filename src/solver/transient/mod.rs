@@ -1,0 +1,585 @@
+//! The micro problem (PHYSICS.md section 4): loading, time stepping, Newton, homogenisation.
+//!
+//! Loading, in three phases:
+//! 1. compression ramp: the block starts with its flat bottom touching the highest road point at
+//!    a node (so the block never floats: one active contact node and the rigid plate with
+//!    `u_x = 0` on top make the system non-singular), the plate force rises linearly from 0 to
+//!    `F_z = p0 L` in `ramp_steps` steps over `ramp_time`;
+//! 2. hold at `p0` for `hold_time` (viscoelastic materials only), with time steps doubling from
+//!    the sliding step, so the relaxation of slow branches costs a few dozen steps;
+//! 3. sliding (viscoelastic only): the road moves by `s(t) = v t` in equal steps,
+//!    `steps_per_wavelength` per shortest wavelength, over whole windows (periods). The branch
+//!    history starts from the travelling wave of the hold's strain pattern
+//!    (`Solver::travelling_wave_history`): branches with `tau_i >>` one period act as springs
+//!    about the period mean of their driver, whose own relaxation would otherwise take
+//!    thousands of periods; it is re-started from the current pattern after every period
+//!    whose means still move by more than `10 periodic_tolerance`. After each period `k` the
+//!    period means `mu_k = int F_x dt / int F_z dt` and `mu_E,k` (dissipation) are compared;
+//!    sliding stops when the geometric (Aitken) estimate of the remaining change of both,
+//!    `|q_k - q_(k-1)| / (1 - r)`, `r = |q_k - q_(k-1)| / |q_(k-1) - q_(k-2)|`, is below
+//!    `periodic_tolerance max(|mu_k|, |mu_E,k|)`, or after `sliding_periods` periods. (Both:
+//!    `mu_hys` alone can look periodic while slow branches still relax and dissipate; then
+//!    `mu_energy` still moves.)
+//!
+//! Homogenisation over the last period (trapezoidal rule in time):
+//! `mu_hys = int F_x dt / int F_z dt`, `mu_energy = W_diss / (int F_z dt * v)` with
+//! `W_diss = int int D dV dt` the bulk dissipation of the Maxwell branches, and the time mean of
+//! `A/A0`. An elastic material on a frictionless scale needs no sliding:
+//! `mu_hys = mu_energy = 0` exactly, and `A/A0` is that of the compressed state. With a local
+//! friction law (`MicroProblem::local_law`, the coarser scales) the block always slides, the
+//! horizontal force includes the tangential nodal forces, and `mu_energy` adds the frictional
+//! work to the bulk dissipation.
+//!
+//! Each step is solved by Newton on displacements, plate dof and contact multipliers together
+//! (finite strain: with the element pressures of the Q1/P0 element as condensed unknowns of their
+//! own, `element::residual_tangent_mixed`, so that the nearly incompressible Newton is not
+//! steered by the `K (J - 1)` of a trial state),
+//! with backtracking (halving along the last step when the residual grew, up to 4 times, or up
+//! to 8 times when an element inverted: a NaN residual entry counts as an infinite residual) and
+//! cut-back (halving the step, up to `max_cutbacks` times) when Newton fails.
+//!
+//! Files: this one holds the solver state and its set-up and the time loop with the
+//! homogenisation over periods ([`solve`]); [`newton`] the Newton step with backtracking and
+//! cut-backs (assembly, linear solves, the sliding predictor, the frictional commit);
+//! [`history`] the travelling-wave start of the branch history; [`observe`] the observables of a
+//! converged state (forces, contact area, dissipation, interface, the deformed mesh).
+
+mod history;
+mod newton;
+mod observe;
+
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Instant;
+
+use crate::solver::constitutive::{MatStep, NC as NC_STATE};
+use crate::solver::contact::{
+    NodeTerms, contact_integral, contact_length, friction_terms, node_terms, node_terms_linear,
+};
+use crate::solver::element::{
+    Geo, element_dissipation, mean_dilatation, residual, residual_tangent, residual_tangent_mixed,
+};
+use crate::solver::law::LocalLaw;
+use crate::solver::linsolve::LinearSolver;
+use crate::solver::mesh::BlockMesh;
+use crate::solver::problem::{
+    DeformedMesh, MicroProblem, MicroResult, Phase, Progress, Sample, SolverError, Stats,
+    block_mesh, next_run, quantiles, sliding_step,
+};
+use crate::solver::road::Road;
+
+/// Newton iterations after which a (sub)step whose residual has grown to
+/// [`DIVERGENCE_FACTOR`] times the smallest one it reached is abandoned (cut back) instead of
+/// spending the rest of its budget: a semi-smooth iteration that is finding its contact set may
+/// grow its residual for a few iterations (seen up to 10 times), but one that sits 100 times
+/// above its best after 10 iterations has lost the solution (elements close to inversion,
+/// residuals of 1e3 `p0 h`) and never converged in the runs that were traced (the sliding start
+/// at 1 m/s on the default scene: 27 such (sub)steps, each spending the whole 50 iterations).
+const DIVERGENCE_ITERATIONS: usize = 10;
+
+/// See [`DIVERGENCE_ITERATIONS`].
+const DIVERGENCE_FACTOR: f64 = 100.0;
+
+/// Step limit of Newton: an update whose largest nodal displacement component exceeds
+/// `MAX_UPDATE` times the surface element width `h` is scaled down (displacements, plate dof and
+/// multipliers together, so the direction is Newton's) to that size. Far from equilibrium the
+/// full semi-smooth step moves the contact of many nodes at once and overshoots: the first
+/// sliding step after a travelling-wave start of a compound much stiffer at the sliding frequency
+/// than relaxed (residual of the order of the load) diverged at every sub-step down to 1/64 of
+/// the step, at 1 m/s a quarter of a run's Newton iterations. Near the solution the updates are
+/// orders of magnitude below `h`, so the converged state and the quadratic convergence are
+/// untouched. With a quarter of an element the 1 MPa, 1 m/s run of the default scene needs no
+/// cut-back (26 before) and 1262 instead of 1680 iterations; the 0.2 MPa, 1 cm/s run is unchanged
+/// (591 iterations).
+const MAX_UPDATE: f64 = 0.25;
+
+enum NewtonFail {
+    Cancelled,
+    Failed(String),
+}
+
+/// Converged-state observables.
+struct Obs {
+    fx: f64,
+    fz: f64,
+    area: f64,
+    /// `(1/L) int a(p(x)) dx` of the local law (0 without one).
+    fine_area: f64,
+    /// Local pressures `p = lambda t_x / h` (Pa) of the active nodes.
+    pressures: Vec<f64>,
+}
+
+struct Solver<'a> {
+    mesh: BlockMesh,
+    road: Road,
+    geo: Vec<Geo>,
+    edofs: Vec<[Option<usize>; 8]>,
+    base: MatStep,
+    e_ref: f64,
+    y0: f64,
+    fref: f64,
+    /// Largest element internal nodal force of the last assembly (N/m).
+    fint_max: f64,
+    /// Round-off level of the residual (N/m), see [`Solver::newton`].
+    floor: f64,
+    lu: LinearSolver,
+    /// Longest relaxation time of the unlumped spectrum at the scene temperature (s).
+    tau_max: f64,
+    x: Vec<f64>,
+    hist: Vec<f64>,
+    time: f64,
+    s: f64,
+    tol: f64,
+    max_it: usize,
+    max_cut: usize,
+    stats: Stats,
+    cancel: &'a AtomicBool,
+    reuse: bool,
+    /// Active set of the last converged state.
+    committed_active: Option<Vec<bool>>,
+    /// Last converged load increment of the compression ramp: (solution change, plate force
+    /// change (N/m)), for the secant predictor of the next load step.
+    load_increment: Option<(Vec<f64>, f64)>,
+    /// Active set of the current factorisation (`None`: no valid factorisation).
+    lu_active: Option<Vec<bool>>,
+    /// Node columns (modulo `nx`) by which the sliding predictor has shifted the state since the
+    /// current factorisation: its tangent is then applied in the shifted numbering (see
+    /// [`Solver::stale_solve`]).
+    lu_shift: usize,
+    r: Vec<f64>,
+    vals: Vec<f64>,
+    /// Small-strain model on a frictionless scale: the contact is linearised with it (vertical
+    /// gap at the reference node position, vertical force; [`node_terms_linear`]), so the whole
+    /// model is the linear theory of the exact solutions. Otherwise the normal gap to the road at
+    /// the current position ([`node_terms`]).
+    linear_contact: bool,
+    /// Finite strain: the element pressures (Pa) of the mixed Newton (`residual_tangent_mixed`),
+    /// started from the committed state of each (sub)step and updated linearly by each Newton
+    /// update; `None` in small strain (linear volumetric response: nothing to gain).
+    p_el: Option<Vec<f64>>,
+    /// The local friction law and its per-step state (coarser scales only).
+    fric: Option<Friction>,
+}
+
+/// State of the frictional contact ([`super::contact::friction_terms`]).
+struct Friction {
+    law: Arc<LocalLaw>,
+    /// `eps / dt` of the slip regularisation: `slip_regularisation * v` (m/s).
+    eps_rate: f64,
+    /// Bottom-node displacements `(u_x, u_y)` of the last committed state.
+    committed: Vec<f64>,
+    /// Road advance `s - s^n` of the current (sub)step (m).
+    ds: f64,
+    /// Regularisation slip `eps_rate * dt` of the current (sub)step (m).
+    eps: f64,
+    /// Tangential force `T` (N/m) of each bottom node at the last committed state.
+    force: Vec<f64>,
+    /// Frictional work `sum_i T_i w_i` (J/m) of the current macro step (over its sub-steps).
+    step_work: f64,
+}
+
+impl<'a> Solver<'a> {
+    fn new(problem: &MicroProblem, cancel: &'a AtomicBool) -> Result<Solver<'a>, SolverError> {
+        let num = &problem.numerics;
+        let shifted = problem.material.at_temperature(problem.temperature);
+        let tau_max = shifted
+            .branches
+            .iter()
+            .filter(|b| b.shear_modulus > 0.0)
+            .map(|b| b.relaxation_time)
+            .fold(0.0, f64::max);
+        let mesh = block_mesh(problem)?;
+        let (l, nx) = (mesh.length, mesh.nx);
+        let material = if num.lump_spectrum() {
+            let v = problem.velocity;
+            let omega_max = std::f64::consts::PI * v * nx as f64 / l;
+            let omega_min = 2.0 * std::f64::consts::PI * v / l;
+            shifted.lumped(0.01 / omega_max, 1000.0 / omega_min)
+        } else {
+            shifted
+        };
+        let road = Road::new(&problem.profile);
+        let h = mesh.h();
+        let y0 = road.max_at((0..nx).map(|i| i as f64 * h));
+        let mut geo = Vec::with_capacity(mesh.ny);
+        for j in 0..mesh.ny {
+            geo.push(
+                Geo::new(&mesh.row_corners(j))
+                    .ok_or_else(|| SolverError::Invalid(format!("degenerate element row {j}")))?,
+            );
+        }
+        let mut edofs = Vec::with_capacity(mesh.elements());
+        for j in 0..mesh.ny {
+            for i in 0..nx {
+                edofs.push(mesh.element_dofs(i, j));
+            }
+        }
+        let base = MatStep::new(num.model, &material, f64::INFINITY);
+        let gg = material.glassy_shear_modulus();
+        let k = material.bulk_modulus;
+        let e_ref = 4.0 * gg * (3.0 * k + gg) / (3.0 * k + 4.0 * gg);
+        let floor = 8.0 * f64::EPSILON * (k + e_ref) * (h + l * road.max_slope());
+        let n = mesh.unknowns();
+        let mut pairs = Vec::new();
+        for d in &edofs {
+            for a in d.iter().flatten() {
+                for b in d.iter().flatten() {
+                    pairs.push((*a, *b));
+                }
+            }
+        }
+        for i in 0..nx {
+            let (dx, dy, cm) = (2 * i, 2 * i + 1, mesh.first_multiplier() + i);
+            pairs.extend_from_slice(&[
+                (dx, dx),
+                (dx, dy),
+                (dy, dx),
+                (dy, dy),
+                (dx, cm),
+                (dy, cm),
+                (cm, dx),
+                (cm, dy),
+                (cm, cm),
+            ]);
+        }
+        // Frictionless: the tangent is symmetric (the element tangents are; the contact rows are
+        // assembled in symmetric form), factorised by LDLT with the node-grouped ordering.
+        let symmetric = problem.local_law.is_none();
+        let mut group = vec![usize::MAX; n];
+        for (k, g) in group.iter_mut().enumerate().take(mesh.plate_dof()) {
+            *g = k / 2;
+        }
+        for i in 0..nx {
+            group[mesh.first_multiplier() + i] = i;
+        }
+        let last = [mesh.plate_dof()];
+        let lu = LinearSolver::new(n, &pairs, symmetric.then_some((&group[..], &last[..])))
+            .map_err(SolverError::Linear)?;
+        let nh = mesh.elements() * 4 * base.nstate();
+        Ok(Solver {
+            road,
+            geo,
+            tau_max,
+            base,
+            e_ref,
+            y0,
+            fref: problem.pressure * h,
+            fint_max: 0.0,
+            floor,
+            lu,
+            x: vec![0.0; n],
+            hist: vec![0.0; nh],
+            time: 0.0,
+            s: 0.0,
+            tol: num.newton_tolerance(),
+            max_it: num.max_newton_iterations(),
+            max_cut: num.max_cutbacks(),
+            stats: Stats {
+                dofs: n,
+                elements: mesh.elements(),
+                ..Stats::default()
+            },
+            cancel,
+            reuse: num.jacobian_reuse(),
+            lu_active: None,
+            lu_shift: 0,
+            committed_active: None,
+            load_increment: None,
+            r: vec![0.0; n],
+            vals: Vec::with_capacity(pairs.len()),
+            p_el: None,
+            linear_contact: num.model == crate::solver::numerics::Model::SmallStrain
+                && problem.local_law.is_none(),
+            fric: problem.local_law.as_ref().map(|law| Friction {
+                law: law.clone(),
+                eps_rate: law.slip_regularisation * problem.velocity,
+                committed: vec![0.0; 2 * nx],
+                ds: 0.0,
+                eps: 1.0,
+                force: vec![0.0; nx],
+                step_work: 0.0,
+            }),
+            edofs,
+            mesh,
+        })
+    }
+}
+
+/// Runs the micro problem by time stepping. `observer` is called after every converged step; `cancel` is checked
+/// between steps and in every Newton iteration.
+pub(crate) fn solve(
+    problem: &MicroProblem,
+    observer: &mut dyn FnMut(&Progress),
+    cancel: &AtomicBool,
+) -> Result<MicroResult, SolverError> {
+    let start = Instant::now();
+    problem.validate().map_err(SolverError::Invalid)?;
+    let num = &problem.numerics;
+    let mut sv = Solver::new(problem, cancel)?;
+    let l = sv.mesh.length;
+    let v = problem.velocity;
+    let viscous = !sv.base.branches.is_empty();
+    // an elastic block slides too when the contact is frictional (the law dissipates)
+    let slides = viscous || problem.local_law.is_some();
+    let (per_period, dt_slide) = sliding_step(problem, l);
+    let n_ramp = num.ramp_steps();
+    let ramp_time = num.ramp_time.unwrap_or(n_ramp as f64 * dt_slide);
+    // the hold relaxes the unlumped spectrum (its duration does not depend on the lumping)
+    let tau_max = sv.tau_max;
+    let hold_time = if viscous {
+        num.hold_time.unwrap_or(5.0 * tau_max)
+    } else {
+        0.0
+    };
+    let mut hold_steps = Vec::new();
+    let mut acc = 0.0;
+    let mut dth = dt_slide;
+    while acc < hold_time * (1.0 - 1e-12) {
+        let d = dth.min(hold_time - acc);
+        hold_steps.push(d);
+        acc += d;
+        dth *= 2.0;
+    }
+    let max_periods = if slides { num.sliding_periods() } else { 0 };
+    let comp_steps = n_ramp + hold_steps.len();
+    let total_steps = comp_steps + max_periods * per_period;
+    let fz_target = problem.pressure * l;
+    let run = next_run();
+    let mut last_report: Option<Progress> = None;
+    let mut timeseries = Vec::new();
+    let mut done_steps = 0usize;
+    let mut record =
+        |sv: &Solver, phase: Phase, step: usize, done_steps: usize, ts: &mut Vec<Sample>| {
+            let o = sv.observe();
+            let mu = if o.fz != 0.0 { o.fx / o.fz } else { 0.0 };
+            ts.push(Sample {
+                time: sv.time,
+                sliding_distance: sv.s,
+                fx: o.fx,
+                fz: o.fz,
+                mu,
+                area: o.area,
+            });
+            let report = Progress {
+                phase,
+                step,
+                fraction: (done_steps as f64 / total_steps as f64).min(1.0),
+                time: sv.time,
+                sliding_distance: sv.s,
+                mu,
+                area: o.area,
+                run,
+                pressure: problem.pressure,
+                finished: false,
+            };
+            observer(&report);
+            last_report = Some(report);
+            o
+        };
+
+    // 1. compression ramp
+    for k in 1..=n_ramp {
+        if cancel.load(Ordering::Relaxed) {
+            return Err(SolverError::Cancelled);
+        }
+        let l0 = fz_target * (k - 1) as f64 / n_ramp as f64;
+        let l1 = fz_target * k as f64 / n_ramp as f64;
+        let tr = sv.advance(
+            Phase::Compression,
+            k,
+            ramp_time / n_ramp as f64,
+            0.0,
+            l0,
+            l1,
+        )?;
+        sv.stats.compression_residuals.push(tr);
+        done_steps += 1;
+        record(&sv, Phase::Compression, k, done_steps, &mut timeseries);
+    }
+    // 2. hold
+    for (k, d) in hold_steps.iter().enumerate() {
+        if cancel.load(Ordering::Relaxed) {
+            return Err(SolverError::Cancelled);
+        }
+        sv.advance(Phase::Hold, k + 1, *d, 0.0, fz_target, fz_target)?;
+        done_steps += 1;
+        record(&sv, Phase::Hold, k + 1, done_steps, &mut timeseries);
+    }
+    let o = sv.observe();
+    let mut area = o.area;
+    let mut fine_area = o.fine_area;
+    let mut visited = o.pressures.clone();
+    let mut mu_hys = 0.0;
+    let mut mu_energy = 0.0;
+    let mut mu_energy_friction = 0.0;
+    let mut period_mu = Vec::new();
+    let mut period_energy = Vec::new();
+    let mut periodic_error = 0.0;
+    let mut diss_density = vec![0.0; sv.mesh.elements()];
+    // 3. sliding over whole periods
+    if slides {
+        // the state before the last travelling-wave start, kept until the next step converges:
+        // where the travelling wave of the current pattern is far from equilibrium (partial
+        // contact of a compound much stiffer at the sliding frequency than relaxed) the first
+        // step may fail; then the run goes on from the time-integrated history instead
+        let mut wave_start = viscous.then(|| {
+            (
+                sv.hist.clone(),
+                sv.x.clone(),
+                sv.committed_active.clone(),
+                sv.time,
+                sv.s,
+            )
+        });
+        let mut wave_ok = true;
+        if viscous {
+            sv.travelling_wave_history(v);
+            sv.stats.wave_restarts += 1;
+        }
+        periodic_error = f64::INFINITY;
+        let tol = num.periodic_tolerance();
+        let (mut d_prev, mut diss_prev) = sv.dissipation();
+        let mut step = 0usize;
+        let mut last = o;
+        for period in 0..max_periods {
+            let (mut ifx, mut ifz, mut ia, mut iw) = (0.0, 0.0, 0.0, 0.0);
+            let (mut ifa, mut wf) = (0.0, 0.0);
+            let mut period_pressures = Vec::new();
+            let mut ie = vec![0.0; diss_prev.len()];
+            for k in 1..=per_period {
+                if cancel.load(Ordering::Relaxed) {
+                    return Err(SolverError::Cancelled);
+                }
+                step += 1;
+                let s1 = l * (period as f64 + k as f64 / per_period as f64);
+                // (the travelling-wave predictor is applied inside `advance`)
+                match sv.advance(Phase::Sliding, step, dt_slide, s1, fz_target, fz_target) {
+                    Ok(_) => {}
+                    Err(SolverError::NotConverged { .. }) if wave_start.is_some() => {
+                        if let Some((h, x, a, t, sd)) = wave_start.take() {
+                            sv.hist = h;
+                            sv.x = x;
+                            sv.committed_active = a;
+                            sv.time = t;
+                            sv.s = sd;
+                        }
+                        let nb = 2 * sv.mesh.nx;
+                        if let Some(fr) = &mut sv.fric {
+                            fr.committed.copy_from_slice(&sv.x[..nb]);
+                        }
+                        wave_ok = false;
+                        sv.lu_active = None;
+                        sv.stats.wave_fallbacks += 1;
+                        sv.advance(Phase::Sliding, step, dt_slide, s1, fz_target, fz_target)?;
+                    }
+                    Err(e) => return Err(e),
+                }
+                wave_start = None;
+                done_steps += 1;
+                let o = record(&sv, Phase::Sliding, step, done_steps, &mut timeseries);
+                let (d_now, diss_now) = sv.dissipation();
+                let h = 0.5 * dt_slide;
+                ifx += h * (last.fx + o.fx);
+                ifz += h * (last.fz + o.fz);
+                ia += h * (last.area + o.area);
+                ifa += h * (last.fine_area + o.fine_area);
+                iw += h * (d_prev + d_now);
+                wf += sv.fric.as_ref().map_or(0.0, |f| f.step_work);
+                period_pressures.extend_from_slice(&o.pressures);
+                for ((a, p), q) in ie.iter_mut().zip(&diss_prev).zip(&diss_now) {
+                    *a += h * (p + q);
+                }
+                last = o;
+                d_prev = d_now;
+                diss_prev = diss_now;
+            }
+            let tp = dt_slide * per_period as f64;
+            mu_hys = ifx / ifz;
+            mu_energy = (iw + wf) / (ifz * v);
+            mu_energy_friction = wf / (ifz * v);
+            area = (ia / tp).clamp(0.0, 1.0);
+            fine_area = (ifa / tp).clamp(0.0, 1.0);
+            visited = period_pressures;
+            for (e, d) in ie.iter().enumerate() {
+                diss_density[e] = d / (tp * sv.geo[e / sv.mesh.nx].vol);
+            }
+            period_mu.push(mu_hys);
+            period_energy.push(mu_energy);
+            let scale = mu_hys.abs().max(mu_energy.abs()).max(1e-12);
+            let k = period_mu.len();
+            if k >= 3 {
+                // geometric (Aitken) estimate of the remaining change of a period sequence
+                let remaining = |q: &[f64]| {
+                    let d1 = (q[k - 1] - q[k - 2]).abs();
+                    let d0 = (q[k - 2] - q[k - 3]).abs();
+                    if d1 <= 1e-14 * scale {
+                        0.0
+                    } else if d1 < d0 {
+                        d1 / (1.0 - d1 / d0) / scale
+                    } else {
+                        f64::INFINITY
+                    }
+                };
+                periodic_error = remaining(&period_mu).max(remaining(&period_energy));
+                if periodic_error <= tol {
+                    break;
+                }
+            }
+            // re-start the branches from the travelling wave of the current pattern while the
+            // period means still move (the contact zone of the first sliding periods differs
+            // from the hold's, and the long branches would keep the old pattern's mean)
+            let moving = k == 1
+                || (period_mu[k - 1] - period_mu[k - 2]).abs() > 10.0 * tol * scale
+                || (period_energy[k - 1] - period_energy[k - 2]).abs() > 10.0 * tol * scale;
+            if moving && wave_ok && period + 1 < max_periods {
+                wave_start = Some((
+                    sv.hist.clone(),
+                    sv.x.clone(),
+                    sv.committed_active.clone(),
+                    sv.time,
+                    sv.s,
+                ));
+                sv.travelling_wave_history(v);
+                sv.stats.wave_restarts += 1;
+                (d_prev, diss_prev) = sv.dissipation();
+            }
+        }
+        if !periodic_error.is_finite() && period_mu.len() >= 2 {
+            let k = period_mu.len();
+            let scale = mu_hys.abs().max(mu_energy.abs()).max(1e-12);
+            periodic_error = ((period_mu[k - 1] - period_mu[k - 2]).abs())
+                .max((period_energy[k - 1] - period_energy[k - 2]).abs())
+                / scale;
+        }
+    }
+    let iface = sv.interface();
+    let pressure = iface.iter().map(|q| (q.0, q.1)).collect();
+    let gap = iface.iter().map(|q| q.2).collect();
+    let mesh = sv.deformed_mesh(diss_density);
+    let mut stats = std::mem::take(&mut sv.stats);
+    stats.wall_seconds = start.elapsed().as_secs_f64();
+    stats.symmetric_solver = sv.lu.symmetric();
+    stats.solver_fallbacks = sv.lu.fallbacks;
+    if let Some(mut p) = last_report.take() {
+        p.finished = true;
+        p.fraction = 1.0;
+        observer(&p);
+    }
+    Ok(MicroResult {
+        mu_hys,
+        mu_energy,
+        mu_energy_friction,
+        contact_area_ratio: area,
+        fine_contact_area_ratio: problem.local_law.as_ref().map(|_| fine_area),
+        local_pressure_quantiles: quantiles(visited),
+        period_mu,
+        periodic_error,
+        hold_time,
+        block_height: sv.mesh.ys[sv.mesh.ny],
+        timeseries,
+        pressure,
+        gap,
+        mesh,
+        stats,
+    })
+}
