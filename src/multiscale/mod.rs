@@ -134,6 +134,9 @@ pub struct PointResult {
     pub pressure_field: Vec<(f64, f64)>,
     /// The coarsest scale's full result (fields for the views).
     pub fields: Option<Box<solver::MicroResult>>,
+    /// The error budget of the point: every run's own parts and the chain's (table error,
+    /// coupling error against the whole band).
+    pub diagnostics: crate::results::Diagnostics,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -310,6 +313,7 @@ impl<'a> Chain<'a> {
             scales,
             timeseries: r.timeseries.clone(),
             pressure_field: r.pressure.clone(),
+            diagnostics: r.diagnostics.clone(),
             fields: Some(Box::new(r)),
         })
     }
@@ -383,6 +387,7 @@ impl<'a> Chain<'a> {
             scales: vec![scale],
             timeseries: r.timeseries.clone(),
             pressure_field: r.pressure.clone(),
+            diagnostics: r.diagnostics.clone(),
             fields: Some(Box::new(r)),
         })
     }

@@ -2,6 +2,10 @@
 //! hidden staging folder inside the output folder and is moved into place only when the whole
 //! set is written, the summary last. A killed run leaves only the hidden `.rfx-partial-*` folder.
 
+pub mod diagnostics;
+
+pub use diagnostics::{Diagnostics, Status, WholeBand};
+
 use std::io::Write;
 use std::path::{Path, PathBuf};
 

@@ -185,5 +185,6 @@ pub fn solve(
         gap: c.gap,
         mesh: deformed,
         stats,
+        diagnostics: crate::results::Diagnostics::default(),
     })
 }

@@ -288,6 +288,9 @@ pub struct MicroResult {
     pub gap: Vec<f64>,
     pub mesh: DeformedMesh,
     pub stats: Stats,
+    /// What this run knows of its own error: energy gap, periodic error, contact residuals,
+    /// status and warnings (CONTRACT.md `diagnostics`; the chain adds its own parts).
+    pub diagnostics: crate::results::Diagnostics,
 }
 
 /// Fractions of [`MicroResult::local_pressure_quantiles`]: minimum, 2 %, median, 98 %,

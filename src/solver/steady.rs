@@ -454,5 +454,6 @@ pub fn solve(
         gap: c.gap.clone(),
         mesh: deformed,
         stats,
+        diagnostics: crate::results::Diagnostics::default(),
     })
 }

@@ -43,6 +43,8 @@ pub struct VelocityResult {
     pub wall_seconds: f64,
     /// Per-scale values, coarsest first.
     pub scales: Vec<ScaleResult>,
+    /// How far to trust this result (CONTRACT.md `diagnostics`).
+    pub diagnostics: crate::results::Diagnostics,
     /// The coarsest scale's time series.
     #[serde(skip)]
     pub timeseries: Vec<Sample>,
@@ -120,6 +122,7 @@ impl VelocityResult {
             adhesion_shear_stress: tau,
             wall_seconds,
             scales: point.scales,
+            diagnostics: point.diagnostics,
             timeseries: point.timeseries,
             pressure_field: point.pressure_field,
         }

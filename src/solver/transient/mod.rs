@@ -581,5 +581,6 @@ pub(crate) fn solve(
         gap,
         mesh,
         stats,
+        diagnostics: crate::results::Diagnostics::default(),
     })
 }
