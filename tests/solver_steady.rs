@@ -187,7 +187,10 @@ fn local_law_on_an_elastic_block() {
         r.fine_contact_area_ratio
     );
     assert!((r.mu_hys / (0.3 * phi) - 1.0).abs() < 1e-4);
-    assert!((r.mu_energy / (0.3 * phi) - 1.0).abs() < 1e-12);
+    // the law's work at the slip velocity v (1 + du_x/dx) is the road's work: the elastic
+    // bulk stores and returns the rest over a period
+    assert!((r.mu_energy / r.mu_hys - 1.0).abs() < 1e-9);
+    assert!((r.mu_energy_friction / r.mu_energy - 1.0).abs() < 1e-12);
     let fine = r.fine_contact_area_ratio.unwrap();
     assert!((fine / (0.5 * r.contact_area_ratio) - 1.0).abs() < 1e-9);
 }
@@ -277,12 +280,11 @@ fn steady_result_shape() {
     assert!(hi > 3.0 * lo, "surface row {lo:e} .. {hi:e}");
 }
 
-/// A contact set too large for the dense pivoting solve is refused with a clear solver error
-/// (no panic, no attempt at a multi-gigabyte matrix).
+/// A contact set of 6500 nodes (8192 across the wavelength, 80 % in contact; the dense
+/// pivoting refused it before the matrix-free contact solver) is solved, certified to 1e-9,
+/// and lands on Westergaard's area of the relaxed modulus (slow sliding).
 #[test]
-fn oversized_contact_set_is_a_clean_error() {
-    // 8192 surface nodes across the wavelength (1024 per eighth of it), 80 % of them in contact
-    // (slow sliding: the relaxed modulus, Westergaard's A/A0 = 0.80)
+fn large_contact_set_is_solved_and_certified() {
     let mut p = sinusoid_problem(
         sls(),
         0.9,
@@ -290,11 +292,39 @@ fn oversized_contact_set_is_a_clean_error() {
         small(ElasticSolver::Condensed, 1024, None),
     );
     p.shortest_wavelength /= 8.0;
+    let r = run(&p);
+    let residual = r.diagnostics.contact_residual.expect("certified");
+    let west = 2.0 / PI * 0.9f64.sqrt().asin();
+    println!(
+        "{} nodes: A/A0 {:.5} (Westergaard {west:.5}), residual {residual:.1e}, {} inner \
+         iterations, {} projection steps, {:.2} s",
+        r.pressure.len(),
+        r.contact_area_ratio,
+        r.stats.newton_iterations,
+        r.stats.projection_steps,
+        r.stats.wall_seconds
+    );
+    assert_eq!(r.pressure.len(), 8192);
+    assert!(residual <= 1e-9);
+    assert!((r.contact_area_ratio / west - 1.0).abs() < 0.005);
+}
+
+/// A face past the face solvers' 2^20 surface nodes is refused at once with a message naming
+/// the limit and the remedies.
+#[test]
+fn face_past_the_node_limit_is_a_clean_error() {
+    let mut p = sinusoid_problem(
+        sls(),
+        0.9,
+        1.0e-2,
+        small(ElasticSolver::Condensed, 1024, None),
+    );
+    p.shortest_wavelength = p.profile.len() / 2048.0;
     match solve(&p, &mut |_| {}, &AtomicBool::new(false)) {
-        Err(rfx::solver::SolverError::NotConverged { reason, .. }) => {
+        Err(rfx::solver::SolverError::Invalid(reason)) => {
             println!("{reason}");
-            assert!(reason.contains("contact nodes"), "{reason}");
-            assert!(reason.contains("small_strain_solver"), "{reason}");
+            assert!(reason.contains("1048576"), "{reason}");
+            assert!(reason.contains("scales.cutoffs"), "{reason}");
         }
         Ok(r) => panic!("expected a refusal, got A/A0 = {}", r.contact_area_ratio),
         Err(e) => panic!("unexpected error {e}"),
@@ -358,9 +388,20 @@ proptest::proptest! {
                 let k = 2.0 * PI / lambda;
                 let es = problem.material.plane_strain_modulus(k * problem.velocity, 20.0).norm();
                 let scale = (k * h0).powi(2) * es / (4.0 * p0);
+                // a passive block: the road works on it
+                proptest::prop_assert!(r.mu_hys >= 0.0, "mu_hys {}", r.mu_hys);
+                proptest::prop_assert!(r.diagnostics.contact_residual.is_some_and(|c| c <= 1e-9));
                 if r.mu_energy > 1e-4 * scale {
-                    let gap = r.mu_hys / r.mu_energy - 1.0;
-                    proptest::prop_assert!(gap.abs() < 0.1, "mu_hys {} mu_energy {} A {}", r.mu_hys, r.mu_energy, r.contact_area_ratio);
+                    let gap = r.mu_energy / r.mu_hys - 1.0;
+                    proptest::prop_assert_eq!(r.diagnostics.energy_gap, Some(gap));
+                    // the time-domain energy check: within 10 % where the contact spans eight
+                    // elements or more; any gap above 1 % carries a warning
+                    if r.contact_area_ratio * epw as f64 >= 8.0 {
+                        proptest::prop_assert!(gap.abs() < 0.1, "mu_hys {} mu_energy {} A {}", r.mu_hys, r.mu_energy, r.contact_area_ratio);
+                    }
+                    if gap.abs() > 0.01 {
+                        proptest::prop_assert!(r.diagnostics.warnings.iter().any(|w| w.contains("energy check")));
+                    }
                 }
             }
             Err(e) => proptest::prop_assert!(

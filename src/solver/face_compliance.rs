@@ -26,6 +26,8 @@ use super::numerics::Model;
 
 type M2 = [[C64; 2]; 2];
 
+const ZERO2: M2 = [[C64::new(0.0, 0.0); 2]; 2];
+
 fn inv2(a: &M2) -> M2 {
     let det = a[0][0] * a[1][1] - a[0][1] * a[1][0];
     [
@@ -35,7 +37,7 @@ fn inv2(a: &M2) -> M2 {
 }
 
 fn mul2(a: &M2, b: &M2) -> M2 {
-    let mut c = [[C64::new(0.0, 0.0); 2]; 2];
+    let mut c = ZERO2;
     for i in 0..2 {
         for j in 0..2 {
             c[i][j] = a[i][0] * b[0][j] + a[i][1] * b[1][j];
@@ -44,9 +46,75 @@ fn mul2(a: &M2, b: &M2) -> M2 {
     c
 }
 
+fn apply2(m: &M2, u: &[C64; 2]) -> [C64; 2] {
+    [
+        m[0][0] * u[0] + m[0][1] * u[1],
+        m[1][0] * u[0] + m[1][1] * u[1],
+    ]
+}
+
 /// Element node `a` (counter-clockwise from bottom left) -> (node row offset, node column
 /// offset) within its element.
 pub(crate) const ELEMENT_NODES: [(usize, usize); 4] = [(0, 0), (0, 1), (1, 1), (1, 0)];
+
+/// Most transfer matrices `M_j(k)` kept in memory (64 bytes each): past this the field
+/// recovery recomputes each mode's elimination instead of storing it (wide windows: the face
+/// responses are all the contact solve needs).
+const MAX_STORED_TRANSFERS: usize = 1 << 22;
+
+/// The 2x2 nodal blocks of one element row, per unit shear modulus (`[0]`, deviatoric tangent)
+/// and per unit bulk modulus (`[1]`), for the node-row pairs bottom-bottom, top-top,
+/// bottom-top and top-bottom, split by the column offset `d = c_b - c_a` of the two nodes
+/// (index `d + 1`): the block of mode `theta` is `sum_d exp(i theta d) B_d`.
+#[derive(Debug, Clone)]
+struct RowBlocks {
+    b: [[[[[f64; 2]; 2]; 3]; 4]; 2],
+}
+
+const DIAG_BOTTOM: usize = 0;
+const DIAG_TOP: usize = 1;
+const UPPER: usize = 2;
+const LOWER: usize = 3;
+
+impl RowBlocks {
+    fn new(kd: &Tangent, kv: &Tangent) -> RowBlocks {
+        let mut b = [[[[[0.0; 2]; 2]; 3]; 4]; 2];
+        for (part, k) in [kd, kv].iter().enumerate() {
+            for (a, (ra, ca)) in ELEMENT_NODES.iter().enumerate() {
+                for (bn, (rb, cb)) in ELEMENT_NODES.iter().enumerate() {
+                    let which = match (ra, rb) {
+                        (0, 0) => DIAG_BOTTOM,
+                        (1, 1) => DIAG_TOP,
+                        (0, 1) => UPPER,
+                        _ => LOWER,
+                    };
+                    let d = (*cb as isize - *ca as isize + 1) as usize;
+                    for p in 0..2 {
+                        for q in 0..2 {
+                            b[part][which][d][p][q] += k[2 * a + p][2 * bn + q];
+                        }
+                    }
+                }
+            }
+        }
+        RowBlocks { b }
+    }
+
+    /// Block `which` of the mode with phase `e = exp(i theta)`, shear modulus `g`, bulk `bulk`.
+    fn block(&self, which: usize, g: C64, bulk: f64, e: C64) -> M2 {
+        let phase = [e.conj(), C64::new(1.0, 0.0), e];
+        let mut m = ZERO2;
+        for (d, ph) in phase.iter().enumerate() {
+            let (dev, vol) = (&self.b[0][which][d], &self.b[1][which][d]);
+            for p in 0..2 {
+                for q in 0..2 {
+                    m[p][q] += ph * (g * dev[p][q] + bulk * vol[p][q]);
+                }
+            }
+        }
+        m
+    }
+}
 
 /// The FE block condensed onto its bottom face, per Fourier mode.
 pub struct FaceCompliance {
@@ -62,8 +130,16 @@ pub struct FaceCompliance {
     face: Vec<[C64; 2]>,
     /// Face response `S_0^-1 [1, 0]^T` per mode.
     face_x: Vec<[C64; 2]>,
-    /// `M_j(k)`, index `k ny + j` (`j < ny - 1`): `U_j+1 = M_j U_j`.
-    transfer: Vec<M2>,
+    /// Clamped node row of each mode's elimination (the top row `ny`).
+    top: Vec<usize>,
+    /// Shear modulus of each mode (Pa) and the bulk modulus, for recomputing eliminations.
+    shear: Vec<C64>,
+    bulk: f64,
+    rows: Vec<RowBlocks>,
+    /// `M_j(k)` (`U_j+1 = M_j U_j`, `j < top(k) - 1`) of every mode, from `offsets[k]`; `None`
+    /// past [`MAX_STORED_TRANSFERS`] (recomputed when needed).
+    transfer: Option<Vec<M2>>,
+    offsets: Vec<usize>,
     r2c: std::sync::Arc<dyn RealToComplex<f64>>,
     c2r: std::sync::Arc<dyn ComplexToReal<f64>>,
 }
@@ -125,63 +201,54 @@ impl FaceCompliance {
         hermitian: bool,
     ) -> Option<FaceCompliance> {
         let (nx, ny) = (mesh.nx, mesh.ny);
-        let tangents = row_tangents(mesh)?;
+        let rows: Vec<RowBlocks> = row_tangents(mesh)?
+            .iter()
+            .map(|(kd, kv)| RowBlocks::new(kd, kv))
+            .collect();
         let modes = nx / 2 + 1;
-        let zero = C64::new(0.0, 0.0);
-        let mut c = Vec::with_capacity(modes);
-        let mut cyx = Vec::with_capacity(modes);
-        let mut face = Vec::with_capacity(modes);
-        let mut face_x = Vec::with_capacity(modes);
-        let mut transfer = vec![[[zero; 2]; 2]; modes * ny];
-        let mut diag = vec![[[zero; 2]; 2]; ny + 1];
-        let mut upper = vec![[[zero; 2]; 2]; ny];
-        let mut lower = vec![[[zero; 2]; 2]; ny];
+        // every mode is eliminated through the whole block: the discrete modes near the Nyquist
+        // wavenumber decay far more slowly with depth than `exp(-q y)` in the graded rows (a
+        // mode clamped 32 wavelengths down still misses its compliance by 1e-5)
+        let top = vec![ny; modes];
+        let mut offsets = Vec::with_capacity(modes + 1);
+        let mut total = 0;
+        for t in &top {
+            offsets.push(total);
+            total += t.saturating_sub(1);
+        }
+        offsets.push(total);
+        let mut planner = RealFftPlanner::<f64>::new();
+        let mut fc = FaceCompliance {
+            nx,
+            ny,
+            c: Vec::with_capacity(modes),
+            cyx: Vec::with_capacity(modes),
+            face: Vec::with_capacity(modes),
+            face_x: Vec::with_capacity(modes),
+            shear: (0..modes).map(shear).collect(),
+            bulk,
+            rows,
+            top,
+            transfer: None,
+            offsets,
+            r2c: planner.plan_fft_forward(nx),
+            c2r: planner.plan_fft_inverse(nx),
+        };
+        let store = total <= MAX_STORED_TRANSFERS;
+        let mut transfer = if store {
+            vec![ZERO2; total]
+        } else {
+            Vec::new()
+        };
+        let mut scratch = vec![ZERO2; ny];
         for mode in 0..modes {
-            let theta = 2.0 * std::f64::consts::PI * mode as f64 / nx as f64;
-            let phase = [C64::new(1.0, 0.0), C64::from_polar(1.0, theta)];
-            let g = shear(mode);
-            for b in diag.iter_mut().chain(&mut upper).chain(&mut lower) {
-                *b = [[zero; 2]; 2];
-            }
-            for (j, (kd, kv)) in tangents.iter().enumerate() {
-                for (a, (ra, ca)) in ELEMENT_NODES.iter().enumerate() {
-                    for (b, (rb, cb)) in ELEMENT_NODES.iter().enumerate() {
-                        let f = phase[*ca].conj() * phase[*cb];
-                        let block = match (ra, rb) {
-                            (0, 0) => &mut diag[j],
-                            (1, 1) => &mut diag[j + 1],
-                            (0, 1) => &mut upper[j],
-                            _ => &mut lower[j],
-                        };
-                        for (p, row) in block.iter_mut().enumerate() {
-                            for (q, entry) in row.iter_mut().enumerate() {
-                                let (r, s) = (2 * a + p, 2 * b + q);
-                                *entry += f * (g * kd[r][s] + bulk * kv[r][s]);
-                            }
-                        }
-                    }
-                }
-            }
-            // rows 0 .. ny - 1 (row ny clamped); eliminate from the top
-            let mut s = diag[ny - 1];
-            for j in (0..ny - 1).rev() {
-                let si = inv2(&s);
-                let mut mj = mul2(&si, &lower[j]);
-                for row in mj.iter_mut() {
-                    for v in row.iter_mut() {
-                        *v = -*v;
-                    }
-                }
-                let add = mul2(&upper[j], &mj);
-                transfer[mode * ny + j] = mj;
-                s = diag[j];
-                for p in 0..2 {
-                    for q in 0..2 {
-                        s[p][q] += add[p][q];
-                    }
-                }
-            }
-            let s0 = inv2(&s);
+            let m = if store {
+                &mut transfer[fc.offsets[mode]..fc.offsets[mode + 1]]
+            } else {
+                let n = fc.top[mode].saturating_sub(1);
+                &mut scratch[..n]
+            };
+            let s0 = fc.eliminate(mode, m);
             let mut cy = s0[1][1];
             if !(cy.re > 0.0 && cy.re.is_finite() && cy.im.is_finite()) {
                 return None;
@@ -189,23 +256,56 @@ impl FaceCompliance {
             if hermitian {
                 cy.im = 0.0;
             }
-            c.push(cy);
-            cyx.push(s0[1][0]);
-            face.push([s0[0][1], cy]);
-            face_x.push([s0[0][0], s0[1][0]]);
+            fc.c.push(cy);
+            fc.cyx.push(s0[1][0]);
+            fc.face.push([s0[0][1], cy]);
+            fc.face_x.push([s0[0][0], s0[1][0]]);
         }
-        let mut planner = RealFftPlanner::<f64>::new();
-        Some(FaceCompliance {
-            nx,
-            ny,
-            c,
-            cyx,
-            face,
-            face_x,
-            transfer,
-            r2c: planner.plan_fft_forward(nx),
-            c2r: planner.plan_fft_inverse(nx),
-        })
+        if store {
+            fc.transfer = Some(transfer);
+        }
+        Some(fc)
+    }
+
+    /// Eliminates mode `k` from its clamped row `top(k)` down to the face: fills `transfer`
+    /// (`top(k) - 1` entries, `M_j` at `j`) and returns the face compliance `S_0^-1`.
+    fn eliminate(&self, mode: usize, transfer: &mut [M2]) -> M2 {
+        let theta = 2.0 * std::f64::consts::PI * mode as f64 / self.nx as f64;
+        let e = C64::from_polar(1.0, theta);
+        let (g, bulk) = (self.shear[mode], self.bulk);
+        let diag = |j: usize| {
+            let mut d = self.rows[j].block(DIAG_BOTTOM, g, bulk, e);
+            if j > 0 {
+                let t = self.rows[j - 1].block(DIAG_TOP, g, bulk, e);
+                for p in 0..2 {
+                    for q in 0..2 {
+                        d[p][q] += t[p][q];
+                    }
+                }
+            }
+            d
+        };
+        let top = self.top[mode];
+        // node rows 0 .. top - 1 free, row top clamped; eliminate from the top
+        let mut s = diag(top - 1);
+        for j in (0..top - 1).rev() {
+            let si = inv2(&s);
+            let mut mj = mul2(&si, &self.rows[j].block(LOWER, g, bulk, e));
+            for row in mj.iter_mut() {
+                for v in row.iter_mut() {
+                    *v = -*v;
+                }
+            }
+            let add = mul2(&self.rows[j].block(UPPER, g, bulk, e), &mj);
+            transfer[j] = mj;
+            s = diag(j);
+            for p in 0..2 {
+                for q in 0..2 {
+                    s[p][q] += add[p][q];
+                }
+            }
+        }
+        inv2(&s)
     }
 
     /// Vertical face compliance of mode `k` (m per N/m).
@@ -256,6 +356,35 @@ impl FaceCompliance {
         self.multiply(f, |k| C64::new(self.c[k].re, 0.0))
     }
 
+    /// `(C F, S F)`: the vertical face displacements of `f` under the full response and under
+    /// its symmetric part, from one forward transform.
+    pub fn apply_both(&self, f: &[f64]) -> (Vec<f64>, Vec<f64>) {
+        let spec = self.spectrum(f);
+        let full = spec.iter().zip(&self.c).map(|(s, c)| s * c).collect();
+        let sym = spec.iter().zip(&self.c).map(|(s, c)| s * c.re).collect();
+        (self.inverse(full), self.inverse(sym))
+    }
+
+    /// The inverse of the symmetric part of the whole face's compliance (the circulant of
+    /// symbol `1 / Re c(k)`) applied to `f`: the preconditioner of the contact iterations.
+    pub fn apply_symmetric_inverse(&self, f: &[f64]) -> Vec<f64> {
+        self.multiply(f, |k| C64::new(1.0 / self.c[k].re, 0.0))
+    }
+
+    /// `max_k |Im c(k)| / Re c(k)` over the modes the face carries as travelling waves (the
+    /// Nyquist term of an even face is real, see [`FaceCompliance::inverse`]): the norm of the
+    /// skew part of the compliance in the metric of its symmetric part (0 for an elastic block).
+    pub fn skew_ratio(&self) -> f64 {
+        let modes = self.c.len();
+        let nyquist = self.nx.is_multiple_of(2).then_some(modes - 1);
+        self.c
+            .iter()
+            .enumerate()
+            .filter(|(k, _)| Some(*k) != nyquist)
+            .map(|(_, c)| (c.im / c.re).abs())
+            .fold(0.0, f64::max)
+    }
+
     /// Vertical face displacements (m) of horizontal bottom-node forces `fx` (N/m).
     pub fn apply_x(&self, fx: &[f64]) -> Vec<f64> {
         self.multiply(fx, |k| self.cyx[k])
@@ -270,10 +399,11 @@ impl FaceCompliance {
         self.inverse(spec)
     }
 
-    /// Slope `d u_y / d x` at the nodes of a face of length `length` (m) whose modal
-    /// displacements are `face` (row 0 of [`FaceCompliance::modal_rows`]), by spectral
-    /// differentiation (the Nyquist term has none: its derivative vanishes at the nodes).
-    pub(crate) fn face_slope(&self, face: &[[C64; 2]], length: f64) -> Vec<f64> {
+    /// Slope `d u_c / d x` (`c` = 0: `u_x`, 1: `u_y`) at the nodes of a face of length
+    /// `length` (m) whose modal displacements are `face` ([`FaceCompliance::face_modes`]), by
+    /// spectral differentiation (the Nyquist term has none: its derivative vanishes at the
+    /// nodes).
+    pub(crate) fn face_slope(&self, face: &[[C64; 2]], length: f64, c: usize) -> Vec<f64> {
         let modes = face.len();
         let spec = face
             .iter()
@@ -282,7 +412,7 @@ impl FaceCompliance {
                 if k == 0 || (self.nx.is_multiple_of(2) && k == modes - 1) {
                     C64::new(0.0, 0.0)
                 } else {
-                    u[1] * C64::new(0.0, 2.0 * std::f64::consts::PI * k as f64 / length)
+                    u[c] * C64::new(0.0, 2.0 * std::f64::consts::PI * k as f64 / length)
                 }
             })
             .collect();
@@ -292,38 +422,79 @@ impl FaceCompliance {
     /// Displacements `[u_x, u_y]` of every node row `j = 0 ..= ny` (top clamped: zeros), node
     /// `i` of row `j` at `j nx + i`, under the vertical bottom-node forces `f`.
     pub fn field(&self, f: &[f64]) -> Vec<[f64; 2]> {
-        self.field_of_rows(&self.modal_rows(f, None))
-    }
-
-    /// Modal displacements `U_j(k)` (`[u_x, u_y]`, unnormalised DFT of the node row) of the
-    /// node rows `j = 0 .. ny` (the clamped top row is zero), index `[j][k]`, under vertical
-    /// bottom-node forces `f` and optional horizontal ones `fx`.
-    pub(crate) fn modal_rows(&self, f: &[f64], fx: Option<&[f64]>) -> Vec<Vec<[C64; 2]>> {
-        let ny = self.ny;
         let fs = self.spectrum(f);
-        let fxs = fx.map(|fx| self.spectrum(fx));
-        let modes = fs.len();
-        let mut rows = vec![vec![[C64::new(0.0, 0.0); 2]; modes]; ny + 1];
-        for k in 0..modes {
-            let mut u = [self.face[k][0] * fs[k], self.face[k][1] * fs[k]];
-            if let Some(x) = &fxs {
-                u[0] += self.face_x[k][0] * x[k];
-                u[1] += self.face_x[k][1] * x[k];
-            }
-            rows[0][k] = u;
-            for j in 0..ny - 1 {
-                let m = &self.transfer[k * ny + j];
-                u = [
-                    m[0][0] * u[0] + m[0][1] * u[1],
-                    m[1][0] * u[0] + m[1][1] * u[1],
-                ];
-                rows[j + 1][k] = u;
-            }
-        }
-        rows
+        self.field_of_rows(&self.modal_rows(&fs, None, fs.len()))
     }
 
-    /// The displacements of [`FaceCompliance::field`] from modal node rows
+    /// Modal face displacements `U_0(k)` (`[u_x, u_y]`, unnormalised DFT of the bottom node
+    /// row) under the vertical force spectrum `fs` and the optional horizontal one `fxs`.
+    pub(crate) fn face_modes(&self, fs: &[C64], fxs: Option<&[C64]>) -> Vec<[C64; 2]> {
+        (0..fs.len())
+            .map(|k| {
+                let mut u = [self.face[k][0] * fs[k], self.face[k][1] * fs[k]];
+                if let Some(x) = fxs {
+                    u[0] += self.face_x[k][0] * x[k];
+                    u[1] += self.face_x[k][1] * x[k];
+                }
+                u
+            })
+            .collect()
+    }
+
+    /// Calls `visit(k, rows)` for every mode `k` with its modal node-row displacements
+    /// `rows[j] = U_j(k)`, `j = 0 ..= top(k)` (the last one zero: the mode's clamped row; every
+    /// row above carries none of the mode), under the force spectra `fs` and `fxs`. One mode's
+    /// rows at a time: `O(ny)` memory whatever the window.
+    pub(crate) fn for_each_mode(
+        &self,
+        fs: &[C64],
+        fxs: Option<&[C64]>,
+        mut visit: impl FnMut(usize, &[[C64; 2]]),
+    ) {
+        let face = self.face_modes(fs, fxs);
+        let zero = C64::new(0.0, 0.0);
+        let mut rows = vec![[zero; 2]; self.ny + 1];
+        let mut scratch = vec![ZERO2; self.ny];
+        for (k, u0) in face.iter().enumerate() {
+            let top = self.top[k];
+            let m: &[M2] = match &self.transfer {
+                Some(t) => &t[self.offsets[k]..self.offsets[k + 1]],
+                None => {
+                    self.eliminate(k, &mut scratch[..top - 1]);
+                    &scratch[..top - 1]
+                }
+            };
+            rows[0] = *u0;
+            for j in 0..top - 1 {
+                rows[j + 1] = apply2(&m[j], &rows[j]);
+            }
+            rows[top] = [zero; 2];
+            visit(k, &rows[..=top]);
+        }
+    }
+
+    /// Modal displacements `U_j(k)` of all node rows `j = 0 ..= ny` (the clamped top row and
+    /// every row past a mode's clamped row are zero), index `[j][k]`, of the first `modes`
+    /// modes, under the force spectra `fs` and `fxs`.
+    pub(crate) fn modal_rows(
+        &self,
+        fs: &[C64],
+        fxs: Option<&[C64]>,
+        modes: usize,
+    ) -> Vec<Vec<[C64; 2]>> {
+        let zero = C64::new(0.0, 0.0);
+        let mut out = vec![vec![[zero; 2]; modes]; self.ny + 1];
+        self.for_each_mode(fs, fxs, |k, rows| {
+            if k < modes {
+                for (j, u) in rows.iter().enumerate() {
+                    out[j][k] = *u;
+                }
+            }
+        });
+        out
+    }
+
+    /// The displacements of [`FaceCompliance::field`] from modal node rows of every mode
     /// ([`FaceCompliance::modal_rows`]).
     pub(crate) fn field_of_rows(&self, rows: &[Vec<[C64; 2]>]) -> Vec<[f64; 2]> {
         let (nx, ny) = (self.nx, self.ny);
@@ -337,5 +508,15 @@ impl FaceCompliance {
             }
         }
         out
+    }
+
+    /// Element rows.
+    pub fn rows(&self) -> usize {
+        self.ny
+    }
+
+    /// The clamped node row of mode `k`'s elimination.
+    pub fn mode_top(&self, k: usize) -> usize {
+        self.top[k]
     }
 }

@@ -35,6 +35,7 @@ pub mod problem;
 mod road;
 pub mod steady;
 pub mod steady_contact;
+mod steady_fields;
 mod transient;
 
 use std::sync::atomic::AtomicBool;

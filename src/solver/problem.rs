@@ -242,6 +242,9 @@ pub struct Stats {
     /// The periodic steady state of a small-strain sliding scene was solved directly
     /// (`solver::steady`): `steps` is 1, `newton_iterations` the contact iterations.
     pub steady_state: bool,
+    /// Outer steps of the steady contact's projection method, summed over its solves (0 where
+    /// the contact was solved by pivoting or Fourier division).
+    pub projection_steps: usize,
     /// Relative residual sequence (`|R|_inf / (p0 h)`) of each compression ramp step.
     pub compression_residuals: Vec<Vec<f64>>,
 }
@@ -329,19 +332,45 @@ pub enum SolverError {
     Cancelled,
 }
 
+/// Most unknowns of a time-stepped mesh (the full FE system is assembled and factorised).
+pub const MAX_UNKNOWNS: usize = 4_000_000;
+
+/// Most surface nodes of a face solver's mesh (condensed and steady solvers: only the face is
+/// solved, `O(N log N)` per contact iteration; see `super::steady_contact::MAX_NODES`).
+pub const MAX_FACE_NODES: usize = 1 << 20;
+
 /// The block mesh of `problem`: `nx = round(L / lambda_min * elements_per_wavelength)` (at
-/// least 4) equal columns, height `depth_factor * L`, graded rows; an error past 4 million
-/// unknowns.
-pub(crate) fn block_mesh(problem: &MicroProblem) -> Result<BlockMesh, SolverError> {
+/// least 4) equal columns, height `depth_factor * L`, graded rows; an error past
+/// [`MAX_UNKNOWNS`] unknowns (time-stepped) or [`MAX_FACE_NODES`] surface nodes (`face`: the
+/// condensed and steady solvers).
+pub(crate) fn block_mesh(problem: &MicroProblem, face: bool) -> Result<BlockMesh, SolverError> {
     let num = &problem.numerics;
     let l = problem.profile.len();
     let ne = num.elements_per_wavelength() as f64;
     let nx = ((l / problem.shortest_wavelength * ne).round() as usize).max(4);
+    let too_large = |what: String| {
+        SolverError::Invalid(format!(
+            "{what}: the window {l} m against the shortest wavelength {} m at {} elements per \
+             wavelength is too fine (shorten surface.window, add scales.cutoffs, lengthen \
+             scales.shortest_wavelength or relax numerics.tolerance)",
+            problem.shortest_wavelength,
+            num.elements_per_wavelength()
+        ))
+    };
+    if face && nx > MAX_FACE_NODES {
+        return Err(too_large(format!(
+            "{nx} surface nodes, more than the {MAX_FACE_NODES} the face solvers hold"
+        )));
+    }
+    if !face && 2 * nx > MAX_UNKNOWNS {
+        return Err(too_large(format!("{nx} surface nodes")));
+    }
     let mesh = BlockMesh::new(l, num.depth_factor() * l, nx, num.grading());
-    if mesh.unknowns() > 4_000_000 {
-        return Err(SolverError::Invalid(format!(
-            "mesh of {} x {} elements is too large (window {l} m against shortest wavelength {} m)",
-            mesh.nx, mesh.ny, problem.shortest_wavelength
+    if !face && mesh.unknowns() > MAX_UNKNOWNS {
+        return Err(too_large(format!(
+            "mesh of {} x {} elements, more than {MAX_UNKNOWNS} unknowns for the time-stepped \
+             solver",
+            mesh.nx, mesh.ny
         )));
     }
     Ok(mesh)
@@ -436,7 +465,7 @@ impl FaceSetup {
     pub fn new(problem: &MicroProblem) -> Result<FaceSetup, SolverError> {
         let start = std::time::Instant::now();
         problem.validate().map_err(SolverError::Invalid)?;
-        let mesh = block_mesh(problem)?;
+        let mesh = block_mesh(problem, true)?;
         let (nx, ny, l) = (mesh.nx, mesh.ny, mesh.length);
         let h = mesh.h();
         Ok(FaceSetup {

@@ -38,15 +38,18 @@ use std::sync::atomic::AtomicBool;
 use num_complex::Complex64 as C64;
 
 use super::contact::{contact_integral, contact_length};
-use super::element::Geo;
-use super::face_compliance::{ELEMENT_NODES, FaceCompliance};
+use super::face_compliance::FaceCompliance;
+use super::mesh::BlockMesh;
 use super::numerics::{ElasticSolver, Model, Numerics};
-use super::polonsky_keer::polonsky_keer;
 use super::problem::{
     DeformedMesh, FaceSetup, MicroProblem, MicroResult, Phase, Progress, Sample, SolverError,
     Stats, next_run, quantiles,
 };
 use super::steady_contact::{SteadyContact, steady_contact};
+use super::steady_fields::{
+    DRAW_COLUMNS, branch_powers, drawn_fields, modal_row_dissipation, mode_factors, row_geometry,
+    time_domain_dissipation,
+};
 
 /// Road positions per node spacing whose steady states are averaged: the discrete state
 /// depends on where the road's samples fall between the nodes, and its time mean over one
@@ -59,16 +62,44 @@ struct Offset {
     s: f64,
     y0: f64,
     mu: f64,
+    /// Work rate of the local law at the slip velocity over `F_z v` (0 without one).
     friction: f64,
-    energy: f64,
+    /// The modal bulk dissipation over `F_z v` (the energy balance of the modal equations).
+    modal_energy: f64,
     area: f64,
     fine: Option<f64>,
     local: Vec<f64>,
+    /// Modal dissipation density of each element row (W/m^3).
     density: Vec<f64>,
-    /// Modal node-row displacements (offset 0 only: the fields drawn).
+    /// The strain measure of each mode (see `modal_row_dissipation`).
+    strain: Vec<f64>,
+    /// Modal node-row displacements `[j][k]` of every mode (for the time-domain energy check
+    /// and, at offset 0, the fields drawn); empty past the check's budget, where offset 0
+    /// keeps the drawn modes only.
     rows: Vec<Vec<[C64; 2]>>,
     contact: SteadyContact,
 }
+
+/// Largest time-domain energy check: road offsets x element rows x branches x node columns
+/// (steps of 12 lanes each; about 2 s on one core). Past it (wide windows of
+/// broad compounds) `mu_energy` is the modal dissipation and the result says so.
+const TIME_DOMAIN_BUDGET: usize = 1 << 27;
+
+/// `|mu_energy / mu_hys - 1|` above which a steady result carries a warning: the branches'
+/// response to the steady state is not resolved along the rows (the gap falls with the square
+/// of the element size, `tests/solver_steady.rs`; 1e-4 at 64 elements per wavelength on a
+/// resolved contact).
+pub const ENERGY_GAP_WARNING: f64 = 0.01;
+
+/// Share of the modal dissipation below which a branch, or an element row, is left out of the
+/// time-domain check (its modal share is kept instead): branches far from the window's
+/// frequencies and the deep rows of the block cost as much as the others and carry nothing.
+/// What is checked independently is then at least `1 - 20 NEGLIGIBLE_SHARE` of the dissipation
+/// in the cases measured.
+const NEGLIGIBLE_SHARE: f64 = 1e-5;
+
+/// Largest modal field kept per road offset for the check: node rows x modes (32 bytes each).
+const MAX_KEPT_ROWS: usize = 1 << 22;
 
 /// Whether `problem` is solved here: small strain, `numerics.small_strain_solver` not
 /// `"full"`, and a block that dissipates (a branch with a modulus) or a local friction law.
@@ -87,148 +118,6 @@ pub fn applies(problem: &MicroProblem) -> bool {
 pub fn solves(n: &Numerics) -> bool {
     n.model == Model::SmallStrain && n.small_strain_solver() == ElasticSolver::Condensed
 }
-/// Displacement gradients `H[i][j]` at the four Gauss points of an element.
-type GaussGrads = [[[f64; 2]; 2]; 4];
-
-/// Real and imaginary parts of the Gauss-point displacement gradients of the element of row
-/// `j`, column 0, in mode `k` of the modal node rows `rows` (element `i` is this times
-/// `exp(i theta_k i)`).
-fn modal_grads(
-    geo: &Geo,
-    rows: &[Vec<[C64; 2]>],
-    nx: usize,
-    j: usize,
-    k: usize,
-) -> (GaussGrads, GaussGrads) {
-    let theta = 2.0 * std::f64::consts::PI * k as f64 / nx as f64;
-    let phase = [C64::new(1.0, 0.0), C64::from_polar(1.0, theta)];
-    let mut re = [0.0; 8];
-    let mut im = [0.0; 8];
-    for (a, (ra, ca)) in ELEMENT_NODES.iter().enumerate() {
-        for c in 0..2 {
-            let u = rows[j + ra][k][c] * phase[*ca];
-            re[2 * a + c] = u.re;
-            im[2 * a + c] = u.im;
-        }
-    }
-    (geo.grads(&re), geo.grads(&im))
-}
-
-/// Time-mean bulk dissipation (W/m^3) of each element row under the modal node-row
-/// displacements `rows` (see [`FaceCompliance::modal_rows`]): Parseval over the modes of the
-/// Maxwell overstresses at each Gauss point.
-fn row_dissipation(
-    mesh: &super::mesh::BlockMesh,
-    rows: &[Vec<[C64; 2]>],
-    branches: &[(f64, f64)],
-    omega: &dyn Fn(usize) -> f64,
-) -> Vec<f64> {
-    let (nx, ny) = (mesh.nx, mesh.ny);
-    let modes = rows[0].len();
-    let nyquist = nx.is_multiple_of(2).then_some(modes - 1);
-    let norm = 1.0 / (nx as f64 * nx as f64);
-    let mut out = Vec::with_capacity(ny);
-    for j in 0..ny {
-        let Some(geo) = Geo::new(&mesh.row_corners(j)) else {
-            out.push(0.0);
-            continue;
-        };
-        let mut power = 0.0;
-        for k in 1..modes {
-            let (hr, hi) = modal_grads(&geo, rows, nx, j, k);
-            let w_k = if Some(k) == nyquist { 1.0 } else { 2.0 };
-            let om = omega(k);
-            for g in 0..4 {
-                let h = |a: usize, b: usize| C64::new(hr[g][a][b], hi[g][a][b]);
-                let tr = h(0, 0) + h(1, 1);
-                let e = [
-                    h(0, 0) - tr / 3.0,
-                    h(1, 1) - tr / 3.0,
-                    -tr / 3.0,
-                    (h(0, 1) + h(1, 0)) * 0.5,
-                ];
-                let mut d = 0.0;
-                for (gi, tau) in branches {
-                    let iwt = C64::new(0.0, om * tau);
-                    let beta = iwt / (1.0 + iwt) * (2.0 * gi);
-                    let q = e.map(|e| beta * e);
-                    let n2 = if Some(k) == nyquist {
-                        q[0].re.powi(2) + q[1].re.powi(2) + q[2].re.powi(2) + 2.0 * q[3].re.powi(2)
-                    } else {
-                        q[0].norm_sqr() + q[1].norm_sqr() + q[2].norm_sqr() + 2.0 * q[3].norm_sqr()
-                    };
-                    d += n2 / (2.0 * gi * tau);
-                }
-                power += w_k * norm * d * geo.w[g];
-            }
-        }
-        out.push(power / geo.vol);
-    }
-    out
-}
-
-/// Instantaneous bulk dissipation density (W/m^3) of every element (index `j nx + i`) at the
-/// state of the modal node rows `rows`, from the strain at the element centre (the mean of the
-/// Gauss-point gradients): per branch the Maxwell overstress of every mode, back to the columns
-/// by an inverse FFT.
-fn element_dissipation_now(
-    comp: &FaceCompliance,
-    mesh: &super::mesh::BlockMesh,
-    rows: &[Vec<[C64; 2]>],
-    branches: &[(f64, f64)],
-    omega: &dyn Fn(usize) -> f64,
-) -> Vec<f64> {
-    let (nx, ny) = (mesh.nx, mesh.ny);
-    let mut out = vec![0.0; nx * ny];
-    if branches.is_empty() || rows.len() < ny + 1 {
-        return out;
-    }
-    let modes = rows[0].len();
-    for j in 0..ny {
-        let Some(geo) = Geo::new(&mesh.row_corners(j)) else {
-            continue;
-        };
-        // centre strain deviator (xx, yy, xy) of each mode
-        let e: Vec<[C64; 3]> = (0..modes)
-            .map(|k| {
-                let (hr, hi) = modal_grads(&geo, rows, nx, j, k);
-                let h = |a: usize, b: usize| {
-                    C64::new(
-                        hr.iter().map(|g| g[a][b]).sum::<f64>() / 4.0,
-                        hi.iter().map(|g| g[a][b]).sum::<f64>() / 4.0,
-                    )
-                };
-                let tr = h(0, 0) + h(1, 1);
-                [
-                    h(0, 0) - tr / 3.0,
-                    h(1, 1) - tr / 3.0,
-                    (h(0, 1) + h(1, 0)) * 0.5,
-                ]
-            })
-            .collect();
-        let row = &mut out[j * nx..(j + 1) * nx];
-        for (gi, tau) in branches {
-            let q: Vec<Vec<f64>> = (0..3)
-                .map(|c| {
-                    let spec = (0..modes)
-                        .map(|k| {
-                            let iwt = C64::new(0.0, omega(k) * tau);
-                            iwt / (1.0 + iwt) * (2.0 * gi) * e[k][c]
-                        })
-                        .collect();
-                    comp.inverse(spec)
-                })
-                .collect();
-            for (i, d) in row.iter_mut().enumerate() {
-                let (xx, yy, xy) = (q[0][i], q[1][i], q[2][i]);
-                let zz = -(xx + yy);
-                *d += (xx * xx + yy * yy + zz * zz + 2.0 * xy * xy) / (2.0 * gi * tau);
-            }
-        }
-    }
-    out
-}
-
 /// Runs a small-strain sliding problem ([`applies`]) for its periodic steady state; the result
 /// has the shape of the transient solver's, with a time series of the (constant) steady state
 /// over one period.
@@ -268,8 +157,21 @@ pub fn solve(
         .filter(|b| b.shear_modulus > 0.0)
         .map(|b| (b.shear_modulus, b.relaxation_time))
         .collect();
+    let geos = row_geometry(&mesh);
+    let modes = nx / 2 + 1;
+    let factors = mode_factors(modes, &branches, &omega);
+    let drawn_modes = modes.min(DRAW_COLUMNS / 2 + 1);
+    let cols = nx.min(DRAW_COLUMNS);
+    // the time-domain energy check, within its budget
+    let check = !branches.is_empty()
+        && OFFSETS * ny * branches.len() * nx <= TIME_DOMAIN_BUDGET
+        && (ny + 1) * modes <= MAX_KEPT_ROWS;
     let mut iterations = 0;
-    let mut set: Option<Vec<bool>> = None;
+    // the forces of the last solve start the next (road offset, friction round)
+    let mut set: Option<Vec<f64>> = None;
+    let mut projection_steps = 0;
+    let mut residual = 0.0f64;
+    let mut contact_warnings: Vec<String> = Vec::new();
     let mut points: Vec<Offset> = Vec::with_capacity(OFFSETS);
     let run = next_run();
     for o in 0..OFFSETS {
@@ -278,26 +180,14 @@ pub fn solve(
         let zs: Vec<f64> = xs.iter().map(|x| road.eval(x - s).0).collect();
         let y0 = zs.iter().copied().fold(f64::NEG_INFINITY, f64::max);
         let heights: Vec<f64> = zs.iter().map(|z| z - y0).collect();
-        let start = match set.take() {
-            Some(set) => set,
-            None => {
-                // the contact set of the symmetric part starts the pivoting
-                let symmetric = |f: &[f64]| comp.apply_symmetric(f);
-                let first = polonsky_keer(
-                    &symmetric,
-                    &heights,
-                    load,
-                    None,
-                    tol.min(1e-6),
-                    50 * nx.max(20),
-                    cancel,
-                )
-                .map_err(&not_converged)?;
-                iterations += first.iterations;
-                first.force.iter().map(|f| *f > 0.0).collect()
-            }
-        };
-        let mut current = start;
+        // the last offset's forces, moved with the road (the steady state travels with it)
+        // (linear interpolation: a patch grows by one node at most)
+        let mut current = set.take().map(|f| {
+            let w = 1.0 / OFFSETS as f64;
+            (0..nx)
+                .map(|i| (1.0 - w) * f[i] + w * f[(i + nx - 1) % nx])
+                .collect::<Vec<f64>>()
+        });
         let mut fx = vec![0.0; nx];
         let mut rounds = 0;
         let contact = loop {
@@ -308,10 +198,28 @@ pub fn solve(
             } else {
                 heights.clone()
             };
-            let c = steady_contact(&comp, &shifted, load, &current, tol, cancel)
+            let c = steady_contact(&comp, &shifted, load, current.as_deref(), tol, cancel)
                 .map_err(&not_converged)?;
             iterations += c.iterations;
-            current = c.force.iter().map(|f| *f > 0.0).collect();
+            projection_steps += c.projection_steps;
+            if std::env::var_os("RFX_TRACE").is_some() {
+                eprintln!(
+                    "steady: offset {o} round {rounds}: {:?}, {} iterations, {} steps, residual \
+                     {:.1e}, {} in contact",
+                    c.method,
+                    c.iterations,
+                    c.projection_steps,
+                    c.residuals.max(),
+                    c.force.iter().filter(|f| **f > 0.0).count()
+                );
+            }
+            residual = residual.max(c.residuals.max());
+            for w in &c.warnings {
+                if !contact_warnings.contains(w) {
+                    contact_warnings.push(w.clone());
+                }
+            }
+            current = Some(c.force.clone());
             let Some(law) = law else { break c };
             let next: Vec<f64> = c.force.iter().map(|f| law.mu(f / h).0 * f * phi).collect();
             let change = next
@@ -330,30 +238,43 @@ pub fn solve(
                 )));
             }
         };
-        set = Some(current);
-        let rows = comp.modal_rows(&contact.force, law.map(|_| &fx[..]));
+        set = current;
+        let fs = comp.spectrum(&contact.force);
+        let fxs = law.map(|_| comp.spectrum(&fx));
+        let face = comp.face_modes(&fs, fxs.as_deref());
         // the road's work rate over v: the contact forces on the face times its velocity,
         // with the steady state's own time derivative d/dt = -v d/dx
         let fx_road = -contact
             .force
             .iter()
-            .zip(comp.face_slope(&rows[0], l))
+            .zip(comp.face_slope(&face, l, 1))
             .map(|(f, d)| f * d)
             .sum::<f64>();
         let fx_law: f64 = fx.iter().sum();
+        // the law's work at the slip velocity v - du_x/dt = v (1 + du_x/dx)
+        let law_work: f64 = if law.is_some() {
+            fx.iter()
+                .zip(comp.face_slope(&face, l, 0))
+                .map(|(t, d)| t * (1.0 + d))
+                .sum()
+        } else {
+            0.0
+        };
         let active: Vec<bool> = contact.force.iter().map(|f| *f > 0.0).collect();
         let area = contact_length(&xs, l, &active, &contact.gap) / l;
         let local: Vec<f64> = contact.force.iter().map(|f| f / h).collect();
         let fine = law.map(|law| {
             contact_integral(&xs, l, &active, &contact.gap, &local, |p| law.area(p).0) / l
         });
-        let density = row_dissipation(&mesh, &rows, &branches, &omega);
-        let rows = if o == 0 { rows } else { Vec::new() };
-        let bulk: f64 = density
-            .iter()
-            .enumerate()
-            .map(|(j, d)| d * (mesh.ys[j + 1] - mesh.ys[j]) * l)
-            .sum();
+        let (density, strain) = modal_row_dissipation(&comp, &geos, &fs, fxs.as_deref(), &factors);
+        let rows = if check {
+            comp.modal_rows(&fs, fxs.as_deref(), fs.len())
+        } else if o == 0 {
+            comp.modal_rows(&fs, fxs.as_deref(), drawn_modes)
+        } else {
+            Vec::new()
+        };
+        let bulk: f64 = row_power(&mesh, &density);
         let mu = (fx_road + fx_law) / load;
         observer(&Progress {
             phase: Phase::Sliding,
@@ -371,12 +292,13 @@ pub fn solve(
             s,
             y0,
             mu,
-            friction: fx_law / load,
-            energy: bulk / (load * v),
+            friction: law_work / load,
+            modal_energy: bulk / (load * v),
             area,
             fine,
             local,
             density,
+            strain,
             rows,
             contact,
         });
@@ -384,32 +306,92 @@ pub fn solve(
     let mean = |f: &dyn Fn(&Offset) -> f64| points.iter().map(f).sum::<f64>() / OFFSETS as f64;
     let mu_hys = mean(&|p| p.mu);
     let mu_energy_friction = mean(&|p| p.friction);
-    let mu_energy = mean(&|p| p.energy) + mu_energy_friction;
+    let modal_density: Vec<f64> = (0..ny).map(|j| mean(&|p| p.density[j])).collect();
+    let mut notes: Vec<String> = Vec::new();
+    let (density, bulk_energy) = if check {
+        // the branches that carry the dissipation are checked in the time domain; those that
+        // carry less than `NEGLIGIBLE_BRANCH` of it keep their modal share
+        let strain: Vec<f64> = (0..modes).map(|k| mean(&|p| p.strain[k])).collect();
+        let powers = branch_powers(&strain, &branches, &omega);
+        let total: f64 = powers.iter().sum();
+        let (kept, rest): (Vec<_>, Vec<_>) = branches
+            .iter()
+            .zip(&powers)
+            .partition(|(_, p)| **p >= NEGLIGIBLE_SHARE * total);
+        let kept: Vec<(f64, f64)> = kept.into_iter().map(|(b, _)| *b).collect();
+        let rest: f64 = rest.into_iter().map(|(_, p)| p).sum();
+        let all: Vec<&[Vec<[C64; 2]>]> = points.iter().map(|p| &p.rows[..]).collect();
+        let t0 = std::time::Instant::now();
+        let row_total = row_power(&mesh, &modal_density);
+        let rows_checked: Vec<bool> = (0..ny)
+            .map(|j| {
+                modal_density[j] * (mesh.ys[j + 1] - mesh.ys[j]) * l >= NEGLIGIBLE_SHARE * row_total
+            })
+            .collect();
+        let mut d = time_domain_dissipation(&geos, &all, nx, h, v, &kept, &rows_checked);
+        // the rows left out keep their modal density (of the checked branches: the rest is
+        // added below for every row)
+        let kept_share = 1.0 - rest / total.max(f64::MIN_POSITIVE);
+        for j in 0..ny {
+            if !rows_checked[j] {
+                d[j] = modal_density[j] * kept_share;
+            }
+        }
+        if std::env::var_os("RFX_TRACE").is_some() {
+            eprintln!(
+                "steady: time-domain check {} of {} branches, {:.3} s; solve so far {:.3} s",
+                kept.len(),
+                branches.len(),
+                t0.elapsed().as_secs_f64(),
+                start.elapsed().as_secs_f64()
+            );
+        }
+        let e = (row_power(&mesh, &d) + rest) / (load * v);
+        (d, e)
+    } else {
+        if !branches.is_empty() {
+            notes.push(format!(
+                "energy check not computed: {nx} surface nodes x {ny} rows x {} branches is                  past its budget; mu_energy is the modal dissipation (the same quadratic form                  as the road's work)",
+                branches.len()
+            ));
+        }
+        (modal_density, mean(&|p| p.modal_energy))
+    };
+    let mu_energy = bulk_energy + mu_energy_friction;
     let area = mean(&|p| p.area);
     let fine = law.map(|_| mean(&|p| p.fine.unwrap_or(0.0)));
-    let density: Vec<f64> = (0..ny).map(|j| mean(&|p| p.density[j])).collect();
     let visited: Vec<f64> = points
         .iter()
         .flat_map(|p| p.local.iter().copied().filter(|p| *p > 0.0))
         .collect();
-    // the fields of the state at offset 0, the road in its place
+    // the fields of the state at offset 0, the road in its place (a wide face drawn from its
+    // low-pass on `cols` columns)
     let first = &points[0];
     let c = &first.contact;
-    let field = comp.field_of_rows(&first.rows);
-    let dissipation = (0..ny)
-        .flat_map(|j| std::iter::repeat_n(density[j], nx))
+    let keep: Vec<Vec<[C64; 2]>> = first
+        .rows
+        .iter()
+        .map(|r| r[..drawn_modes.min(r.len())].to_vec())
         .collect();
+    let (field, now) = drawn_fields(&geos, &keep, nx, cols, &branches, &omega);
+    let dissipation = (0..ny)
+        .flat_map(|j| std::iter::repeat_n(density[j], cols))
+        .collect();
+    let drawn = BlockMesh {
+        nx: cols,
+        ..mesh.clone()
+    };
     let deformed = DeformedMesh::build(
-        &mesh,
+        &drawn,
         first.y0,
         &road,
         0.0,
         |i, j| {
-            let u = field[j * nx + i % nx];
+            let u = field[j * cols + i % cols];
             [u[0], u[1] + c.approach]
         },
         dissipation,
-        element_dissipation_now(&comp, &mesh, &first.rows, &branches, &omega),
+        now,
     );
     // one node passage: the state repeats after every whole node spacing
     let mut timeseries: Vec<Sample> = points
@@ -436,8 +418,27 @@ pub fn solve(
         elements: mesh.elements(),
         condensed: true,
         steady_state: true,
+        projection_steps,
         ..Stats::default()
     };
+    let energy_gap = (mu_hys != 0.0).then(|| mu_energy / mu_hys - 1.0);
+    if let Some(gap) = energy_gap.filter(|g| check && g.abs() > ENERGY_GAP_WARNING) {
+        notes.push(format!(
+            "energy check: mu_energy differs from mu_hys by {:+.1} %: the rubber's response is \
+             not resolved along the window ({} surface elements per shortest wavelength; \
+             refine numerics.elements_per_wavelength or lower numerics.tolerance)",
+            100.0 * gap,
+            num.elements_per_wavelength()
+        ));
+    }
+    let mut diagnostics = crate::results::Diagnostics {
+        contact_residual: Some(residual),
+        energy_gap,
+        ..Default::default()
+    };
+    for w in contact_warnings.into_iter().chain(notes) {
+        diagnostics.warn(w);
+    }
     Ok(MicroResult {
         mu_hys,
         mu_energy,
@@ -454,6 +455,15 @@ pub fn solve(
         gap: c.gap.clone(),
         mesh: deformed,
         stats,
-        diagnostics: crate::results::Diagnostics::default(),
+        diagnostics,
     })
+}
+
+/// Power (W/m) of per-row dissipation densities over the whole window.
+fn row_power(mesh: &BlockMesh, density: &[f64]) -> f64 {
+    density
+        .iter()
+        .enumerate()
+        .map(|(j, d)| d * (mesh.ys[j + 1] - mesh.ys[j]) * mesh.length)
+        .sum()
 }

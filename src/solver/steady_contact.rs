@@ -1,17 +1,42 @@
 //! The steady contact on the face: the linear complementarity problem of steady sliding.
 //!
-//! Small-slope kinematics as in the condensed elastic solver: vertical
-//! nodal forces `F_i >= 0` at the reference positions, gap `g = w + C F + C_x T - h >= 0`,
-//! `g F = 0`, `sum F = p0 L`, with `C` the circulant vertical face response (no longer
-//! symmetric: the delay of the rubber shifts the pressure towards the asperities' flanks that
-//! meet it) and `T` the horizontal nodal forces of a local friction law. The linear
-//! complementarity problem has a positive definite symmetric part (`Re c(k) > 0`: the block
-//! stores and dissipates energy, it never gives any back) and is solved by block principal
-//! pivoting (Judice and Pires 1994, with Murty's single-pivot rule as the safeguard that makes
-//! it finite): each iteration solves the dense system of the current contact set by LU, then
-//! swaps the nodes that pull or penetrate. It starts from the contact set of the symmetric part
-//! (Polonsky-Keer conjugate gradient). A full contact is solved by Fourier division.
+//! Small-slope kinematics as in the condensed elastic solver: vertical nodal forces `F_i >= 0`
+//! at the reference positions, gap `g = w + C F + C_x T - h >= 0`, `g F = 0`, `sum F = p0 L`,
+//! with `C` the circulant vertical face response (no longer symmetric: the delay of the rubber
+//! shifts the pressure towards the asperities' flanks that meet it) and `T` the horizontal nodal
+//! forces of a local friction law (the caller folds `C_x T` into the heights). Equivalently
+//! the variational inequality: find `F` in `K = {F >= 0, sum F = load}` with
+//! `(C F - h) . (F' - F) >= 0` for all `F'` in `K` (`w` is the multiplier of the load).
 //!
+//! `C` is real circulant with the mode symbol `c(k)`; its symmetric part `S` has the symbol
+//! `Re c(k) > 0` (the block stores and dissipates energy, it never gives any back) and its
+//! skew part `N` the symbol `i Im c(k)`. The operator is therefore strongly monotone in the
+//! `S`-norm, with `S^-1/2 C S^-1/2 = I + S^-1/2 N S^-1/2`, a skew part of norm
+//! `t = max_k |Im c(k)| / Re c(k)` (the circulants commute).
+//!
+//! **Method: the projection method in the `S`-norm** (Cohen's auxiliary problem principle),
+//! matrix-free: `F_(m+1) = P_K^S(F_m - gamma S^-1 (C F_m - h))`, i.e. each step is the
+//! symmetric contact problem `min 1/2 F.S F - F.h'`, `h' = S F_m - gamma (C F_m - h)`, over
+//! `K`, solved by the Polonsky-Keer conjugate gradient ([`super::polonsky_keer`]) warm-started
+//! from `F_m`, every product by FFT (`O(N log N)`, no matrix of the contact set). The
+//! projection is nonexpansive in the `S`-norm, so the error contracts by
+//! `sqrt((1 - gamma)^2 + gamma^2 t^2)` per step; `gamma = 1 / (1 + t^2)` gives
+//! `t / sqrt(1 + t^2) < 1`: convergence is guaranteed for every compound, at a rate known in
+//! advance (0.37 per step at `t = 0.4`, 0.71 at `t = 1`). The iteration is accelerated by
+//! Anderson mixing of the last few steps, safeguarded: an accelerated iterate is kept only
+//! while the fixed-point residual keeps falling, otherwise the plain (guaranteed) step is taken
+//! from the best iterate; the plain steps alone reach the tolerance within the iterations the
+//! rate gives. Warm starts: the caller passes the last offset's or velocity's forces.
+//!
+//! **Small sets: block principal pivoting** (Judice and Pires 1994, with Murty's single-pivot
+//! rule as the safeguard that makes it finite), a dense LU of the contact set per iteration,
+//! where it is faster (contact sets up to [`MAX_DENSE`] nodes); a pivoting run that exceeds
+//! its iteration budget or fails its certificate hands over to the projection method, and the
+//! result says so in its warnings. A full contact is solved by Fourier division.
+//!
+//! **Certificate.** Every solution is checked against the nonsymmetric problem itself
+//! ([`ContactResiduals`]: penetration, tension, complementarity and load, each relative) and
+//! the residuals are kept in the result; a solution above [`CERTIFICATE`] is refused.
 
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -20,9 +45,54 @@ use faer::linalg::solvers::Solve;
 use num_complex::Complex64 as C64;
 
 use super::face_compliance::FaceCompliance;
+use super::polonsky_keer::polonsky_keer_preconditioned;
 
-/// Largest contact set solved by dense LU (about 10 s per factorisation on one core).
-const MAX_DENSE: usize = 6000;
+/// Largest contact set solved by block principal pivoting (dense LU of the set): above it the
+/// matrix-free projection method is faster (`examples/bench_steady_contact.rs`).
+pub const MAX_DENSE: usize = 600;
+
+/// Largest relative residual ([`ContactResiduals::max`]) a solution may have.
+pub const CERTIFICATE: f64 = 1e-9;
+
+/// Largest face accepted (surface nodes), the size the projection method was benchmarked to.
+pub const MAX_NODES: usize = super::problem::MAX_FACE_NODES;
+
+/// Past the direct solve, Anderson mixing of this many previous steps.
+const ANDERSON_DEPTH: usize = 5;
+
+/// Relative residuals of a contact solution of the nonsymmetric problem, with `H` the range of
+/// the heights and `n` the nodes: `penetration = max(-g_i)^+ / H`, `tension =
+/// max(-F_i)^+ / (load / n)`, `complementarity = sum F_i |g_i| / (load H)`, `load =
+/// |sum F - load| / load`.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct ContactResiduals {
+    pub penetration: f64,
+    pub tension: f64,
+    pub complementarity: f64,
+    pub load: f64,
+}
+
+impl ContactResiduals {
+    /// The largest of the four.
+    pub fn max(&self) -> f64 {
+        self.penetration
+            .max(self.tension)
+            .max(self.complementarity)
+            .max(self.load)
+    }
+}
+
+/// How a steady contact was solved.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ContactMethod {
+    /// Every node in contact, by Fourier division.
+    FullContact,
+    /// Block principal pivoting with dense LU of the contact set.
+    Pivoting,
+    /// The matrix-free projection method.
+    Projection,
+}
+
 /// The converged steady contact on the face.
 #[derive(Debug, Clone)]
 pub struct SteadyContact {
@@ -32,30 +102,171 @@ pub struct SteadyContact {
     pub gap: Vec<f64>,
     /// Plate displacement `w` (m).
     pub approach: f64,
-    /// Pivoting iterations (dense solves).
+    /// Iterations: dense solves (pivoting), or inner conjugate-gradient iterations (projection).
     pub iterations: usize,
+    /// Outer steps of the projection method (0 otherwise).
+    pub projection_steps: usize,
+    pub method: ContactMethod,
+    pub residuals: ContactResiduals,
+    /// What the solve had to do beyond its first method (a fallback), for the diagnostics.
+    pub warnings: Vec<String>,
 }
 
-/// Block principal pivoting for `F >= 0`, `sum F = load`, `g = w + C F - h >= 0`, `g F = 0`
-/// (`C` = `comp`'s vertical response, `h` = `heights`), from the contact set `start`. A node
-/// counts as penetrating below `-tol H` (`H` the height range), as pulling below
-/// `-1e-10 load / n`.
+/// Range of the heights (m), at least the smallest positive number.
+fn height_range(heights: &[f64]) -> f64 {
+    let hi = heights.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let lo = heights.iter().copied().fold(f64::INFINITY, f64::min);
+    (hi - lo).max(f64::MIN_POSITIVE)
+}
+
+/// Gaps, approach and residuals of the forces `f` (any sign) against `C` (`u = C f` given).
+/// The approach is the mean of `h - u` over the loaded nodes (the plate position that closes
+/// their gaps in the mean); with no loaded node, the one that closes the highest point.
+fn certify(u: &[f64], heights: &[f64], load: f64, f: &[f64]) -> (Vec<f64>, f64, ContactResiduals) {
+    let n = heights.len();
+    let (mut sum, mut count) = (0.0, 0usize);
+    for i in 0..n {
+        if f[i] > 0.0 {
+            sum += heights[i] - u[i];
+            count += 1;
+        }
+    }
+    let w = if count > 0 {
+        sum / count as f64
+    } else {
+        (0..n)
+            .map(|i| heights[i] - u[i])
+            .fold(f64::NEG_INFINITY, f64::max)
+    };
+    let gap: Vec<f64> = (0..n).map(|i| w + u[i] - heights[i]).collect();
+    let range = height_range(heights);
+    let total: f64 = f.iter().sum();
+    let res = ContactResiduals {
+        penetration: gap.iter().map(|g| (-g).max(0.0)).fold(0.0, f64::max) / range,
+        tension: f.iter().map(|v| (-v).max(0.0)).fold(0.0, f64::max) / (load / n as f64),
+        complementarity: f
+            .iter()
+            .zip(&gap)
+            .map(|(f, g)| f.abs() * g.abs())
+            .sum::<f64>()
+            / (load * range),
+        load: (total - load).abs() / load,
+    };
+    (gap, w, res)
+}
+
+/// The steady contact `F >= 0`, `sum F = load`, `g = w + C F - h >= 0`, `g F = 0` (`C` =
+/// `comp`'s vertical response, `h` = `heights`), started from the forces `start` (e.g. the
+/// last road offset's; `None`: the solution of the symmetric part). `tol` is the inner
+/// tolerance scale of the iterations; every returned solution is certified to
+/// [`CERTIFICATE`].
 pub fn steady_contact(
+    comp: &FaceCompliance,
+    heights: &[f64],
+    load: f64,
+    start: Option<&[f64]>,
+    tol: f64,
+    cancel: &AtomicBool,
+) -> Result<SteadyContact, String> {
+    let n = heights.len();
+    if n > MAX_NODES {
+        return Err(format!(
+            "{n} surface nodes: more than the {MAX_NODES} the steady contact solver was \
+             benchmarked for (shorten the window, add scales.cutoffs or lengthen \
+             scales.shortest_wavelength)"
+        ));
+    }
+    // every node in contact: one Fourier division, the solution when no force pulls
+    let (f, _) = full_contact(comp, heights, load);
+    if f.iter().all(|v| *v >= 0.0) {
+        let u = comp.apply(&f);
+        let (gap, w, residuals) = certify(&u, heights, load, &f);
+        if residuals.max() <= CERTIFICATE {
+            return Ok(SteadyContact {
+                force: f,
+                gap,
+                approach: w,
+                iterations: 1,
+                projection_steps: 0,
+                method: ContactMethod::FullContact,
+                residuals,
+                warnings: Vec::new(),
+            });
+        }
+    }
+    let mut warnings = Vec::new();
+    let set: Vec<bool> = match start {
+        Some(f) => f.iter().map(|v| *v > 0.0).collect(),
+        None => Vec::new(),
+    };
+    let m = set.iter().filter(|a| **a).count();
+    // the pivoting where the expected set is small (or unknown on a small face)
+    if (start.is_some() && m <= MAX_DENSE) || (start.is_none() && n <= MAX_DENSE) {
+        let first: Vec<bool> = if start.is_some() {
+            set.clone()
+        } else {
+            let s = symmetric_start(comp, heights, load, tol, cancel)?;
+            s.iter().map(|v| *v > 0.0).collect()
+        };
+        match pivoting(comp, heights, load, &first, tol, cancel) {
+            Ok(c) => return Ok(c),
+            Err(PivotFail::Cancelled) => return Err("cancelled".into()),
+            Err(PivotFail::Stalled(why)) => warnings.push(format!(
+                "steady contact: block principal pivoting stopped ({why}); solved by the \
+                 projection method instead"
+            )),
+        }
+    }
+    let mut c = projection(comp, heights, load, start, tol, cancel)?;
+    c.warnings.splice(0..0, warnings);
+    Ok(c)
+}
+
+/// The symmetric part's contact solution (Polonsky-Keer), the start of a cold solve.
+fn symmetric_start(
+    comp: &FaceCompliance,
+    heights: &[f64],
+    load: f64,
+    tol: f64,
+    cancel: &AtomicBool,
+) -> Result<Vec<f64>, String> {
+    let n = heights.len();
+    let symmetric = |f: &[f64]| comp.apply_symmetric(f);
+    let inverse = |f: &[f64]| comp.apply_symmetric_inverse(f);
+    Ok(polonsky_keer_preconditioned(
+        &symmetric,
+        &inverse,
+        heights,
+        load,
+        None,
+        tol.min(1e-6),
+        50 * n.max(20),
+        cancel,
+    )?
+    .force)
+}
+
+enum PivotFail {
+    Cancelled,
+    Stalled(String),
+}
+
+/// Block principal pivoting from the contact set `start` (see the module doc). A node counts
+/// as penetrating below `-tol H` (`H` the height range), as pulling below `-1e-10 load / n`.
+fn pivoting(
     comp: &FaceCompliance,
     heights: &[f64],
     load: f64,
     start: &[bool],
     tol: f64,
     cancel: &AtomicBool,
-) -> Result<SteadyContact, String> {
+) -> Result<SteadyContact, PivotFail> {
     let n = heights.len();
     let mut e0 = vec![0.0; n];
     e0[0] = 1.0;
     // circulant: (C f)_i = sum_j col[(i - j) mod n] f_j
     let col = comp.apply(&e0);
-    let range = heights.iter().copied().fold(f64::NEG_INFINITY, f64::max)
-        - heights.iter().copied().fold(f64::INFINITY, f64::min);
-    let gap_tol = tol * range.max(f64::MIN_POSITIVE);
+    let gap_tol = tol * height_range(heights);
     let force_tol = 1e-10 * load / n as f64;
     let mut active = start.to_vec();
     if !active.iter().any(|a| *a) {
@@ -69,19 +280,17 @@ pub fn steady_contact(
     let max_iterations = 3 * n + 50;
     for it in 1..=max_iterations {
         if cancel.load(Ordering::Relaxed) {
-            return Err("cancelled".into());
+            return Err(PivotFail::Cancelled);
         }
         let idx: Vec<usize> = (0..n).filter(|i| active[*i]).collect();
         let m = idx.len();
-        let (f, w) = if m == n {
-            full_contact(comp, heights, load)
+        let (f, full) = if m == n {
+            (full_contact(comp, heights, load).0, true)
         } else {
-            if m > MAX_DENSE {
-                return Err(format!(
-                    "{m} contact nodes: more than the {MAX_DENSE} the steady solver's dense \
-                     contact solve accepts (use a shorter window, or numerics.small_strain_solver \
-                     = \"full\")"
-                ));
+            if m > 2 * MAX_DENSE {
+                return Err(PivotFail::Stalled(format!(
+                    "a trial contact set of {m} nodes"
+                )));
             }
             let a = Mat::<f64>::from_fn(m + 1, m + 1, |r, c| match (r < m, c < m) {
                 (true, true) => col[(idx[r] + n - idx[c]) % n],
@@ -95,13 +304,15 @@ pub fn steady_contact(
             for (r, i) in idx.iter().enumerate() {
                 f[*i] = b[(r, 0)];
             }
-            (f, b[(m, 0)])
+            (f, false)
         };
-        if !(w.is_finite() && f.iter().all(|v| v.is_finite())) {
-            return Err(format!("contact iteration {it}: singular contact system"));
+        if !f.iter().all(|v| v.is_finite()) {
+            return Err(PivotFail::Stalled(format!(
+                "iteration {it}: singular contact system"
+            )));
         }
         let u = comp.apply(&f);
-        let gap: Vec<f64> = (0..n).map(|i| w + u[i] - heights[i]).collect();
+        let (gap, w, _) = certify(&u, heights, load, &f);
         let bad: Vec<usize> = (0..n)
             .filter(|&i| {
                 if active[i] {
@@ -112,12 +323,29 @@ pub fn steady_contact(
             })
             .collect();
         if bad.is_empty() {
-            let force = f.iter().map(|v| v.max(0.0)).collect();
+            let force: Vec<f64> = f.iter().map(|v| v.max(0.0)).collect();
+            let u = comp.apply(&force);
+            let (gap, w2, residuals) = certify(&u, heights, load, &force);
+            let _ = w;
+            if residuals.max() > CERTIFICATE {
+                return Err(PivotFail::Stalled(format!(
+                    "its contact set solves to a residual of {:.1e}",
+                    residuals.max()
+                )));
+            }
             return Ok(SteadyContact {
                 force,
                 gap,
-                approach: w,
+                approach: w2,
                 iterations: it,
+                projection_steps: 0,
+                method: if full {
+                    ContactMethod::FullContact
+                } else {
+                    ContactMethod::Pivoting
+                },
+                residuals,
+                warnings: Vec::new(),
             });
         }
         if bad.len() < best || tries > 0 {
@@ -134,8 +362,178 @@ pub fn steady_contact(
             active[*i] = !active[*i];
         }
     }
+    Err(PivotFail::Stalled(format!(
+        "{max_iterations} iterations without a consistent contact set"
+    )))
+}
+
+/// Nonnegative forces of total `load`: negatives dropped, the rest rescaled.
+fn feasible(f: &mut [f64], load: f64) {
+    f.iter_mut().for_each(|v| *v = v.max(0.0));
+    let s: f64 = f.iter().sum();
+    if s > 0.0 && s.is_finite() {
+        f.iter_mut().for_each(|v| *v *= load / s);
+    } else {
+        let n = f.len() as f64;
+        f.iter_mut().for_each(|v| *v = load / n);
+    }
+}
+
+/// Anderson mixing (type II) of the last iterates `xs` and their maps `gs` (`g = T(x)`):
+/// the affine combination of the maps whose residual combination `g - x` is least in the
+/// 2-norm (least squares on the differences, normal equations with a small Tikhonov term).
+fn anderson(xs: &[Vec<f64>], gs: &[Vec<f64>]) -> Option<Vec<f64>> {
+    let m = xs.len();
+    if m < 2 {
+        return None;
+    }
+    let n = xs[0].len();
+    let r: Vec<Vec<f64>> = (0..m)
+        .map(|k| (0..n).map(|i| gs[k][i] - xs[k][i]).collect())
+        .collect();
+    // differences against the newest
+    let last = m - 1;
+    let dr: Vec<Vec<f64>> = (0..last)
+        .map(|k| (0..n).map(|i| r[k][i] - r[last][i]).collect())
+        .collect();
+    let p = last;
+    let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
+    let mut a = Mat::<f64>::from_fn(p, p, |i, j| dot(&dr[i], &dr[j]));
+    let scale = (0..p).map(|i| a[(i, i)]).fold(0.0, f64::max);
+    if !(scale > 0.0 && scale.is_finite()) {
+        return None;
+    }
+    for i in 0..p {
+        a[(i, i)] += 1e-10 * scale;
+    }
+    let mut b = Mat::<f64>::from_fn(p, 1, |i, _| -dot(&dr[i], &r[last]));
+    a.partial_piv_lu().solve_in_place(&mut b);
+    let alpha: Vec<f64> = (0..p).map(|i| b[(i, 0)]).collect();
+    if !alpha.iter().all(|v| v.is_finite()) {
+        return None;
+    }
+    let mut out = gs[last].clone();
+    for (k, al) in alpha.iter().enumerate() {
+        for i in 0..n {
+            out[i] += al * (gs[k][i] - gs[last][i]);
+        }
+    }
+    Some(out)
+}
+
+/// The matrix-free projection method (see the module doc), from `start` or the symmetric
+/// part's solution.
+fn projection(
+    comp: &FaceCompliance,
+    heights: &[f64],
+    load: f64,
+    start: Option<&[f64]>,
+    tol: f64,
+    cancel: &AtomicBool,
+) -> Result<SteadyContact, String> {
+    let n = heights.len();
+    let t = comp.skew_ratio();
+    let gamma = 1.0 / (1.0 + t * t);
+    let rate = t / (1.0 + t * t).sqrt();
+    let mut inner = 0usize;
+    let mut x: Vec<f64> = match start {
+        Some(s) => s.to_vec(),
+        None => symmetric_start(comp, heights, load, tol, cancel)?,
+    };
+    feasible(&mut x, load);
+    // the plain steps reach a change of 1e-14 from the worst start (change <= 2) within
+    // `log(1e-14 / 2) / log(rate)` steps; twice that, plus room for the inner tolerance
+    let plain = if rate > 0.0 {
+        ((1e-14f64 / 2.0).ln() / rate.ln()).ceil() as usize
+    } else {
+        1
+    };
+    let max_steps = 2 * plain + 50;
+    let symmetric = |f: &[f64]| comp.apply_symmetric(f);
+    let inverse = |f: &[f64]| comp.apply_symmetric_inverse(f);
+    let max_inner = 50 * n.max(20);
+    // the map T(x) = P_K^S(x - gamma S^-1 (C x - h)) and its residual |T(x) - x|_1 / load
+    let map = |x: &[f64], inner_tol: f64, inner: &mut usize| -> Result<Vec<f64>, String> {
+        let (u, us) = comp.apply_both(x);
+        let hp: Vec<f64> = (0..n)
+            .map(|i| us[i] - gamma * (u[i] - heights[i]))
+            .collect();
+        let c = polonsky_keer_preconditioned(
+            &symmetric,
+            &inverse,
+            &hp,
+            load,
+            Some(x),
+            inner_tol,
+            max_inner,
+            cancel,
+        )
+        .map_err(|e| format!("projection step: {e}"))?;
+        *inner += c.iterations;
+        Ok(c.force)
+    };
+    let change_of =
+        |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(p, q)| (p - q).abs()).sum::<f64>() / load;
+    let mut xs: Vec<Vec<f64>> = Vec::new();
+    let mut gs: Vec<Vec<f64>> = Vec::new();
+    let mut best: (f64, Vec<f64>) = (f64::INFINITY, x.clone());
+    let mut change = 1.0f64;
+    let mut accelerate = true;
+    let mut steps = 0;
+    let mut last_certificate = f64::INFINITY;
+    while steps < max_steps {
+        if cancel.load(Ordering::Relaxed) {
+            return Err("cancelled".into());
+        }
+        steps += 1;
+        let inner_tol = (0.01 * change).clamp(gamma * 1e-13, tol.clamp(1e-10, 1e-6));
+        let g = map(&x, inner_tol, &mut inner)?;
+        let r = change_of(&g, &x);
+        if r < best.0 {
+            best = (r, g.clone());
+        } else if accelerate && !xs.is_empty() {
+            // the accelerated iterate did not lower the residual: plain steps from the best
+            accelerate = false;
+            xs.clear();
+            gs.clear();
+            x = best.1.clone();
+            continue;
+        }
+        change = r;
+        if change <= 1e-12 {
+            let u = comp.apply(&g);
+            let (gap, w, residuals) = certify(&u, heights, load, &g);
+            last_certificate = residuals.max();
+            if last_certificate <= CERTIFICATE {
+                return Ok(SteadyContact {
+                    force: g,
+                    gap,
+                    approach: w,
+                    iterations: inner,
+                    projection_steps: steps,
+                    method: ContactMethod::Projection,
+                    residuals,
+                    warnings: Vec::new(),
+                });
+            }
+        }
+        xs.push(x.clone());
+        gs.push(g.clone());
+        if xs.len() > ANDERSON_DEPTH + 1 {
+            xs.remove(0);
+            gs.remove(0);
+        }
+        x = match accelerate.then(|| anderson(&xs, &gs)).flatten() {
+            Some(mut a) => {
+                feasible(&mut a, load);
+                a
+            }
+            None => g,
+        };
+    }
     Err(format!(
-        "{max_iterations} pivoting iterations without a consistent contact set"
+        "projection method: {steps} steps (contraction {rate:.3} per step, skew ratio \
+         {t:.3}), last change {change:.2e}, certificate {last_certificate:.2e}"
     ))
 }
 

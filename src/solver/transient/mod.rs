@@ -188,7 +188,7 @@ impl<'a> Solver<'a> {
             .filter(|b| b.shear_modulus > 0.0)
             .map(|b| b.relaxation_time)
             .fold(0.0, f64::max);
-        let mesh = block_mesh(problem)?;
+        let mesh = block_mesh(problem, false)?;
         let (l, nx) = (mesh.length, mesh.nx);
         let material = if num.lump_spectrum() {
             let v = problem.velocity;

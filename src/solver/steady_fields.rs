@@ -1,0 +1,473 @@
+//! Fields of the steady state ([`super::steady`]): the bulk dissipation, twice and
+//! independently, and the fields drawn.
+//!
+//! **Modal dissipation.** Per Fourier mode `k` of the node rows every Maxwell branch answers
+//! the deviatoric strain `e` of a Gauss point with the overstress
+//! `q_i = 2 G_i (i omega tau_i / (1 + i omega tau_i)) e`, `omega = -q_k v`; its period mean
+//! (Parseval) is `d(omega) |e|^2` with `d = sum_i |q_i / e|^2 / (2 G_i tau_i)` and
+//! `|e|^2 = e_xx^2 + e_yy^2 + e_zz^2 + 2 e_xy^2`. Summed over the Gauss points and modes it is
+//! the same quadratic form in the face forces as the road's work (the discrete energy balance of
+//! the modal equations), so it checks the condensation and the recovery of the fields, not the
+//! resolution. The Nyquist term of an even face is excluded on both sides: it cannot travel (its
+//! nodal values do not move with the road), the contact carries it with the real part of its
+//! compliance, and the road does no work on it.
+//!
+//! **Time-domain dissipation** ([`time_domain_dissipation`]), the energy check reported as
+//! `mu_energy`. The steady state is a wave travelling with the road, so the strain history of a
+//! Gauss point is its row read backwards: at time `(m + o / R) h / v` the state is road offset
+//! `o` (of `R` per node spacing) shifted by `m` columns. That history, from the real-space
+//! strain at the Gauss points (inverse transforms of the modal fields), is run through the
+//! Maxwell branches as the time-stepped solver does it (exponential integrator for a strain
+//! linear within each step, `R` steps per node passage, the periodic solution of the
+//! recursion), and the dissipation of each step is integrated exactly. This is a different
+//! discretisation of time (the transient solver's, at `R` steps per element) evaluated on the
+//! fields at the Gauss points, not the modal quadratic form: its gap to the road's work,
+//! `mu_energy / mu_hys - 1`, is zero only when the branches' response to the steady state is
+//! resolved along the row (it falls like the square of the element size, see
+//! `tests/solver_steady.rs`) and the modal solution really is a travelling wave of the
+//! time-domain Maxwell law (a wrong direction of travel or a wrong complex modulus shows as a
+//! gap of order one).
+
+use num_complex::Complex64 as C64;
+use realfft::RealFftPlanner;
+
+use super::element::Geo;
+use super::face_compliance::{ELEMENT_NODES, FaceCompliance};
+use super::mesh::BlockMesh;
+
+/// Displacement gradients `H[i][j]` at the four Gauss points of an element.
+type GaussGrads = [[[f64; 2]; 2]; 4];
+
+/// Real and imaginary parts of the Gauss-point displacement gradients of the element in column
+/// 0 between the modal node rows `lower` and `upper` of mode `k` (element `i` is this times
+/// `exp(i theta_k i)`).
+fn modal_grads(
+    geo: &Geo,
+    lower: &[C64; 2],
+    upper: &[C64; 2],
+    nx: usize,
+    k: usize,
+) -> (GaussGrads, GaussGrads) {
+    let theta = 2.0 * std::f64::consts::PI * k as f64 / nx as f64;
+    let phase = [C64::new(1.0, 0.0), C64::from_polar(1.0, theta)];
+    let mut re = [0.0; 8];
+    let mut im = [0.0; 8];
+    for (a, (ra, ca)) in ELEMENT_NODES.iter().enumerate() {
+        let u = if *ra == 0 { lower } else { upper };
+        for c in 0..2 {
+            let v = u[c] * phase[*ca];
+            re[2 * a + c] = v.re;
+            im[2 * a + c] = v.im;
+        }
+    }
+    (geo.grads(&re), geo.grads(&im))
+}
+
+/// The deviatoric strain `[xx, yy, zz, xy]` of a displacement gradient (plane strain).
+fn deviator(h: [[C64; 2]; 2]) -> [C64; 4] {
+    let tr = h[0][0] + h[1][1];
+    [
+        h[0][0] - tr / 3.0,
+        h[1][1] - tr / 3.0,
+        -tr / 3.0,
+        (h[0][1] + h[1][0]) * 0.5,
+    ]
+}
+
+/// Modal deviatoric strain `[xx, yy, zz, xy]` at the four Gauss points of the element between
+/// node rows `lower` and `upper` of mode `k`.
+fn modal_strain(
+    geo: &Geo,
+    lower: &[C64; 2],
+    upper: &[C64; 2],
+    nx: usize,
+    k: usize,
+) -> [[C64; 4]; 4] {
+    let (hr, hi) = modal_grads(geo, lower, upper, nx, k);
+    std::array::from_fn(|g| {
+        deviator(std::array::from_fn(|a| {
+            std::array::from_fn(|b| C64::new(hr[g][a][b], hi[g][a][b]))
+        }))
+    })
+}
+
+/// `|e|^2 = e_xx^2 + e_yy^2 + e_zz^2 + 2 e_xy^2` of a modal deviator.
+fn norm2(e: &[C64; 4]) -> f64 {
+    e[0].norm_sqr() + e[1].norm_sqr() + e[2].norm_sqr() + 2.0 * e[3].norm_sqr()
+}
+
+/// The element geometry of every row (`None` for a degenerate row).
+pub(crate) fn row_geometry(mesh: &BlockMesh) -> Vec<Option<Geo>> {
+    (0..mesh.ny)
+        .map(|j| Geo::new(&mesh.row_corners(j)))
+        .collect()
+}
+
+/// Period-mean dissipation factor of each mode, `d(omega_k) = sum_i |beta_i|^2 / (2 G_i
+/// tau_i)` with `beta_i = 2 G_i i omega tau_i / (1 + i omega tau_i)` (W/m^3 per unit `|e|^2`).
+pub(crate) fn mode_factors(
+    modes: usize,
+    branches: &[(f64, f64)],
+    omega: &dyn Fn(usize) -> f64,
+) -> Vec<f64> {
+    (0..modes)
+        .map(|k| {
+            let om = omega(k);
+            branches
+                .iter()
+                .map(|(g, tau)| {
+                    let iwt = C64::new(0.0, om * tau);
+                    (iwt / (1.0 + iwt) * (2.0 * g)).norm_sqr() / (2.0 * g * tau)
+                })
+                .sum()
+        })
+        .collect()
+}
+
+/// Period-mean modal dissipation density (W/m^3) of each element row under the force spectra
+/// `fs` (vertical) and `fxs` (horizontal): Parseval over the modes (`k = 0` has no frequency,
+/// the Nyquist term is excluded, see the module doc), streaming one mode at a time. Also the
+/// strain measure of each mode over the block, `sum_rows sum_Gauss |e|^2 w` with the Parseval
+/// weight (m^2; times `d(omega_k)` it is the mode's dissipation per unit thickness), from which
+/// each branch's share follows ([`branch_powers`]).
+pub(crate) fn modal_row_dissipation(
+    comp: &FaceCompliance,
+    geos: &[Option<Geo>],
+    fs: &[C64],
+    fxs: Option<&[C64]>,
+    factors: &[f64],
+) -> (Vec<f64>, Vec<f64>) {
+    let nx = comp.nodes();
+    let modes = fs.len();
+    let nyquist = nx.is_multiple_of(2).then_some(modes - 1);
+    let norm = 2.0 / (nx as f64 * nx as f64);
+    let mut power = vec![0.0; geos.len()];
+    let mut strain = vec![0.0; modes];
+    comp.for_each_mode(fs, fxs, |k, rows| {
+        if k == 0 || Some(k) == nyquist {
+            return;
+        }
+        for (j, geo) in geos.iter().enumerate().take(rows.len() - 1) {
+            let Some(geo) = geo else { continue };
+            let e = modal_strain(geo, &rows[j], &rows[j + 1], nx, k);
+            let s: f64 = (0..4).map(|g| norm2(&e[g]) * geo.w[g]).sum::<f64>() * norm * nx as f64;
+            strain[k] += s;
+            power[j] += factors[k] * s / nx as f64;
+        }
+    });
+    let density = power
+        .iter()
+        .zip(geos)
+        .map(|(p, g)| g.as_ref().map_or(0.0, |g| p / g.vol))
+        .collect();
+    (density, strain)
+}
+
+/// The modal dissipation (W/m) of each branch `(G, tau)` from the strain measure of each mode
+/// ([`modal_row_dissipation`]).
+pub(crate) fn branch_powers(
+    strain: &[f64],
+    branches: &[(f64, f64)],
+    omega: &dyn Fn(usize) -> f64,
+) -> Vec<f64> {
+    branches
+        .iter()
+        .map(|(g, tau)| {
+            strain
+                .iter()
+                .enumerate()
+                .map(|(k, s)| {
+                    let iwt = C64::new(0.0, omega(k) * tau);
+                    s * (iwt / (1.0 + iwt) * (2.0 * g)).norm_sqr() / (2.0 * g * tau)
+                })
+                .sum()
+        })
+        .collect()
+}
+
+/// `x - 2 (1 - e^-x) + (1 - e^-2x) / 2` without cancellation (`tau` times it is
+/// `int_0^dt (1 - e^-s/tau)^2 ds`, `x = dt / tau`).
+fn f3(x: f64) -> f64 {
+    if x < 1e-3 {
+        x * x * x * (1.0 / 3.0 + x * (-0.25 + x * (7.0 / 60.0 - x / 24.0)))
+    } else {
+        x + 2.0 * (-x).exp_m1() - 0.5 * (-2.0 * x).exp_m1()
+    }
+}
+
+/// `(1 - e^-x) - (1 - e^-2x) / 2` without cancellation (`tau` times it is
+/// `int_0^dt e^-s/tau (1 - e^-s/tau) ds`).
+fn f2(x: f64) -> f64 {
+    if x < 1e-3 {
+        x * x * (0.5 + x * (-0.5 + x * (7.0 / 24.0 - x / 8.0)))
+    } else {
+        -(-x).exp_m1() + 0.5 * (-2.0 * x).exp_m1()
+    }
+}
+
+/// Lanes of the time-domain check: the deviator components `xx`, `yy`, `xy` at the four Gauss
+/// points (`zz = -(xx + yy)` follows by linearity).
+const LANES: usize = 12;
+
+/// Mean dissipation rate of one Maxwell branch `(G, tau)` driven by the periodic strain
+/// histories whose increments over each step are `de[m][lane]` (step `dt`, the strain linear
+/// within each step), summed over the lanes with
+/// their Gauss weights `w[lane / 3]` and the deviator's component weights (`xx`, `yy`, and `zz =
+/// -(xx + yy)` once each, `xy` twice): the periodic solution of `dq/dt + q/tau = 2 G de/dt` by
+/// the exponential recursion, `int q:q dt / (2 G tau)` integrated exactly over each step
+/// (W/m^3 times the weights' m^2).
+fn branch_dissipation(de: &[[f64; LANES]], w: &[f64; 4], g: f64, tau: f64, dt: f64) -> f64 {
+    let n = de.len();
+    let x = dt / tau;
+    let a = (-x).exp();
+    // q(end) = a q0 + 2 G de (1 - a) / x
+    let gain = 2.0 * g * (-(-x).exp_m1()) / x;
+    let mut q = [0.0; LANES];
+    for d in de {
+        for l in 0..LANES {
+            q[l] = a * q[l] + gain * d[l];
+        }
+    }
+    // periodic: q0 = a^n q0 + Y  ->  q0 = Y / (1 - a^n)
+    let one_minus = -(-(n as f64) * x).exp_m1();
+    for v in q.iter_mut() {
+        *v = if one_minus > 0.0 { *v / one_minus } else { 0.0 };
+    }
+    let i2 = 0.5 * (-(-2.0 * x).exp_m1());
+    let (c2, c3) = (f2(x), f3(x));
+    // the forced part's amplitude per unit de: B = 2 G tau de / dt = 2 G de / x
+    let bf = 2.0 * g / x;
+    let (k1, k2, k3) = (i2, 2.0 * bf * c2, bf * bf * c3);
+    let mut acc = [0.0; LANES];
+    let mut zz = [0.0; 4];
+    for d in de {
+        for l in 0..LANES {
+            acc[l] += q[l] * (q[l] * k1 + d[l] * k2) + d[l] * d[l] * k3;
+        }
+        for (gp, z) in zz.iter_mut().enumerate() {
+            let qz = q[3 * gp] + q[3 * gp + 1];
+            let dz = d[3 * gp] + d[3 * gp + 1];
+            *z += qz * (qz * k1 + dz * k2) + dz * dz * k3;
+        }
+        for l in 0..LANES {
+            q[l] = a * q[l] + gain * d[l];
+        }
+    }
+    let mut total = 0.0;
+    for gp in 0..4 {
+        total += w[gp] * (acc[3 * gp] + acc[3 * gp + 1] + 2.0 * acc[3 * gp + 2] + zz[gp]);
+    }
+    total / (2.0 * g) / (n as f64 * dt)
+}
+
+/// Time-domain dissipation density (W/m^3) of each element row flagged in `rows_checked` (0
+/// for the others; see the module doc) from the modal node rows of every road offset,
+/// `offsets[o][j][k]` (all modes), with `offsets.len()` road offsets per node spacing `h`, the
+/// branches `(G_i, tau_i)` and the sliding velocity `v`.
+pub(crate) fn time_domain_dissipation(
+    geos: &[Option<Geo>],
+    offsets: &[&[Vec<[C64; 2]>]],
+    nx: usize,
+    h: f64,
+    v: f64,
+    branches: &[(f64, f64)],
+    rows_checked: &[bool],
+) -> Vec<f64> {
+    let r = offsets.len();
+    let modes = offsets[0][0].len();
+    let dt = h / (r as f64 * v);
+    let mut planner = RealFftPlanner::<f64>::new();
+    let c2r = planner.plan_fft_inverse(nx);
+    let mut spec = c2r.make_input_vec();
+    let mut out = c2r.make_output_vec();
+    let nyquist = nx.is_multiple_of(2).then_some(modes - 1);
+    let mut series = vec![[0.0; LANES]; r * nx];
+    let mut density = Vec::with_capacity(geos.len());
+    for (j, geo) in geos.iter().enumerate() {
+        let Some(geo) = geo.as_ref().filter(|_| rows_checked[j]) else {
+            density.push(0.0);
+            continue;
+        };
+        for (o, rows) in offsets.iter().enumerate() {
+            let modal: Vec<[[C64; 4]; 4]> = (0..modes)
+                .map(|k| modal_strain(geo, &rows[j][k], &rows[j + 1][k], nx, k))
+                .collect();
+            for g in 0..4 {
+                for (lane_c, c) in [0usize, 1, 3].iter().enumerate() {
+                    for (s, m) in spec.iter_mut().zip(&modal) {
+                        *s = m[g][*c];
+                    }
+                    spec[0].im = 0.0;
+                    if let Some(ny) = nyquist {
+                        spec[ny].im = 0.0;
+                    }
+                    // lengths match by construction
+                    let _ = c2r.process(&mut spec, &mut out);
+                    // the history of the Gauss point in column 0: offset o of column -m
+                    let lane = 3 * g + lane_c;
+                    for m in 0..nx {
+                        series[m * r + o][lane] = out[(nx - m) % nx] / nx as f64;
+                    }
+                }
+            }
+        }
+        let n = series.len();
+        let de: Vec<[f64; LANES]> = (0..n)
+            .map(|m| std::array::from_fn(|l| series[(m + 1) % n][l] - series[m][l]))
+            .collect();
+        let power: f64 = branches
+            .iter()
+            .map(|(gi, tau)| branch_dissipation(&de, &geo.w, *gi, *tau, dt))
+            .sum();
+        density.push(power / geo.vol);
+    }
+    density
+}
+
+/// Most node columns of the drawn block: a wider face is drawn from the first
+/// `DRAW_COLUMNS / 2` modes of its solution on `DRAW_COLUMNS` columns (its low-pass, the most a
+/// view of that many columns can show without aliasing).
+pub const DRAW_COLUMNS: usize = 4096;
+
+/// The drawn fields of one state from its modal node rows `rows[j][k]` (the first `modes` of
+/// the face's modes, all node rows): the node displacements of `cols` columns (index
+/// `j cols + i`, the clamped top row zero) and the instantaneous bulk dissipation density
+/// (W/m^3) of each drawn element (index `j cols + i`), from the strain at the element centre:
+/// per branch the Maxwell overstress of every mode, back to the columns by an inverse
+/// transform.
+pub(crate) fn drawn_fields(
+    geos: &[Option<Geo>],
+    rows: &[Vec<[C64; 2]>],
+    nx: usize,
+    cols: usize,
+    branches: &[(f64, f64)],
+    omega: &dyn Fn(usize) -> f64,
+) -> (Vec<[f64; 2]>, Vec<f64>) {
+    let ny = geos.len();
+    let mut planner = RealFftPlanner::<f64>::new();
+    let c2r = planner.plan_fft_inverse(cols);
+    let keep = cols / 2 + 1;
+    let inverse = |values: &dyn Fn(usize) -> C64| -> Vec<f64> {
+        let mut spec = c2r.make_input_vec();
+        for (k, s) in spec.iter_mut().enumerate() {
+            *s = if k < rows[0].len() {
+                values(k)
+            } else {
+                C64::new(0.0, 0.0)
+            };
+        }
+        spec[0].im = 0.0;
+        if cols.is_multiple_of(2) {
+            spec[keep - 1].im = 0.0;
+        }
+        let mut out = c2r.make_output_vec();
+        let _ = c2r.process(&mut spec, &mut out);
+        out.iter().map(|v| v / nx as f64).collect()
+    };
+    let mut field = vec![[0.0; 2]; cols * (ny + 1)];
+    for (j, row) in rows.iter().enumerate().take(ny) {
+        for c in 0..2 {
+            let v = inverse(&|k| row[k][c]);
+            for (i, x) in v.iter().enumerate() {
+                field[j * cols + i][c] = *x;
+            }
+        }
+    }
+    let mut now = vec![0.0; cols * ny];
+    if branches.is_empty() {
+        return (field, now);
+    }
+    let modes = rows[0].len().min(keep);
+    for (j, geo) in geos.iter().enumerate() {
+        let Some(geo) = geo else { continue };
+        // centre strain deviator (xx, yy, xy) of each mode
+        let e: Vec<[C64; 3]> = (0..modes)
+            .map(|k| {
+                let (hr, hi) = modal_grads(geo, &rows[j][k], &rows[j + 1][k], nx, k);
+                let h = |a: usize, b: usize| {
+                    C64::new(
+                        hr.iter().map(|g| g[a][b]).sum::<f64>() / 4.0,
+                        hi.iter().map(|g| g[a][b]).sum::<f64>() / 4.0,
+                    )
+                };
+                let d = deviator([[h(0, 0), h(0, 1)], [h(1, 0), h(1, 1)]]);
+                [d[0], d[1], d[3]]
+            })
+            .collect();
+        let row = &mut now[j * cols..(j + 1) * cols];
+        for (gi, tau) in branches {
+            let q: Vec<Vec<f64>> = (0..3)
+                .map(|c| {
+                    inverse(&|k| {
+                        if k >= modes {
+                            return C64::new(0.0, 0.0);
+                        }
+                        let iwt = C64::new(0.0, omega(k) * tau);
+                        iwt / (1.0 + iwt) * (2.0 * gi) * e[k][c]
+                    })
+                })
+                .collect();
+            for (i, d) in row.iter_mut().enumerate() {
+                let (xx, yy, xy) = (q[0][i], q[1][i], q[2][i]);
+                let zz = -(xx + yy);
+                *d += (xx * xx + yy * yy + zz * zz + 2.0 * xy * xy) / (2.0 * gi * tau);
+            }
+        }
+    }
+    (field, now)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The exact step integrals against fine quadrature, across the cancellation threshold.
+    #[test]
+    fn step_integrals_match_quadrature() {
+        for x in [1e-6, 5e-4, 1e-3, 2e-3, 0.1, 1.0, 7.0] {
+            let n = 200_000;
+            let (mut i2, mut i3) = (0.0, 0.0);
+            for m in 0..n {
+                let s = (m as f64 + 0.5) / n as f64 * x;
+                let a = (-s).exp();
+                i2 += a * (1.0 - a) * x / n as f64;
+                i3 += (1.0 - a) * (1.0 - a) * x / n as f64;
+            }
+            assert!((f2(x) / i2 - 1.0).abs() < 1e-6, "f2({x}) {} vs {i2}", f2(x));
+            assert!((f3(x) / i3 - 1.0).abs() < 1e-6, "f3({x}) {} vs {i3}", f3(x));
+        }
+    }
+
+    /// A sinusoidal strain history (`xx` at one Gauss point of unit weight) through one
+    /// branch: the mean dissipation tends to the frequency-domain value as the step falls, with
+    /// second order (the `zz = -xx` lane counts too: twice the single component).
+    #[test]
+    fn branch_dissipation_converges_to_the_loss_modulus() {
+        let (g, tau) = (3.0e6, 1.0e-3);
+        let omega = 2.0 * std::f64::consts::PI * 300.0;
+        let exact = {
+            let iwt = C64::new(0.0, omega * tau);
+            // |q|^2 / (2 G tau) with the amplitude 1, mean of a sinusoid: half; xx and zz
+            2.0 * 0.5 * (iwt / (1.0 + iwt) * (2.0 * g)).norm_sqr() / (2.0 * g * tau)
+        };
+        let mut errs = Vec::new();
+        for n in [16usize, 32, 64] {
+            let dt = 2.0 * std::f64::consts::PI / omega / n as f64;
+            let s: Vec<[f64; LANES]> = (0..n)
+                .map(|m| {
+                    let mut l = [0.0; LANES];
+                    l[0] = (omega * m as f64 * dt).cos();
+                    l
+                })
+                .collect();
+            let w = [1.0, 0.0, 0.0, 0.0];
+            let de: Vec<[f64; LANES]> = (0..n)
+                .map(|m| std::array::from_fn(|l| s[(m + 1) % n][l] - s[m][l]))
+                .collect();
+            errs.push((branch_dissipation(&de, &w, g, tau, dt) / exact - 1.0).abs());
+        }
+        assert!(errs[2] < 2e-3, "{errs:?}");
+        let order = (errs[1] / errs[2]).log2();
+        assert!(order > 1.8, "order {order}: {errs:?}");
+    }
+}
