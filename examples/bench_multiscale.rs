@@ -36,6 +36,7 @@ fn main() {
             let n = &mut scene.numerics;
             match k {
                 "epw" => n.elements_per_wavelength = v.parse().ok(),
+                "tol" => n.tolerance = v.parse().ok(),
                 "spw" => n.steps_per_wavelength = v.parse().ok(),
                 "periods" => n.sliding_periods = v.parse().ok(),
                 "ptol" => n.periodic_tolerance = v.parse().ok(),
@@ -73,9 +74,9 @@ fn main() {
     let total = start.elapsed().as_secs_f64();
     println!("scene: {path}");
     println!(
-        "| v (m/s) | mu_hys | mu_adh | mu_total | A/A0 | mu_energy | per scale: window (mm), mu, A/A0, FE runs | point wall (s) |"
+        "| v (m/s) | mu_hys | mu_adh | mu_total | A/A0 | mu_energy | energy gap | discretisation error | status | per scale: window (mm), mu, A/A0, FE runs | point wall (s) |"
     );
-    println!("|---|---|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|");
     for r in &out.results {
         let scales: Vec<String> = r
             .scales
@@ -91,17 +92,25 @@ fn main() {
                 )
             })
             .collect();
+        let d = &r.diagnostics;
+        let pct = |x: Option<f64>| x.map_or("-".to_string(), |x| format!("{:+.2e}", x));
         println!(
-            "| {:.0e} | {:.4e} | {:.4e} | {:.4e} | {:.4} | {:.4e} | {} | {:.2} |",
+            "| {:.0e} | {:.4e} | {:.4e} | {:.4e} | {:.4} | {:.4e} | {} | {} | {} | {} | {:.2} |",
             r.velocity,
             r.mu_hys,
             r.mu_adh,
             r.mu_total,
             r.contact_area_ratio,
             r.mu_energy,
+            pct(Some(r.mu_energy / r.mu_hys - 1.0)),
+            pct(d.discretisation_error),
+            d.status.as_str(),
             scales.join("; "),
             r.wall_seconds
         );
+        for w in &d.warnings {
+            println!("  warning: {w}");
+        }
     }
     let first = first.lock().ok().and_then(|f| *f).unwrap_or(f64::NAN);
     println!(

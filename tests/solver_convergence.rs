@@ -97,8 +97,10 @@ fn finite_strain_tends_to_small_strain() {
     let mut diffs = Vec::new();
     for h0 in [2.0e-5, 1.0e-5] {
         let pstar = PI * estar * h0 / 1.0e-3;
-        let a = run(h0, 0.4 * pstar, Model::SmallStrain, None);
-        let b = run(h0, 0.4 * pstar, Model::FiniteStrain, None);
+        // the same mesh for both (the small-strain face solver would otherwise choose its own
+        // from numerics.tolerance)
+        let a = run(h0, 0.4 * pstar, Model::SmallStrain, Some(64));
+        let b = run(h0, 0.4 * pstar, Model::FiniteStrain, Some(64));
         let d = (b.contact_area_ratio / a.contact_area_ratio - 1.0).abs();
         let pa = a.pressure.iter().map(|q| q.1).fold(0.0, f64::max);
         let pb = b.pressure.iter().map(|q| q.1).fold(0.0, f64::max);

@@ -51,8 +51,8 @@ pub struct ScaleWindow {
 pub fn rough_numerics(n: &Numerics) -> Numerics {
     let mut n = n.clone();
     if crate::solver::steady::solves(&n) {
-        // the steady solver has no time step, and its mesh costs little: the quality
-        // preset's resolution (see `tests/solver_steady.rs`)
+        // the steady solver has no time step: its mesh follows numerics.tolerance
+        // (`solver::resolution`)
         return n;
     }
     n.elements_per_wavelength = n
@@ -173,11 +173,14 @@ impl<'a> Chain<'a> {
                     let points = (waves * 16.0).ceil().max(64.0) as usize;
                     let profile = surface::band_window(p, p.x0, length, *long, *short, points)
                         .map_err(|e| format!("scale {number}: {e}"))?;
+                    let mut numerics = rough_numerics(&scene.numerics);
+                    // the resolution study meshes no finer than the source's samples
+                    numerics.sample_spacing = Some(p.dx);
                     out.push(ScaleWindow {
                         profile,
                         longest_wavelength: long.unwrap_or(length),
                         shortest_wavelength: *short,
-                        numerics: rough_numerics(&scene.numerics),
+                        numerics,
                     });
                 }
                 out

@@ -157,6 +157,7 @@ pub fn solve(
     );
     let stats = Stats {
         steps: n_ramp,
+        elements_per_wavelength: num.elements_per_wavelength(),
         newton_iterations: iterations,
         wall_seconds: start.elapsed().as_secs_f64(),
         dofs: mesh.unknowns(),

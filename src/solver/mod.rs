@@ -18,6 +18,8 @@
 //!   problem) and [`steady`] (sliding: the periodic steady state directly, per Fourier mode with
 //!   the complex modulus).
 //!
+//! * [`resolution`]: the face solvers' mesh chosen from `numerics.tolerance`.
+//!
 //! Entry point: [`solve`] on a [`MicroProblem`], which hands it to the solver that applies.
 
 pub mod condensed;
@@ -32,6 +34,7 @@ pub mod mesh;
 pub mod numerics;
 pub mod polonsky_keer;
 pub mod problem;
+pub mod resolution;
 mod road;
 pub mod steady;
 pub mod steady_contact;
@@ -52,6 +55,8 @@ pub use problem::{
 /// Runs the micro problem with the solver that applies to it: the condensed face for an
 /// elastic small-strain frictionless scene ([`condensed::applies`]), the steady state for a
 /// small-strain sliding one ([`steady::applies`]), otherwise the time-stepped full FE system.
+/// A face solve without `numerics.elements_per_wavelength` runs to `numerics.tolerance`
+/// ([`resolution`]).
 /// `observer` is called after every converged step; `cancel` is checked between steps and in
 /// every iteration.
 pub fn solve(
@@ -59,10 +64,19 @@ pub fn solve(
     observer: &mut dyn FnMut(&Progress),
     cancel: &AtomicBool,
 ) -> Result<MicroResult, SolverError> {
-    if condensed::applies(problem) {
-        condensed::solve(problem, observer, cancel)
+    let face: Option<problem::FaceSolve> = if condensed::applies(problem) {
+        Some(condensed::solve)
     } else if steady::applies(problem) {
-        steady::solve(problem, observer, cancel)
+        Some(steady::solve)
+    } else {
+        None
+    };
+    if let Some(face_solve) = face {
+        if resolution::applies(problem) {
+            resolution::solve_to_tolerance(problem, observer, cancel, face_solve)
+        } else {
+            face_solve(problem, observer, cancel)
+        }
     } else {
         transient::solve(problem, observer, cancel)
     }

@@ -63,10 +63,25 @@ pub enum Quality {
 pub struct Numerics {
     pub model: Model,
     pub quality: Quality,
+    /// Relative error target of `mu_hys` and `A/A0` (the face solvers: small strain). Unless
+    /// `elements_per_wavelength` is set, the mesh is refined by factors of 2 from 16 elements
+    /// per shortest wavelength until the Richardson estimate of the finest level's error meets
+    /// it (`solver::resolution`); the estimate is the result's `discretisation_error`. A
+    /// sampled profile (a file or the generator) is never meshed finer than one element per
+    /// sample: past that the data hold nothing more, and an unmet target is a warning.
+    /// Default: draft 0.05, standard 0.01, fine 0.002.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub tolerance: Option<f64>,
+    /// Sampling step (m) of the profile the scene's windows come from, for the resolution cap
+    /// above; set by the scale chain for sampled profiles, not a scene key.
+    #[serde(skip)]
+    pub sample_spacing: Option<f64>,
     /// Surface elements per shortest wavelength (horizontal element size `lambda_min / n`).
-    /// Default: draft 32, standard 64, fine 128 (see `docs/stability.md` for the error each
-    /// reaches: the contact area of partial contact needs the finer mesh, the full-contact
-    /// friction of a sinusoid is within 0.2 % already at 32).
+    /// Set: a fixed resolution (no error estimate). Unset: the face solvers choose it from
+    /// `tolerance`; the time-stepped solver takes draft 32, standard 64, fine 128 (see
+    /// `docs/stability.md` for the error each reaches: the contact area of partial contact
+    /// needs the finer mesh, the full-contact friction of a sinusoid is within 0.2 % already at
+    /// 32).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub elements_per_wavelength: Option<usize>,
     /// Time steps per shortest wavelength of sliding (`dt = lambda_min / (n v)`).
@@ -185,6 +200,15 @@ impl Numerics {
         })
     }
 
+    /// The relative error target of `mu_hys` and `A/A0` (see the `tolerance` key).
+    pub fn tolerance(&self) -> f64 {
+        self.tolerance.unwrap_or(match self.quality {
+            Quality::Draft => 0.05,
+            Quality::Standard => 0.01,
+            Quality::Fine => 0.002,
+        })
+    }
+
     /// Relative Newton tolerance.
     pub fn newton_tolerance(&self) -> f64 {
         self.newton_tolerance.unwrap_or(1e-9)
@@ -236,10 +260,11 @@ impl Numerics {
         int_range(
             "elements_per_wavelength",
             self.elements_per_wavelength,
-            4,
+            2,
             1024,
         )?;
         int_range("steps_per_wavelength", self.steps_per_wavelength, 4, 4096)?;
+        real_range("tolerance", self.tolerance, 1e-6, 0.5)?;
         real_range("depth_factor", self.depth_factor, 1.0, 20.0)?;
         real_range("grading", self.grading, 1.0, 2.0)?;
         int_range("ramp_steps", self.ramp_steps, 1, 10_000)?;

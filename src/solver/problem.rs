@@ -210,6 +210,12 @@ pub struct DeformedMesh {
 /// Solver statistics.
 #[derive(Debug, Clone, Default, Serialize)]
 pub struct Stats {
+    /// Surface elements per shortest wavelength of the run.
+    pub elements_per_wavelength: usize,
+    /// The resolution study of a run to `numerics.tolerance` (`solver::resolution`): per level,
+    /// `[elements per shortest wavelength, mu_hys, A/A0, wall seconds]`, coarsest first; empty
+    /// for a fixed resolution.
+    pub levels: Vec<[f64; 4]>,
     /// Converged (macro) steps.
     pub steps: usize,
     pub newton_iterations: usize,
@@ -331,6 +337,10 @@ pub enum SolverError {
     #[error("cancelled")]
     Cancelled,
 }
+
+/// A face solver's entry point (`super::condensed::solve`, `super::steady::solve`).
+pub type FaceSolve =
+    fn(&MicroProblem, &mut dyn FnMut(&Progress), &AtomicBool) -> Result<MicroResult, SolverError>;
 
 /// Most unknowns of a time-stepped mesh (the full FE system is assembled and factorised).
 pub const MAX_UNKNOWNS: usize = 4_000_000;

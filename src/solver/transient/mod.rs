@@ -277,6 +277,7 @@ impl<'a> Solver<'a> {
             stats: Stats {
                 dofs: n,
                 elements: mesh.elements(),
+                elements_per_wavelength: num.elements_per_wavelength(),
                 ..Stats::default()
             },
             cancel,

@@ -1,0 +1,173 @@
+//! Resolution from an accuracy target: the face solvers' mesh chosen by `numerics.tolerance`.
+//!
+//! Unless `numerics.elements_per_wavelength` is set, a face solve (the condensed elastic solver
+//! or the steady sliding solver) runs at levels of 16, 32, 64, ... surface elements per
+//! shortest wavelength and stops at the first level whose estimated relative error of
+//! `mu_hys` and of `A/A0` both meet the tolerance. The estimate of level `m` is Richardson's,
+//! `|q_m - q_(m-1)| / (r^p - 1)` with the level ratio `r`: `p` is the order observed over the
+//! last three levels where their differences fall monotonically (clamped to `[1, 3]`),
+//! otherwise 1.5 (between the first order of a contact edge that jumps node by node and the
+//! second order of a resolved one: the steady solver's observed orders on rough windows are
+//! 1.7 to 2.7, README). The finest level's result is
+//! returned with its estimate as `diagnostics.discretisation_error`.
+//!
+//! The levels stop at the finest mesh the input can carry: a sampled profile (a file, the
+//! generator) at one surface element per sample of its source (finer meshes resolve only the
+//! interpolation between samples), and every face at `MAX_FACE_NODES` nodes. An estimate still
+//! above the tolerance there is a warning naming the figure and the limit.
+
+use std::sync::atomic::AtomicBool;
+use std::time::Instant;
+
+use super::problem::{FaceSolve, MAX_FACE_NODES, MicroProblem, MicroResult, Progress, SolverError};
+
+/// The coarsest level tried (elements per shortest wavelength).
+pub const FIRST_LEVEL: usize = 16;
+
+/// The order assumed where the levels show none.
+const DEFAULT_ORDER: f64 = 1.5;
+
+/// Largest `elements_per_wavelength` the numerics accept.
+const MAX_LEVEL: usize = 1024;
+
+/// The levels of `problem`'s resolution study, coarsest first (at least one).
+pub fn levels(problem: &MicroProblem) -> Vec<usize> {
+    let l = problem.profile.len();
+    let lambda = problem.shortest_wavelength;
+    let mut cap = MAX_LEVEL.min((MAX_FACE_NODES as f64 * lambda / l).floor() as usize);
+    if let Some(dx) = problem.numerics.sample_spacing {
+        cap = cap.min(((lambda / dx) * (1.0 + 1e-9)).floor() as usize);
+    }
+    let cap = cap.max(2);
+    if cap < 2 * FIRST_LEVEL {
+        return if cap >= 4 {
+            vec![cap / 2, cap]
+        } else {
+            vec![cap]
+        };
+    }
+    let mut out = Vec::new();
+    let mut e = FIRST_LEVEL;
+    while e <= cap {
+        out.push(e);
+        e *= 2;
+    }
+    out
+}
+
+/// The relative error estimate of the last of the values `q` at the levels `e` (see the
+/// module doc); `None` with fewer than two levels or a zero value.
+pub fn estimate(e: &[usize], q: &[f64]) -> Option<f64> {
+    let m = q.len();
+    if m < 2 || q[m - 1] == 0.0 {
+        return None;
+    }
+    let d1 = q[m - 1] - q[m - 2];
+    let r = e[m - 1] as f64 / e[m - 2] as f64;
+    let mut p = DEFAULT_ORDER;
+    if m >= 3 {
+        let d0 = q[m - 2] - q[m - 3];
+        if d0 * d1 > 0.0 && d1.abs() < d0.abs() {
+            p = ((d0.abs() / d1.abs()).ln() / r.ln()).clamp(1.0, 3.0);
+        }
+    }
+    Some(d1.abs() / (r.powf(p) - 1.0) / q[m - 1].abs())
+}
+
+/// Whether `problem` is solved to its tolerance: a face solve without a fixed resolution.
+pub fn applies(problem: &MicroProblem) -> bool {
+    problem.numerics.elements_per_wavelength.is_none()
+}
+
+/// Solves `problem` with `face_solve` at rising resolution until the error estimate meets
+/// `numerics.tolerance` (see the module doc).
+pub fn solve_to_tolerance(
+    problem: &MicroProblem,
+    observer: &mut dyn FnMut(&Progress),
+    cancel: &AtomicBool,
+    face_solve: FaceSolve,
+) -> Result<MicroResult, SolverError> {
+    let start = Instant::now();
+    let tol = problem.numerics.tolerance();
+    let all = levels(problem);
+    let mut done: Vec<usize> = Vec::new();
+    let (mut mu, mut area) = (Vec::new(), Vec::new());
+    let mut table: Vec<[f64; 4]> = Vec::new();
+    let mut last: Option<MicroResult> = None;
+    let mut est = None;
+    for &e in &all {
+        let mut p = problem.clone();
+        p.numerics.elements_per_wavelength = Some(e);
+        let r = face_solve(&p, observer, cancel)?;
+        done.push(e);
+        mu.push(r.mu_hys);
+        area.push(r.contact_area_ratio);
+        table.push([
+            e as f64,
+            r.mu_hys,
+            r.contact_area_ratio,
+            r.stats.wall_seconds,
+        ]);
+        last = Some(r);
+        let em = estimate(&done, &mu);
+        let ea = estimate(&done, &area);
+        est = match (em, ea) {
+            (Some(a), Some(b)) => Some(a.max(b)),
+            (a, b) => a.or(b),
+        };
+        if est.is_some_and(|x| x <= tol) {
+            break;
+        }
+    }
+    let mut r = last.ok_or_else(|| SolverError::Invalid("no resolution level".into()))?;
+    r.diagnostics.discretisation_error = est;
+    match est {
+        Some(x) if x > tol => {
+            let finest = done.last().copied().unwrap_or(0);
+            let why = if problem.numerics.sample_spacing.is_some() && finest == all[all.len() - 1] {
+                "the profile's sampling: one element per sample"
+            } else {
+                "the finest mesh the face solvers hold"
+            };
+            r.diagnostics.warn(format!(
+                "resolution: estimated error {:.2} % above numerics.tolerance = {} % at {finest} \
+                 elements per shortest wavelength, the limit set by {why}",
+                100.0 * x,
+                100.0 * tol
+            ));
+        }
+        None if done.len() < 2 => r.diagnostics.warn(format!(
+            "resolution: one level only ({} elements per shortest wavelength, the profile's \
+             sampling), no error estimate",
+            done[0]
+        )),
+        _ => {}
+    }
+    if std::env::var_os("RFX_TRACE").is_some() {
+        eprintln!(
+            "resolution: levels {all:?}, ran {done:?}, estimate {est:?}, p = {:.3e} Pa",
+            problem.pressure
+        );
+    }
+    r.stats.levels = table;
+    r.stats.wall_seconds = start.elapsed().as_secs_f64();
+    Ok(r)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A sequence with error `C h^2` is estimated exactly from three levels, and
+    /// conservatively (order 1.5) from two.
+    #[test]
+    fn richardson_estimate() {
+        let e = [16, 32, 64];
+        let q: Vec<f64> = e.iter().map(|n| 1.0 + 5.0 / (*n as f64).powi(2)).collect();
+        let true_err = (q[2] - 1.0) / q[2];
+        let est = estimate(&e, &q).unwrap();
+        assert!((est / true_err - 1.0).abs() < 1e-9, "{est} vs {true_err}");
+        let two = estimate(&e[..2], &q[..2]).unwrap();
+        assert!(two > (q[1] - 1.0) / q[1]);
+    }
+}
