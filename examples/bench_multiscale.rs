@@ -74,9 +74,9 @@ fn main() {
     let total = start.elapsed().as_secs_f64();
     println!("scene: {path}");
     println!(
-        "| v (m/s) | mu_hys | mu_adh | mu_total | A/A0 | mu_energy | energy gap | discretisation error | status | per scale: window (mm), mu, A/A0, FE runs | point wall (s) |"
+        "| v (m/s) | mu_hys | mu_adh | mu_total | A/A0 | mu_energy | energy gap | discretisation error | whole band mu_hys, A/A0 | coupling error | status | per scale: window (mm), mu, A/A0, FE runs | point wall (s) |"
     );
-    println!("|---|---|---|---|---|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     for r in &out.results {
         let scales: Vec<String> = r
             .scales
@@ -95,7 +95,7 @@ fn main() {
         let d = &r.diagnostics;
         let pct = |x: Option<f64>| x.map_or("-".to_string(), |x| format!("{:+.2e}", x));
         println!(
-            "| {:.0e} | {:.4e} | {:.4e} | {:.4e} | {:.4} | {:.4e} | {} | {} | {} | {} | {:.2} |",
+            "| {:.0e} | {:.4e} | {:.4e} | {:.4e} | {:.4} | {:.4e} | {} | {} | {} | {} | {} | {} | {:.2} |",
             r.velocity,
             r.mu_hys,
             r.mu_adh,
@@ -104,6 +104,11 @@ fn main() {
             r.mu_energy,
             pct(Some(r.mu_energy / r.mu_hys - 1.0)),
             pct(d.discretisation_error),
+            d.whole_band.map_or("-".to_string(), |w| format!(
+                "{:.4e}, {:.4}",
+                w.mu_hys, w.contact_area_ratio
+            )),
+            pct(d.coupling_error),
             d.status.as_str(),
             scales.join("; "),
             r.wall_seconds

@@ -64,7 +64,8 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::material::Material;
-use crate::scene::Scene;
+use crate::results::WholeBand;
+use crate::scene::{Coupling, Scene};
 use crate::solver::{self, LocalLaw, MicroProblem, Progress, Sample, SolverError};
 
 use table::Table;
@@ -134,6 +135,9 @@ pub struct PointResult {
     pub pressure_field: Vec<(f64, f64)>,
     /// The coarsest scale's full result (fields for the views).
     pub fields: Option<Box<solver::MicroResult>>,
+    /// The whole band's result on the coarsest window, where it was solved (fields for the
+    /// views; its `mu_hys` and `A/A0` are `diagnostics.whole_band`).
+    pub whole_band_fields: Option<Box<solver::MicroResult>>,
     /// The error budget of the point: every run's own parts and the chain's (table error,
     /// coupling error against the whole band).
     pub diagnostics: crate::results::Diagnostics,
@@ -161,6 +165,11 @@ impl From<SolverError> for ChainError {
 pub struct Chain<'a> {
     scene: &'a Scene,
     pub windows: Vec<ScaleWindow>,
+    /// The whole band of a multi-scale scene on the coarsest window (solved beside the chain
+    /// for the coupling error, or as the result with `scales.coupling = "whole_band"`).
+    pub whole_band: Option<ScaleWindow>,
+    /// Why a multi-scale scene has no whole-band window (the warning of its results).
+    pub whole_band_note: Option<String>,
 }
 
 impl<'a> Chain<'a> {
@@ -176,7 +185,17 @@ impl<'a> Chain<'a> {
         velocity: f64,
         law: Option<Arc<LocalLaw>>,
     ) -> MicroProblem {
-        let w = &self.windows[index];
+        self.window_problem(&self.windows[index], pressure, velocity, law)
+    }
+
+    /// The micro problem of window `w` at nominal `pressure` and `velocity`.
+    fn window_problem(
+        &self,
+        w: &ScaleWindow,
+        pressure: f64,
+        velocity: f64,
+        law: Option<Arc<LocalLaw>>,
+    ) -> MicroProblem {
         MicroProblem {
             profile: w.profile.clone(),
             material: self.scene.material.clone(),
@@ -220,8 +239,71 @@ impl<'a> Chain<'a> {
 
     /// Solve one velocity through all scales. `on_progress(scale, progress)` (PHYSICS.md scale
     /// number, 1 = finest) is called from whichever thread runs an FE point; table points run
-    /// in parallel.
+    /// in parallel. A multi-scale scene's whole band is solved beside the chain where it can be
+    /// ([`Chain::whole_band`]): `diagnostics.whole_band` and `coupling_error`; with
+    /// `scales.coupling = "whole_band"` it is the result.
     pub fn solve_velocity_sync(
+        &self,
+        velocity: f64,
+        on_progress: &(dyn Fn(usize, &Progress) + Sync),
+        cancel: &AtomicBool,
+    ) -> Result<PointResult, ChainError> {
+        let Some(wb) = &self.whole_band else {
+            let mut r = self.solve_chain(velocity, on_progress, cancel)?;
+            if let Some(why) = &self.whole_band_note {
+                r.diagnostics.warn(why.clone());
+            }
+            return Ok(r);
+        };
+        let p0 = self.scene.conditions.pressure;
+        let (chain, whole) = rayon::join(
+            || self.solve_chain(velocity, on_progress, cancel),
+            || {
+                let problem = self.window_problem(wb, p0, velocity, None);
+                solver::solve(&problem, &mut |_| {}, cancel)
+            },
+        );
+        let mut r = chain?;
+        match whole {
+            Ok(w) => {
+                let band = WholeBand {
+                    mu_hys: w.mu_hys,
+                    contact_area_ratio: w.contact_area_ratio,
+                };
+                let chain_mu = r.mu_hys;
+                r.diagnostics.whole_band = Some(band);
+                r.diagnostics.coupling_error = Some(chain_mu / w.mu_hys - 1.0);
+                // the whole band's own error budget (resolution, contact, energy)
+                let mut own = w.diagnostics.clone();
+                own.coupling_error = None;
+                own.whole_band = None;
+                if self.scene.scales.coupling == Coupling::WholeBand {
+                    r.mu_hys = w.mu_hys;
+                    r.mu_energy = w.mu_energy;
+                    r.contact_area_ratio = w.contact_area_ratio;
+                    r.timeseries = w.timeseries.clone();
+                    r.pressure_field = w.pressure.clone();
+                    r.diagnostics.merge(&own);
+                } else {
+                    for warning in own.warnings {
+                        r.diagnostics.warn(format!("whole band: {warning}"));
+                    }
+                }
+                r.whole_band_fields = Some(Box::new(w));
+            }
+            Err(SolverError::Cancelled) => return Err(ChainError::Cancelled),
+            Err(e) if self.scene.scales.coupling == Coupling::WholeBand => {
+                return Err(ChainError::Solver(format!("the whole band: {e}")));
+            }
+            Err(e) => r.diagnostics.warn(format!(
+                "the whole band was not solved ({e}): coupling_error not computed"
+            )),
+        }
+        Ok(r)
+    }
+
+    /// One velocity through the scale chain alone (see [`Chain::solve_velocity_sync`]).
+    fn solve_chain(
         &self,
         velocity: f64,
         on_progress: &(dyn Fn(usize, &Progress) + Sync),
@@ -315,6 +397,7 @@ impl<'a> Chain<'a> {
             pressure_field: r.pressure.clone(),
             diagnostics: r.diagnostics.clone(),
             fields: Some(Box::new(r)),
+            whole_band_fields: None,
         })
     }
 
@@ -389,6 +472,7 @@ impl<'a> Chain<'a> {
             pressure_field: r.pressure.clone(),
             diagnostics: r.diagnostics.clone(),
             fields: Some(Box::new(r)),
+            whole_band_fields: None,
         })
     }
 }

@@ -1,8 +1,9 @@
 //! The windows of the scale chain: each scale's periodic FE window, its band and its numerics
 //! (see the module doc of [`super`], "Windows" and "Numerics of rough windows").
 
-use crate::scene::{Scene, SurfaceSpec};
+use crate::scene::{Coupling, Scene, SurfaceSpec};
 use crate::solver::Numerics;
+use crate::solver::problem::MAX_FACE_NODES;
 use crate::surface::{self, Profile, split};
 
 use super::Chain;
@@ -10,7 +11,8 @@ use super::Chain;
 /// Longest wavelengths per finer-scale window.
 pub const WAVELENGTHS_PER_FINE_WINDOW: f64 = 4.0;
 
-/// Most surface elements a single FE window may need before rfx asks for cut-offs or a window.
+/// Most shortest wavelengths a time-stepped FE window may hold before rfx asks for cut-offs or
+/// a window (the face solvers hold up to `MAX_FACE_NODES` surface nodes instead).
 pub const MAX_WAVELENGTHS_PER_WINDOW: f64 = 256.0;
 
 /// Surface elements per shortest wavelength on rough windows, unless the scene sets
@@ -161,31 +163,119 @@ impl<'a> Chain<'a> {
                             p.len()
                         ));
                     }
-                    let waves = length / short;
-                    if waves > MAX_WAVELENGTHS_PER_WINDOW {
-                        return Err(format!(
-                            "scale {number}: the window ({length:.3e} m) holds {waves:.0} shortest \
-                             wavelengths ({short:.3e} m): more than {MAX_WAVELENGTHS_PER_WINDOW} for \
-                             one FE scale; add or move scales.cutoffs, shorten surface.window or \
-                             lengthen scales.shortest_wavelength"
-                        ));
-                    }
-                    let points = (waves * 16.0).ceil().max(64.0) as usize;
-                    let profile = surface::band_window(p, p.x0, length, *long, *short, points)
-                        .map_err(|e| format!("scale {number}: {e}"))?;
-                    let mut numerics = rough_numerics(&scene.numerics);
-                    // the resolution study meshes no finer than the source's samples
-                    numerics.sample_spacing = Some(p.dx);
+                    let numerics = rough_numerics(&scene.numerics);
+                    check_size(&format!("scale {number}"), length, *short, &numerics)?;
                     out.push(ScaleWindow {
-                        profile,
+                        profile: band(p, length, *long, *short)
+                            .map_err(|e| format!("scale {number}: {e}"))?,
                         longest_wavelength: long.unwrap_or(length),
                         shortest_wavelength: *short,
-                        numerics,
+                        numerics: sampled(numerics, p),
                     });
                 }
                 out
             }
         };
-        Ok(Chain { scene, windows })
+        let (whole_band, whole_band_note) = if windows.len() < 2 {
+            (None, None)
+        } else {
+            match whole_band_window(scene, &windows) {
+                Ok(w) => (Some(w), None),
+                Err(why) => (None, Some(why)),
+            }
+        };
+        if scene.scales.coupling == Coupling::WholeBand
+            && let Some(why) = &whole_band_note
+        {
+            return Err(format!("scales.coupling = \"whole_band\": {why}"));
+        }
+        Ok(Chain {
+            scene,
+            windows,
+            whole_band,
+            whole_band_note,
+        })
     }
+}
+
+/// Samples per shortest wavelength of a band window's profile.
+const BAND_SAMPLES: f64 = 16.0;
+
+/// The band `[short, long)` of the scene profile `p` on a periodic window of `length` from its
+/// start.
+fn band(p: &Profile, length: f64, long: Option<f64>, short: f64) -> Result<Profile, String> {
+    let points = (length / short * BAND_SAMPLES).ceil().max(64.0) as usize;
+    surface::band_window(p, p.x0, length, long, short, points).map_err(|e| e.to_string())
+}
+
+/// A window's numerics with the resolution cap of the sampled source `p`: the resolution study
+/// meshes no finer than its samples.
+fn sampled(mut n: Numerics, p: &Profile) -> Numerics {
+    n.sample_spacing = Some(p.dx);
+    n
+}
+
+/// Refuses a window too wide for its solver: past [`MAX_FACE_NODES`] surface nodes at two
+/// elements per shortest wavelength (the face solvers), past
+/// [`MAX_WAVELENGTHS_PER_WINDOW`] shortest wavelengths (the time-stepped solver).
+fn check_size(what: &str, length: f64, short: f64, n: &Numerics) -> Result<(), String> {
+    let waves = length / short;
+    let remedy = "add or move scales.cutoffs, shorten surface.window or lengthen \
+                  scales.shortest_wavelength";
+    if crate::solver::steady::solves(n) {
+        if 2.0 * waves > MAX_FACE_NODES as f64 {
+            return Err(format!(
+                "{what}: the window ({length:.3e} m) holds {waves:.0} shortest wavelengths \
+                 ({short:.3e} m): more than the face solvers' {MAX_FACE_NODES} surface nodes hold \
+                 at two elements each; {remedy}"
+            ));
+        }
+    } else if waves > MAX_WAVELENGTHS_PER_WINDOW {
+        return Err(format!(
+            "{what}: the window ({length:.3e} m) holds {waves:.0} shortest wavelengths \
+             ({short:.3e} m): more than {MAX_WAVELENGTHS_PER_WINDOW} for one time-stepped FE \
+             scale; {remedy}, or use the small-strain model (numerics.model = \"small_strain\")"
+        ));
+    }
+    Ok(())
+}
+
+/// The whole band of a multi-scale scene on the coarsest window, for one steady solve
+/// (PHYSICS.md section 5: the chain's coupling error); `Err` with the reason it is not solved.
+fn whole_band_window(scene: &Scene, windows: &[ScaleWindow]) -> Result<ScaleWindow, String> {
+    if !crate::solver::steady::solves(&scene.numerics) {
+        return Err(
+            "the whole band is solved only by the small-strain steady solver (numerics.model = \
+             \"small_strain\"): coupling_error not computed"
+                .into(),
+        );
+    }
+    let coarse = &windows[0];
+    let short = windows
+        .iter()
+        .map(|w| w.shortest_wavelength)
+        .fold(f64::INFINITY, f64::min);
+    let length = coarse.profile.len();
+    check_size("the whole band", length, short, &scene.numerics)?;
+    let profile = match &scene.surface {
+        SurfaceSpec::Sinusoid { terms } => {
+            let inside: Vec<(f64, f64)> = terms
+                .iter()
+                .copied()
+                .filter(|t| t.1 >= short * (1.0 - 1e-9))
+                .collect();
+            sinusoid_sum(&inside, length)
+        }
+        _ => band(&scene.profile, length, None, short)?,
+    };
+    let numerics = match &scene.surface {
+        SurfaceSpec::Sinusoid { .. } => scene.numerics.clone(),
+        _ => sampled(rough_numerics(&scene.numerics), &scene.profile),
+    };
+    Ok(ScaleWindow {
+        profile,
+        longest_wavelength: coarse.longest_wavelength,
+        shortest_wavelength: short,
+        numerics,
+    })
 }

@@ -119,6 +119,25 @@ pub struct ScalesFile {
     /// lambda_min (m) kept on the finest scale.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub shortest_wavelength: Option<f64>,
+    /// What a multi-scale scene's result is: `"tables"` (the paper's chain, default) or
+    /// `"whole_band"` (the whole band in one steady solve); see `multiscale` and
+    /// `diagnostics.coupling_error`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub coupling: Option<Coupling>,
+}
+
+/// `[scales] coupling`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Coupling {
+    /// The scale chain of PHYSICS.md section 5: each finer scale's table is the coarser
+    /// scale's friction law. The whole band is solved beside it where it fits, for the
+    /// coupling error.
+    #[default]
+    Tables,
+    /// The whole band in one small-strain steady solve on the coarsest window is the result
+    /// (the chain beside it, for the coupling error).
+    WholeBand,
 }
 
 /// `[material]`: a preset name, or the inline Prony form.

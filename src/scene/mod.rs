@@ -8,8 +8,8 @@ mod file;
 mod validate;
 
 pub use file::{
-    AdhesionFile, ConditionsFile, MaterialFile, Numbers, ScalesFile, SceneFile, SurfaceFile,
-    SurfaceKind,
+    AdhesionFile, ConditionsFile, Coupling, MaterialFile, Numbers, ScalesFile, SceneFile,
+    SurfaceFile, SurfaceKind,
 };
 pub use validate::{Conditions, Scales, Scene, SurfaceSpec};
 

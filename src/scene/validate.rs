@@ -42,6 +42,7 @@ pub enum SurfaceSpec {
 pub struct Scales {
     pub cutoffs: Vec<f64>,
     pub shortest_wavelength: Option<f64>,
+    pub coupling: super::Coupling,
 }
 
 /// Operating conditions, validated.
@@ -634,8 +635,18 @@ fn validate_scales(cx: &Ctx, raw: &SceneFile, profile: &Profile) -> Result<Scale
         }
         prev = c;
     }
+    let coupling = s.coupling.unwrap_or_default();
+    if coupling == super::Coupling::WholeBand && !crate::solver::steady::solves(&raw.numerics) {
+        return Err(cx.err(
+            "scales.coupling",
+            "\"whole_band\" is solved by the small-strain steady solver: set numerics.model = \
+             \"small_strain\" (and leave numerics.small_strain_solver at \"condensed\")"
+                .to_string(),
+        ));
+    }
     Ok(Scales {
         cutoffs: s.cutoffs.clone(),
         shortest_wavelength: lmin,
+        coupling,
     })
 }
