@@ -31,7 +31,8 @@ impl ConditionsPanel {
             (1e-3, 1e-3)
         };
         ConditionsPanel {
-            pressure: NumField::new("Nominal pressure p0", "kPa", 1e3, (1.0, 1e8), c.pressure),
+            // the range the scene file accepts (scene::validate: conditions.pressure)
+            pressure: NumField::new("Nominal pressure p0", "kPa", 1e3, (1e-3, 1e9), c.pressure),
             v_min: NumField::new("Lowest velocity", "m/s", 1.0, (1e-12, 1e3), lo),
             v_max: NumField::new("Highest velocity", "m/s", 1.0, (1e-12, 1e3), hi),
             v_count: NumField::new(
@@ -72,11 +73,13 @@ impl ConditionsPanel {
             ));
             return false;
         }
-        if hi < lo {
+        if n >= 2.0 && hi <= lo {
             self.range_error = Some(format!(
-                "Highest velocity ({} m/s) is below the lowest ({} m/s)",
+                "Lowest velocity ({} m/s) must be below the highest ({} m/s) for {} points \
+                 (or set Velocity points to 1)",
+                format_number(lo),
                 format_number(hi),
-                format_number(lo)
+                n
             ));
             return false;
         }
@@ -102,8 +105,8 @@ impl ConditionsPanel {
         }
         if let Some(e) = &self.range_error {
             ui.colored_label(super::widgets::ERROR_COLOR, e);
-        }
-        ui.label(
+        } else {
+            ui.label(
             egui::RichText::new(format!(
                 "velocities (m/s): {}",
                 doc.conditions
@@ -114,7 +117,8 @@ impl ConditionsPanel {
                     .join(", ")
             ))
             .small(),
-        );
+            );
+        }
         if self.temperature.ui(ui)
             && let Some(t) = self.temperature.value()
         {
@@ -147,6 +151,21 @@ impl ConditionsPanel {
                 });
             out.changed |= *m != before;
         });
+        ui.label(
+            egui::RichText::new(match doc.numerics.model {
+                Model::SmallStrain => {
+                    "time: the steady state of each point directly, about a second for the \
+                     default scene's five points"
+                }
+                Model::FiniteStrain => {
+                    "time: finite strain is time-stepped over several periods, typically 50 to \
+                     100 times the small-strain run (minutes for the default scene); the tool \
+                     bar estimates the time left while it runs"
+                }
+            })
+            .small()
+            .italics(),
+        );
         ui.horizontal(|ui| {
             ui.label("Resolution");
             let q = &mut doc.numerics.quality;

@@ -3,14 +3,17 @@
 //! The study itself is [`crate::convergence::study`] (what `rfx convergence` runs) on its own
 //! background job ([`worker::start_convergence`]); each finished level arrives as a
 //! [`WorkerMsg::ConvergenceLevel`], the Richardson estimates with [`WorkerMsg::ConvergenceDone`].
-//! The window plots the error estimate (and the true error, where the scene has an exact answer)
-//! against wall seconds on log axes, with the table of levels below.
+//! The window names the velocity, pressure and temperature studied (the scene's first velocity),
+//! plots the estimated error (and the true error, where the scene has an exact answer) against
+//! wall seconds on log axes, with the table of levels below and its CSV. A steady solve has no
+//! time steps, so its table gives elements per wavelength only.
 
 use eframe::egui;
 use egui::{Color32, RichText, Ui};
 use egui_plot::{Legend, Line, LineStyle, MarkerShape, PlotPoints, Points};
 
-use super::widgets::{ERROR_COLOR, log_xy_plot, non_degenerate, sig};
+use super::export::Table;
+use super::widgets::{Ax, ERROR_COLOR, fmt_pressure, format_number, non_degenerate, plot, show_plot, sig};
 use super::worker::{self, RunHandle, WorkerMsg};
 use crate::convergence::{Level, Study};
 use crate::scene::Scene;
@@ -30,6 +33,15 @@ pub struct ConvergencePanel {
     pub status: String,
     /// Whether the last study failed.
     pub failed: bool,
+    /// What was studied: "v = 1e-3 m/s, p0 = 500 kPa, 20 °C, <scene>".
+    pub subject: String,
+    /// The study's velocity (m/s) and pressure (Pa).
+    pub velocity: f64,
+    pub pressure: f64,
+    /// The scene is solved for its steady state (no time steps).
+    pub steady: bool,
+    /// An export of the table was asked for.
+    pub export: Option<&'static str>,
 }
 
 impl ConvergencePanel {
@@ -44,10 +56,19 @@ impl ConvergencePanel {
         self.levels.clear();
         self.study = None;
         self.failed = false;
+        self.velocity = scene.conditions.velocities[0];
+        self.pressure = scene.conditions.pressure;
+        self.steady = crate::solver::steady::solves(&scene.numerics);
+        self.subject = format!(
+            "v = {} m/s (the scene's first velocity), p0 = {}, T = {} °C, {}",
+            format_number(self.velocity),
+            fmt_pressure(self.pressure),
+            format_number(scene.conditions.temperature),
+            super::scene_title(&scene.file)
+        );
         self.status = format!(
-            "running {} levels at v = {:.3e} m/s …",
-            crate::convergence::LEVEL_FACTORS.len(),
-            scene.conditions.velocities[0]
+            "running {} levels …",
+            crate::convergence::LEVEL_FACTORS.len()
         );
         self.run = Some(worker::start_convergence(scene, ctx.clone()));
     }
@@ -101,9 +122,13 @@ impl ConvergencePanel {
             ctx.request_repaint_after(std::time::Duration::from_millis(250));
         }
         let mut open = self.open;
+        // to the right, below the tool bar: the Run button and the friction plot's header stay
+        // free
+        let screen = ctx.content_rect();
         egui::Window::new("Convergence")
             .open(&mut open)
-            .default_size([640.0, 560.0])
+            .default_pos([screen.max.x - 700.0, screen.min.y + 130.0])
+            .default_size([680.0, 560.0])
             .show(ctx, |ui| self.ui(ui, scene));
         self.open = open;
     }
@@ -137,7 +162,13 @@ impl ConvergencePanel {
                 Color32::GRAY
             };
             ui.label(RichText::new(&self.status).color(colour));
+            if !self.levels.is_empty() {
+                super::export_button(ui, "convergence", &mut self.export);
+            }
         });
+        if !self.subject.is_empty() {
+            ui.label(RichText::new(format!("study at {}", self.subject)).small());
+        }
         if let Some(st) = &self.study {
             ui.label(format!(
                 "observed order {} · extrapolated μ_hys {}{}",
@@ -172,18 +203,17 @@ impl ConvergencePanel {
             .flat_map(|v| v.iter().copied())
             .collect();
         ui.label(RichText::new("relative error against wall time (log-log)").strong());
-        non_degenerate(log_xy_plot("convergence_plot"), &all)
-            .legend(Legend::default())
-            .height(260.0)
-            .x_axis_label("wall time (s)")
-            .y_axis_label("relative error")
-            .show(ui, |p| {
+        let (xa, ya) = (Ax::log("wall time", "s"), Ax::log("relative error", ""));
+        let pl = non_degenerate(plot("convergence_plot", &xa, &ya), &all)
+            .legend(Legend::default().position(egui_plot::Corner::RightTop))
+            .height(260.0);
+        show_plot(ui, "convergence_plot", pl, move |p| {
                 let blue = Color32::from_rgb(0, 114, 178);
                 let orange = Color32::from_rgb(213, 94, 0);
                 for (name, pts, colour, dashed) in [
-                    ("μ_hys estimate", &est, blue, false),
+                    ("μ_hys estimated error", &est, blue, false),
                     ("μ_hys true error", &truth, blue, true),
-                    ("A/A0 estimate", &area_est, orange, false),
+                    ("A/A0 estimated error", &area_est, orange, false),
                     ("A/A0 true error", &area_truth, orange, true),
                 ] {
                     if pts.is_empty() {
@@ -220,26 +250,35 @@ impl ConvergencePanel {
                 egui::Grid::new("convergence_grid")
                     .striped(true)
                     .show(ui, |ui| {
+                        let resolution = if self.steady {
+                            "elements per λ"
+                        } else {
+                            "elements / steps per λ"
+                        };
                         for h in [
                             "level",
-                            "elements / steps per λ",
+                            resolution,
                             "wall (s)",
                             "μ_hys",
                             "A/A0",
-                            "μ_hys estimate",
-                            "μ_hys true",
-                            "A/A0 estimate",
-                            "A/A0 true",
+                            "μ_hys estimated error",
+                            "μ_hys true error",
+                            "A/A0 estimated error",
+                            "A/A0 true error",
                         ] {
                             ui.label(RichText::new(h).strong());
                         }
                         ui.end_row();
                         for l in &self.levels {
                             ui.label(format!("level {}", l.level));
-                            ui.label(format!(
-                                "{} / {}",
-                                l.elements_per_wavelength, l.steps_per_wavelength
-                            ));
+                            ui.label(if self.steady {
+                                l.elements_per_wavelength.to_string()
+                            } else {
+                                format!(
+                                    "{} / {}",
+                                    l.elements_per_wavelength, l.steps_per_wavelength
+                                )
+                            });
                             ui.label(format!("{:.2}", l.wall_seconds));
                             ui.label(sig(l.mu_hys, 5));
                             ui.label(sig(l.contact_area_ratio, 5));
@@ -251,5 +290,55 @@ impl ConvergencePanel {
                         }
                     });
             });
+    }
+
+    /// The study's table (`convergence.csv` of `rfx convergence`, with the velocity and pressure
+    /// studied as columns).
+    pub fn tables(&self) -> Vec<Table> {
+        if self.levels.is_empty() {
+            return Vec::new();
+        }
+        let mut t = Table::new(
+            "convergence",
+            &[
+                "level",
+                "velocity_m_per_s",
+                "pressure_pa",
+                "refinement",
+                "elements_per_wavelength",
+                "steps_per_wavelength",
+                "dofs",
+                "wall_seconds",
+                "mu_hys",
+                "contact_area_ratio",
+                "error_estimate",
+                "exact_error",
+                "area_error_estimate",
+                "area_exact_error",
+            ],
+        );
+        for l in &self.levels {
+            t.push(vec![
+                l.level as f64,
+                self.velocity,
+                self.pressure,
+                l.refinement,
+                l.elements_per_wavelength as f64,
+                if self.steady {
+                    f64::NAN
+                } else {
+                    l.steps_per_wavelength as f64
+                },
+                l.dofs as f64,
+                l.wall_seconds,
+                l.mu_hys,
+                l.contact_area_ratio,
+                l.error_estimate,
+                l.exact_error.unwrap_or(f64::NAN),
+                l.area_error_estimate,
+                l.area_exact_error.unwrap_or(f64::NAN),
+            ]);
+        }
+        vec![t]
     }
 }

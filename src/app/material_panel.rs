@@ -14,7 +14,7 @@ use egui_plot::{Legend, Line, PlotPoints, Points};
 use super::PanelOutput;
 use super::export::Table;
 use super::files::FileTarget;
-use super::widgets::{ERROR_COLOR, NumField, format_number, heading, log_x_plot, log_xy_plot};
+use super::widgets::{Ax, ERROR_COLOR, NumField, format_number, heading, plot, show_plot};
 use crate::material::{self, AdhesionLaw, Branch, MasterCurve, Material, Wlf};
 use crate::scene::{AdhesionFile, MaterialFile, Scene, SceneFile};
 
@@ -41,8 +41,9 @@ pub struct BranchRow {
 impl BranchRow {
     fn new(b: &Branch) -> Self {
         BranchRow {
-            modulus: NumField::new("G_i", "MPa", 1e6, (0.0, 1e12), b.shear_modulus),
-            tau: NumField::new("τ_i", "s", 1.0, (1e-15, 1e12), b.relaxation_time),
+            modulus: NumField::new("G_i", "MPa", 1e6, (0.0, 1e12), b.shear_modulus).wide(150.0),
+            // wide enough for a full exponent: 5.0329212e-14
+            tau: NumField::new("τ_i", "s", 1.0, (1e-15, 1e12), b.relaxation_time).wide(150.0),
         }
     }
 }
@@ -266,9 +267,22 @@ impl MaterialPanel {
                 }
                 None => {
                     self.apply_custom(doc);
+                    // a Prony table has no adhesion law of its own: keep the compound's as an
+                    // override, so a dry scene stays valid
+                    if doc.adhesion.is_none() && !doc.conditions.wet {
+                        self.override_adhesion = true;
+                        self.apply_adhesion(doc);
+                    }
                 }
             }
             out.changed = true;
+        }
+        if self.preset.is_none() && !self.override_adhesion && !doc.conditions.wet {
+            ui.colored_label(
+                ERROR_COLOR,
+                "a custom compound has no adhesion law: tick \"Override the compound's adhesion \
+                 law\" below, or \"Wet road (no adhesion)\" in the Conditions tab",
+            );
         }
 
         if self.preset.is_none() {
@@ -382,12 +396,11 @@ impl MaterialPanel {
             super::export_button(ui, "moduli", &mut out.export);
         });
         let lg = |v: f64| if v > 0.0 { v.log10() } else { f64::NAN };
-        log_xy_plot("moduli_plot")
+        let (xa, ya) = (Ax::log("f", "Hz"), Ax::log("E", "Pa"));
+        let pl = plot("moduli_plot", &xa, &ya)
             .height(170.0)
-            .x_axis_label("f (Hz)")
-            .y_axis_label("E (Pa)")
-            .legend(Legend::default())
-            .show(ui, |pu| {
+            .legend(Legend::default().position(egui_plot::Corner::LeftTop));
+        show_plot(ui, "moduli_plot", pl, |pu| {
                 let pts = |g: &dyn Fn(usize) -> f64| {
                     PlotPoints::new((0..f.len()).map(|i| [f[i].log10(), lg(g(i))]).collect())
                 };
@@ -419,11 +432,9 @@ impl MaterialPanel {
         ui.horizontal(|ui| {
             heading(ui, "tan δ");
         });
-        log_x_plot("tan_delta_plot")
-            .height(130.0)
-            .x_axis_label("f (Hz)")
-            .y_axis_label("tan δ")
-            .show(ui, |pu| {
+        let (xa, ya) = (Ax::log("f", "Hz"), Ax::lin("tan δ", ""));
+        let pl = plot("tan_delta_plot", &xa, &ya).height(130.0).include_y(0.0);
+        show_plot(ui, "tan_delta_plot", pl, |pu| {
                 pu.line(
                     Line::new(
                         "tan δ",
@@ -451,11 +462,9 @@ impl MaterialPanel {
                             .italics(),
                     );
                 }
-                log_x_plot("adhesion_plot")
-                    .height(130.0)
-                    .x_axis_label("v (m/s)")
-                    .y_axis_label("τ (MPa)")
-                    .show(ui, |pu| {
+                let (xa, ya) = (Ax::log("v", "m/s"), Ax::lin("τ", "MPa"));
+                let pl = plot("adhesion_plot", &xa, &ya).height(130.0).include_y(0.0);
+                show_plot(ui, "adhesion_plot", pl, |pu| {
                         pu.line(
                             Line::new(
                                 "τ(v)",

@@ -1,63 +1,289 @@
 //! The micro block: the deformed mesh coloured by dissipation density with a colour bar, the
-//! road under it, and the contact pressure p(x) on the same x axis beneath.
+//! road under it, and the contact pressure p(x) on the same x axis beneath, with axes in mm, µm
+//! and MPa and a hover read-out of the element or the pressure under the pointer.
 //!
 //! Drawn with one painter so that the block, the road and p(x) share their x mapping exactly.
+//!
+//! What is drawn is decimated once, when the view is built: a screen shows at most a few
+//! thousand columns, while a solution may have hundreds of thousands of surface nodes. The
+//! structured block (`nx` element columns, `ny` rows, node `j (nx + 1) + i`) is drawn as at
+//! most [`MAX_COLUMNS`] columns, each the mean dissipation density of the elements it covers
+//! (the mean keeps the dissipated power per area of each column), with the nodes of its edges;
+//! the road and `p(x)` are drawn as their minimum/maximum envelope over as many bins (the peaks
+//! stay). The full-resolution fields stay in [`MicroView::result`] for the exports. The mesh is
+//! built into an egui mesh once per size and colour scale and reused from frame to frame.
+
+use std::sync::Arc;
 
 use eframe::egui;
 use egui::epaint::{Mesh, Vertex};
 use egui::{Align2, Color32, FontId, Pos2, Rect, Sense, Shape, Stroke, Ui, Vec2, pos2};
 
-use super::widgets::{colormap, format_number, sig};
+use super::export::{Cell, Table};
+use super::widgets::{WARN_COLOR, colormap, fmt_len, fmt_pressure, linear_label, nice_step, sig};
+use crate::solver::MicroResult;
+
+/// Most columns of elements drawn (about one per pixel of a wide window).
+pub const MAX_COLUMNS: usize = 1200;
+/// Most rows of elements drawn.
+const MAX_ROWS: usize = 300;
+/// Decades below the maximum shown by the log colour scale.
+pub const LOG_DECADES: f64 = 4.0;
+/// Largest field exported element by element; beyond it the export holds the drawn columns
+/// (each the mean of the elements it covers, with their count).
+pub const MAX_EXPORTED_ELEMENTS: usize = 250_000;
+
+/// Which point and scale a view shows.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MicroMeta {
+    /// Sliding velocity (m/s).
+    pub velocity: f64,
+    /// Scale number (1 = finest).
+    pub scale: usize,
+    /// Nominal pressure of this scale's run (Pa).
+    pub pressure: f64,
+}
+
+/// The drawn (decimated) block.
+#[derive(Debug, Clone, Default)]
+struct Drawn {
+    /// Drawn columns and rows (structured); for an unstructured mesh `cols` is the quad count.
+    cols: usize,
+    rows: usize,
+    /// Element columns per drawn column (1: every element drawn).
+    group: usize,
+    /// Structured: `(cols + 1) (rows + 1)` nodes, index `j (cols + 1) + c`.
+    nodes: Vec<[f64; 2]>,
+    /// Unstructured fallback: the quads into `nodes`.
+    quads: Option<Vec<[usize; 4]>>,
+    /// Dissipation density per drawn element (W/m^3).
+    value: Vec<f64>,
+    road: Vec<[f64; 2]>,
+    pressure: Vec<(f64, f64)>,
+}
 
 /// What the view draws, in metres (the solver's reference frame: x along the road, y up).
-#[derive(Debug, Clone, Default, PartialEq)]
 pub struct MicroView {
-    /// Window length L (m): x runs over [0, L].
+    /// The run's full result (fields at full resolution, for the exports).
+    pub result: Arc<MicroResult>,
+    pub meta: MicroMeta,
+    /// Window length L (m): x runs over [x0, x0 + L].
     pub length: f64,
-    /// Deformed node positions (m).
-    pub nodes: Vec<[f64; 2]>,
-    /// Elements as four node indices, counter-clockwise.
-    pub quads: Vec<[usize; 4]>,
-    /// Dissipation density per element (W/m^3) at the instant drawn (the road and the contact
-    /// pressure of the same state), same order as `quads`.
-    pub dissipation: Vec<f64>,
-    /// The road under the block at the time of the fields: (x, z) in m.
-    pub road: Vec<[f64; 2]>,
-    /// Contact pressure along the interface: (x m, p Pa).
-    pub pressure: Vec<(f64, f64)>,
+    x0: f64,
+    drawn: Drawn,
+    /// The mesh built for (rect, log scale).
+    cache: Option<(Rect, bool, Arc<Mesh>)>,
+}
+
+/// The dissipation per element at the instant drawn (the road and the contact pressure of the
+/// same state); results without it fall back to the period mean.
+fn element_values(r: &MicroResult) -> &[f64] {
+    let m = &r.mesh;
+    if m.dissipation_now.len() == m.quads.len() {
+        &m.dissipation_now
+    } else {
+        &m.dissipation
+    }
+}
+
+/// Min/max envelope of `pts` (sorted by x) over at most `bins` bins, in order of x.
+fn envelope<T: Copy>(pts: &[T], bins: usize, value: impl Fn(&T) -> f64) -> Vec<T> {
+    let n = pts.len();
+    if n <= 2 * bins {
+        return pts.to_vec();
+    }
+    let mut out = Vec::with_capacity(2 * bins);
+    for b in 0..bins {
+        let (a, e) = (b * n / bins, ((b + 1) * n / bins).max(b * n / bins + 1));
+        let (mut lo, mut hi) = (a, a);
+        for i in a..e.min(n) {
+            if value(&pts[i]) < value(&pts[lo]) {
+                lo = i;
+            }
+            if value(&pts[i]) > value(&pts[hi]) {
+                hi = i;
+            }
+        }
+        let (f, s) = if lo <= hi { (lo, hi) } else { (hi, lo) };
+        out.push(pts[f]);
+        if s != f {
+            out.push(pts[s]);
+        }
+    }
+    out
 }
 
 impl MicroView {
+    /// The view of a finished run: its deformed mesh, dissipation and road at the end of the
+    /// run, and the contact pressure, decimated for drawing.
+    pub fn new(result: Arc<MicroResult>, meta: MicroMeta) -> MicroView {
+        let m = &result.mesh;
+        let (rlo, rhi) = m
+            .reference
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+                (a.min(p[0]), b.max(p[0]))
+            });
+        let (x0, length) = if rhi > rlo {
+            (rlo, rhi - rlo)
+        } else {
+            (0.0, 0.0)
+        };
+        let values = element_values(&result);
+        let structured = m.nx > 0
+            && m.ny > 0
+            && m.nodes.len() == (m.nx + 1) * (m.ny + 1)
+            && m.quads.len() == m.nx * m.ny
+            && values.len() == m.quads.len();
+        let mut drawn = if structured {
+            let cols = m.nx.min(MAX_COLUMNS);
+            let rows = m.ny.min(MAX_ROWS);
+            let cb: Vec<usize> = (0..=cols).map(|c| c * m.nx / cols).collect();
+            let rb: Vec<usize> = (0..=rows).map(|r| r * m.ny / rows).collect();
+            let mut nodes = Vec::with_capacity((cols + 1) * (rows + 1));
+            for &j in &rb {
+                for &i in &cb {
+                    nodes.push(m.nodes[j * (m.nx + 1) + i]);
+                }
+            }
+            let mut value = Vec::with_capacity(cols * rows);
+            for r in 0..rows {
+                for c in 0..cols {
+                    let (mut sum, mut n) = (0.0, 0usize);
+                    for j in rb[r]..rb[r + 1] {
+                        for i in cb[c]..cb[c + 1] {
+                            let d = values[j * m.nx + i];
+                            if d.is_finite() {
+                                sum += d;
+                                n += 1;
+                            }
+                        }
+                    }
+                    value.push(if n > 0 { sum / n as f64 } else { f64::NAN });
+                }
+            }
+            Drawn {
+                cols,
+                rows,
+                group: m.nx.div_ceil(cols),
+                nodes,
+                quads: None,
+                value,
+                road: Vec::new(),
+                pressure: Vec::new(),
+            }
+        } else {
+            // not the structured block: every quad (or every k-th, past 60000)
+            let k = m.quads.len().div_ceil(60_000).max(1);
+            let quads: Vec<[usize; 4]> = m.quads.iter().step_by(k).copied().collect();
+            let value = (0..m.quads.len())
+                .step_by(k)
+                .map(|e| values.get(e).copied().unwrap_or(f64::NAN))
+                .collect();
+            Drawn {
+                cols: quads.len(),
+                rows: 1,
+                group: k,
+                nodes: m.nodes.clone(),
+                quads: Some(quads),
+                value,
+                road: Vec::new(),
+                pressure: Vec::new(),
+            }
+        };
+        drawn.road = envelope(&m.road, MAX_COLUMNS, |p| p[1]);
+        drawn.pressure = envelope(&result.pressure, MAX_COLUMNS, |p| p.1);
+        MicroView {
+            result: result.clone(),
+            meta,
+            length,
+            x0,
+            drawn,
+            cache: None,
+        }
+    }
+
+    /// Element columns per drawn column (1: the mesh is drawn element by element).
+    pub fn group(&self) -> usize {
+        self.drawn.group
+    }
+
+    /// Drawn elements and road and pressure points (what a frame draws at most).
+    pub fn drawn_counts(&self) -> (usize, usize, usize) {
+        (
+            self.drawn.value.len(),
+            self.drawn.road.len(),
+            self.drawn.pressure.len(),
+        )
+    }
+
     /// Lowest height of the nodes and the road (m).
     fn lowest(&self) -> f64 {
         let lo = self
+            .drawn
             .nodes
             .iter()
-            .chain(&self.road)
+            .chain(&self.drawn.road)
             .map(|p| p[1])
             .fold(f64::INFINITY, f64::min);
         if lo.is_finite() { lo } else { 0.0 }
     }
 
-    /// Draw into a rect `height` points high: block and road above, p(x) strip beneath. The
-    /// block is drawn to true scale (equal x and y scales), from just below the road up as far as
-    /// the rect allows: the boundary layer where the dissipation happens.
-    pub fn ui(&self, ui: &mut Ui, height: f32) {
+    /// Quads of the drawn block as node indices into `drawn.nodes`.
+    fn quad(&self, e: usize) -> [usize; 4] {
+        match &self.drawn.quads {
+            Some(q) => q[e],
+            None => {
+                let w = self.drawn.cols + 1;
+                let (r, c) = (e / self.drawn.cols, e % self.drawn.cols);
+                [r * w + c, r * w + c + 1, (r + 1) * w + c + 1, (r + 1) * w + c]
+            }
+        }
+    }
+
+    /// Largest finite dissipation density drawn.
+    fn dmax(&self) -> f64 {
+        self.drawn
+            .value
+            .iter()
+            .copied()
+            .filter(|d| d.is_finite())
+            .fold(0.0, f64::max)
+    }
+
+    /// Position on the colour scale (0..1) of density `d`.
+    fn scale_of(d: f64, dmax: f64, log: bool) -> f64 {
+        if !(dmax > 0.0) || !d.is_finite() || d <= 0.0 {
+            return 0.0;
+        }
+        if log {
+            ((d / dmax).log10() + LOG_DECADES) / LOG_DECADES
+        } else {
+            d / dmax
+        }
+    }
+
+    /// Draw into a rect `height` points high: block and road above, p(x) strip beneath, with a
+    /// colour bar (linear or `log`) and the axes. `stale` marks fields of an earlier scene.
+    pub fn ui(&mut self, ui: &mut Ui, height: f32, log: bool, stale: bool) {
         let width = ui.available_width();
-        let (rect, _) = ui.allocate_exact_size(Vec2::new(width, height), Sense::hover());
+        let (rect, resp) = ui.allocate_exact_size(Vec2::new(width, height), Sense::hover());
         let painter = ui.painter_at(rect);
-        let bar_w = 70.0;
-        let p_h = (height * 0.28).max(50.0);
+        let text = ui.visuals().text_color();
+        let font = FontId::proportional(11.0);
+        let bar_w = 96.0;
+        let p_h = (height * 0.3).max(76.0);
+        let left = 58.0;
         let plot = Rect::from_min_max(
-            rect.min + Vec2::new(45.0, 4.0),
-            pos2(rect.max.x - bar_w, rect.max.y - p_h - 18.0),
+            rect.min + Vec2::new(left, 18.0),
+            pos2(rect.max.x - bar_w, rect.max.y - p_h - 10.0),
         );
         let p_rect = Rect::from_min_max(
-            pos2(plot.min.x, plot.max.y + 16.0),
-            pos2(plot.max.x, rect.max.y - 14.0),
+            pos2(plot.min.x, plot.max.y + 8.0),
+            pos2(plot.max.x, rect.max.y - 30.0),
         );
         painter.rect_filled(rect, 2.0, ui.visuals().extreme_bg_color);
-        let (x0, x1) = (0.0, self.length.max(1e-30));
+        let (x0, x1) = (self.x0, self.x0 + self.length.max(1e-30));
         let sx = plot.width() as f64 / (x1 - x0);
         let sy = sx;
         let y_lo = self.lowest() - 0.02 * plot.height() as f64 / sy;
@@ -68,87 +294,100 @@ impl MicroView {
                 plot.max.y - ((p[1] - y_lo) * sy) as f32,
             )
         };
-        let dmax = self
-            .dissipation
-            .iter()
-            .cloned()
-            .filter(|d| d.is_finite())
-            .fold(0.0, f64::max);
-        let mut mesh = Mesh::default();
-        for (e, q) in self.quads.iter().enumerate() {
-            let d = self.dissipation.get(e).copied().unwrap_or(0.0);
-            let c = colormap(if dmax > 0.0 { d / dmax } else { 0.0 });
-            let base = mesh.vertices.len() as u32;
-            let mut inside = false;
-            for &n in q {
-                let p = self.nodes.get(n).copied().unwrap_or([0.0, 0.0]);
-                inside |= p[1] <= y_top;
-                mesh.vertices.push(Vertex {
-                    pos: to_screen(p),
-                    uv: egui::epaint::WHITE_UV,
-                    color: c,
-                });
-            }
-            if inside {
+        let dmax = self.dmax();
+
+        // The block (cached per size and scale).
+        let fresh = self
+            .cache
+            .as_ref()
+            .is_some_and(|(r, l, _)| *r == plot && *l == log);
+        if !fresh {
+            let mut mesh = Mesh::default();
+            for e in 0..self.drawn.value.len() {
+                let q = self.quad(e);
+                let pts = q.map(|n| self.drawn.nodes.get(n).copied().unwrap_or([0.0, 0.0]));
+                if pts.iter().all(|p| p[1] > y_top) {
+                    continue;
+                }
+                let c = colormap(Self::scale_of(self.drawn.value[e], dmax, log));
+                let base = mesh.vertices.len() as u32;
+                for p in pts {
+                    mesh.vertices.push(Vertex {
+                        pos: to_screen(p),
+                        uv: egui::epaint::WHITE_UV,
+                        color: c,
+                    });
+                }
                 mesh.add_triangle(base, base + 1, base + 2);
                 mesh.add_triangle(base, base + 2, base + 3);
-            } else {
-                mesh.vertices.truncate(base as usize);
             }
+            self.cache = Some((plot, log, Arc::new(mesh)));
         }
         let clip = ui.painter_at(plot);
-        clip.add(Shape::mesh(mesh));
-        // Element edges, thin, when they are big enough to see.
-        if self.quads.len() < 6000 {
+        if let Some((_, _, mesh)) = &self.cache {
+            clip.add(Shape::Mesh(mesh.clone()));
+        }
+        // Element edges, thin, when every element is drawn and they are big enough to see.
+        if self.drawn.group == 1 && self.drawn.value.len() < 6000 {
             let stroke = Stroke::new(0.5, Color32::from_black_alpha(70));
-            for q in &self.quads {
-                let pts: Vec<Pos2> = q
+            for e in 0..self.drawn.value.len() {
+                let pts: Vec<Pos2> = self
+                    .quad(e)
                     .iter()
-                    .map(|&n| to_screen(self.nodes.get(n).copied().unwrap_or([0.0, 0.0])))
+                    .map(|&n| to_screen(self.drawn.nodes.get(n).copied().unwrap_or([0.0, 0.0])))
                     .collect();
                 if pts.iter().all(|p| p.y >= plot.min.y) {
                     clip.add(Shape::closed_line(pts, stroke));
                 }
             }
         }
-        // The road, filled below.
-        if self.road.len() > 1 {
-            let line: Vec<Pos2> = self.road.iter().map(|p| to_screen(*p)).collect();
+        // The road.
+        if self.drawn.road.len() > 1 {
+            let line: Vec<Pos2> = self.drawn.road.iter().map(|p| to_screen(*p)).collect();
             clip.add(Shape::line(
                 line,
                 Stroke::new(2.0, Color32::from_rgb(200, 120, 60)),
             ));
         }
-        // Axes labels.
-        let text = ui.visuals().text_color();
-        let font = FontId::proportional(11.0);
+
+        // Height axis of the block (true scale), µm.
+        let span_um = (y_top - y_lo) * 1e6;
+        let step = nice_step(span_um / (plot.height() as f64 / 34.0).max(1.0));
+        let mut z = (y_lo * 1e6 / step).ceil() * step;
+        while z <= y_top * 1e6 {
+            let y = plot.max.y - ((z * 1e-6 - y_lo) * sy) as f32;
+            if y > plot.min.y + 6.0 && y < plot.max.y - 4.0 {
+                painter.line_segment(
+                    [pos2(plot.min.x - 4.0, y), pos2(plot.min.x, y)],
+                    Stroke::new(1.0, Color32::GRAY),
+                );
+                painter.text(
+                    pos2(plot.min.x - 6.0, y),
+                    Align2::RIGHT_CENTER,
+                    linear_label(egui_plot::GridMark {
+                        value: z,
+                        step_size: step,
+                    }),
+                    font.clone(),
+                    text,
+                );
+            }
+            z += step;
+        }
         painter.text(
-            pos2(plot.min.x, plot.max.y + 2.0),
+            pos2(rect.min.x + 4.0, rect.min.y + 2.0),
             Align2::LEFT_TOP,
-            "0",
+            "z (µm), block at true scale",
             font.clone(),
             text,
         );
-        painter.text(
-            pos2(plot.max.x, plot.max.y + 2.0),
-            Align2::RIGHT_TOP,
-            format!("x = {} mm", format_number(self.length * 1e3)),
-            font.clone(),
-            text,
-        );
-        painter.text(
-            pos2(rect.min.x + 2.0, plot.min.y),
-            Align2::LEFT_TOP,
-            format!("{} µm\n(true scale)", sig((y_top - y_lo) * 1e6, 3)),
-            font.clone(),
-            text,
-        );
-        // Colour bar.
+
+        // Colour bar with labelled ticks.
         let bar = Rect::from_min_max(
-            pos2(plot.max.x + 10.0, plot.min.y),
+            pos2(plot.max.x + 10.0, plot.min.y + 4.0),
             pos2(plot.max.x + 24.0, plot.max.y),
         );
-        let steps = 32;
+        let steps = 48;
         for i in 0..steps {
             let t0 = i as f32 / steps as f32;
             let t1 = (i + 1) as f32 / steps as f32;
@@ -159,27 +398,28 @@ impl MicroView {
             painter.rect_filled(r, 0.0, colormap(((t0 + t1) / 2.0) as f64));
         }
         painter.text(
-            pos2(bar.max.x + 3.0, bar.min.y),
+            pos2(bar.min.x - 2.0, rect.min.y + 2.0),
             Align2::LEFT_TOP,
-            sig(dmax, 3),
+            if log { "W/m³ (log)" } else { "W/m³" },
             font.clone(),
             text,
         );
-        painter.text(
-            pos2(bar.max.x + 3.0, bar.max.y),
-            Align2::LEFT_BOTTOM,
-            "0",
-            font.clone(),
-            text,
-        );
-        painter.text(
-            pos2(bar.max.x + 3.0, bar.center().y),
-            Align2::LEFT_CENTER,
-            "W/m³",
-            font.clone(),
-            text,
-        );
-        // Pressure strip, same x mapping.
+        for (t, label) in colour_ticks(dmax, log) {
+            let y = bar.max.y - bar.height() * t as f32;
+            painter.line_segment(
+                [pos2(bar.max.x, y), pos2(bar.max.x + 4.0, y)],
+                Stroke::new(1.0, text),
+            );
+            painter.text(
+                pos2(bar.max.x + 6.0, y),
+                Align2::LEFT_CENTER,
+                label,
+                font.clone(),
+                text,
+            );
+        }
+
+        // Pressure strip, same x mapping, with its axis in MPa.
         painter.rect_stroke(
             p_rect,
             0.0,
@@ -187,66 +427,329 @@ impl MicroView {
             egui::StrokeKind::Inside,
         );
         let pmax = self
+            .drawn
             .pressure
             .iter()
             .map(|p| p.1)
             .filter(|p| p.is_finite())
             .fold(0.0, f64::max);
-        if pmax > 0.0 && self.pressure.len() > 1 {
+        // the strip's top: the first 1-2-5 tick at or above the maximum (MPa)
+        let ps = nice_step(pmax * 1e-6 / 2.0);
+        let p_top = if pmax > 0.0 {
+            (pmax * 1e-6 / ps).ceil().max(1.0) * ps * 1e6
+        } else {
+            1.0
+        };
+        let p_y = |p: f64| p_rect.max.y - (p / p_top) as f32 * p_rect.height();
+        if pmax > 0.0 && self.drawn.pressure.len() > 1 {
             let pts: Vec<Pos2> = self
+                .drawn
                 .pressure
                 .iter()
-                .map(|(x, p)| {
-                    pos2(
-                        p_rect.min.x + ((x - x0) * sx) as f32,
-                        p_rect.max.y - (p / pmax) as f32 * p_rect.height(),
-                    )
-                })
+                .map(|(x, p)| pos2(p_rect.min.x + ((x - x0) * sx) as f32, p_y(*p)))
                 .collect();
             painter.add(Shape::line(pts, Stroke::new(1.5, Color32::LIGHT_BLUE)));
+            let mut p = 0.0;
+            while p * 1e6 <= p_top * (1.0 + 1e-9) {
+                let y = p_y(p * 1e6);
+                painter.line_segment(
+                    [pos2(p_rect.min.x - 4.0, y), pos2(p_rect.min.x, y)],
+                    Stroke::new(1.0, Color32::GRAY),
+                );
+                painter.text(
+                    pos2(p_rect.min.x - 6.0, y),
+                    Align2::RIGHT_CENTER,
+                    linear_label(egui_plot::GridMark {
+                        value: p,
+                        step_size: ps,
+                    }),
+                    font.clone(),
+                    text,
+                );
+                p += ps;
+            }
         }
         painter.text(
-            pos2(rect.min.x + 2.0, p_rect.min.y),
+            pos2(rect.min.x + 2.0, p_rect.center().y),
+            Align2::LEFT_CENTER,
+            "p\n(MPa)",
+            font.clone(),
+            text,
+        );
+        // x axis under the strip, mm.
+        let len_mm = self.length * 1e3;
+        let xs = nice_step(len_mm / (plot.width() as f64 / 70.0).max(1.0));
+        let mut xm = (x0 * 1e3 / xs).ceil() * xs;
+        while xm <= x1 * 1e3 + 1e-9 * xs {
+            let x = plot.min.x + ((xm * 1e-3 - x0) * sx) as f32;
+            painter.line_segment(
+                [pos2(x, p_rect.max.y), pos2(x, p_rect.max.y + 4.0)],
+                Stroke::new(1.0, Color32::GRAY),
+            );
+            painter.text(
+                pos2(x, p_rect.max.y + 5.0),
+                Align2::CENTER_TOP,
+                linear_label(egui_plot::GridMark {
+                    value: xm,
+                    step_size: xs,
+                }),
+                font.clone(),
+                text,
+            );
+            xm += xs;
+        }
+        painter.text(
+            pos2(p_rect.max.x + 20.0, p_rect.max.y + 5.0),
             Align2::LEFT_TOP,
-            format!("p max\n{} MPa", sig(pmax * 1e-6, 3)),
+            "x (mm)",
             font.clone(),
             text,
         );
         painter.text(
-            pos2(p_rect.center().x, p_rect.max.y + 1.0),
-            Align2::CENTER_TOP,
-            "contact pressure p(x)",
-            font,
+            pos2(p_rect.max.x + 10.0, p_rect.min.y),
+            Align2::LEFT_TOP,
+            format!("contact pressure\np(x), max\n{}", fmt_pressure(pmax)),
+            font.clone(),
             text,
         );
+        if stale {
+            painter.text(
+                pos2(plot.min.x + 6.0, plot.min.y + 4.0),
+                Align2::LEFT_TOP,
+                "stale: the scene was edited after this run",
+                FontId::proportional(13.0),
+                WARN_COLOR,
+            );
+        }
+
+        // Hover read-out.
+        if let Some(pos) = resp.hover_pos() {
+            let x = x0 + ((pos.x - plot.min.x) as f64) / sx;
+            let tip = if plot.contains(pos) {
+                let y = y_lo + ((plot.max.y - pos.y) as f64) / sy;
+                Some(self.element_text(x, y))
+            } else if p_rect.contains(pos) {
+                Some(self.pressure_text(x))
+            } else {
+                None
+            };
+            if let Some(t) = tip {
+                resp.on_hover_text_at_pointer(t);
+            }
+        }
+    }
+
+    /// What the hover read-out says at (x, y) in the block.
+    fn element_text(&self, x: f64, y: f64) -> String {
+        let head = format!("x = {}, z = {}", fmt_len(x), fmt_len(y));
+        if self.drawn.quads.is_some() || self.drawn.cols == 0 || self.length <= 0.0 {
+            return head;
+        }
+        let c = (((x - self.x0) / self.length) * self.drawn.cols as f64).floor();
+        if c < 0.0 || c as usize >= self.drawn.cols {
+            return head;
+        }
+        let c = c as usize;
+        let w = self.drawn.cols + 1;
+        for r in 0..self.drawn.rows {
+            let (b, t) = (self.drawn.nodes[r * w + c][1], self.drawn.nodes[(r + 1) * w + c][1]);
+            if y >= b.min(t) && y <= b.max(t) {
+                let d = self.drawn.value[r * self.drawn.cols + c];
+                let of = if self.drawn.group > 1 {
+                    format!(" (mean of {} element columns)", self.drawn.group)
+                } else {
+                    String::new()
+                };
+                return format!("{head}\ndissipation density {} W/m³{of}", sig(d, 3));
+            }
+        }
+        format!("{head}\n(outside the rubber)")
+    }
+
+    /// What the hover read-out says at x over the pressure strip (the full-resolution field).
+    fn pressure_text(&self, x: f64) -> String {
+        let p = &self.result.pressure;
+        if p.is_empty() {
+            return format!("x = {}", fmt_len(x));
+        }
+        let i = p.partition_point(|q| q.0 < x).min(p.len() - 1);
+        let j = if i > 0 && (p[i - 1].0 - x).abs() < (p[i].0 - x).abs() {
+            i - 1
+        } else {
+            i
+        };
+        format!(
+            "x = {}\np = {}",
+            fmt_len(p[j].0),
+            fmt_pressure(p[j].1)
+        )
+    }
+
+    /// The contact pressure on screen as a table, with the point and scale it belongs to.
+    pub fn pressure_table(&self) -> Table {
+        let r = &self.result;
+        let mut t = Table::new(
+            "pressure",
+            &[
+                "velocity_m_per_s",
+                "scale",
+                "nominal_pressure_pa",
+                "x_m",
+                "pressure_pa",
+                "gap_m",
+            ],
+        );
+        for (k, (x, p)) in r.pressure.iter().enumerate() {
+            t.push(vec![
+                self.meta.velocity,
+                self.meta.scale as f64,
+                self.meta.pressure,
+                *x,
+                *p,
+                r.gap.get(k).copied().unwrap_or(f64::NAN),
+            ]);
+        }
+        t
+    }
+
+    /// The dissipation field as a table: every element (centroid of its deformed nodes) up to
+    /// [`MAX_EXPORTED_ELEMENTS`], else the drawn columns with the number of elements each
+    /// averages.
+    pub fn dissipation_table(&self) -> Table {
+        let r = &self.result;
+        let m = &r.mesh;
+        let mut t = Table::new(
+            "dissipation",
+            &[
+                "velocity_m_per_s",
+                "scale",
+                "nominal_pressure_pa",
+                "column",
+                "row",
+                "x_m",
+                "y_m",
+                "dissipation_now_w_per_m3",
+                "dissipation_mean_w_per_m3",
+                "elements_averaged",
+            ],
+        );
+        let meta = [
+            Cell::Num(self.meta.velocity),
+            Cell::Num(self.meta.scale as f64),
+            Cell::Num(self.meta.pressure),
+        ];
+        let centroid = |q: &[usize; 4], nodes: &[[f64; 2]]| {
+            let (mut x, mut y) = (0.0, 0.0);
+            for &n in q {
+                let p = nodes.get(n).copied().unwrap_or([f64::NAN, f64::NAN]);
+                x += p[0] / 4.0;
+                y += p[1] / 4.0;
+            }
+            (x, y)
+        };
+        let now = element_values(r);
+        if m.quads.len() <= MAX_EXPORTED_ELEMENTS {
+            for (e, q) in m.quads.iter().enumerate() {
+                let (x, y) = centroid(q, &m.nodes);
+                let (col, row) = if m.nx > 0 {
+                    (e % m.nx, e / m.nx)
+                } else {
+                    (e, 0)
+                };
+                let mut row_cells = meta.to_vec();
+                row_cells.extend([
+                    Cell::from(col),
+                    Cell::from(row),
+                    Cell::Num(x),
+                    Cell::Num(y),
+                    Cell::Num(now.get(e).copied().unwrap_or(f64::NAN)),
+                    Cell::Num(m.dissipation.get(e).copied().unwrap_or(f64::NAN)),
+                    Cell::from(1usize),
+                ]);
+                t.push_cells(row_cells);
+            }
+        } else {
+            let rows_group = m.ny.div_ceil(self.drawn.rows.max(1)).max(1);
+            for e in 0..self.drawn.value.len() {
+                let (x, y) = centroid(&self.quad(e), &self.drawn.nodes);
+                let (col, row) = (e % self.drawn.cols.max(1), e / self.drawn.cols.max(1));
+                let mut row_cells = meta.to_vec();
+                row_cells.extend([
+                    Cell::from(col),
+                    Cell::from(row),
+                    Cell::Num(x),
+                    Cell::Num(y),
+                    Cell::Num(self.drawn.value[e]),
+                    Cell::Num(f64::NAN),
+                    Cell::from(self.drawn.group * rows_group),
+                ]);
+                t.push_cells(row_cells);
+            }
+        }
+        t
     }
 }
 
-impl MicroView {
-    /// The view of a finished micro run: its deformed mesh, dissipation and road at the end of the
-    /// run, and the contact pressure.
-    pub fn from_result(r: &crate::solver::MicroResult) -> MicroView {
-        let m = &r.mesh;
-        let (lo, hi) = m
-            .reference
-            .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
-                (a.min(p[0]), b.max(p[0]))
-            });
-        MicroView {
-            length: if hi > lo { hi - lo } else { 0.0 },
-            nodes: m.nodes.clone(),
-            quads: m.quads.clone(),
-            // the instant the road and p(x) show (the period mean is nearly uniform along
-            // each element row: every element sees the whole road pass); older results
-            // without it fall back to the mean
-            dissipation: if m.dissipation_now.len() == m.quads.len() {
-                m.dissipation_now.clone()
-            } else {
-                m.dissipation.clone()
-            },
-            road: m.road.clone(),
-            pressure: r.pressure.clone(),
+/// Ticks of the colour bar: (position 0..1, label). Linear: 0 and a 1-2-5 step up to the
+/// maximum; log: every decade of the [`LOG_DECADES`] below the maximum.
+pub fn colour_ticks(dmax: f64, log: bool) -> Vec<(f64, String)> {
+    if !(dmax > 0.0 && dmax.is_finite()) {
+        return vec![(0.0, "0".into())];
+    }
+    let mut out = Vec::new();
+    if log {
+        let top = dmax.log10();
+        let mut e = (top - LOG_DECADES).ceil();
+        while e <= top + 1e-9 {
+            out.push((
+                (e - (top - LOG_DECADES)) / LOG_DECADES,
+                super::widgets::decade_text(e as i32),
+            ));
+            e += 1.0;
         }
+    } else {
+        let s = nice_step(dmax / 4.0);
+        let mut v = 0.0;
+        while v <= dmax * (1.0 + 1e-9) {
+            out.push((
+                v / dmax,
+                linear_label(egui_plot::GridMark {
+                    value: v,
+                    step_size: s,
+                }),
+            ));
+            v += s;
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn colour_bar_has_several_labelled_ticks() {
+        let lin = colour_ticks(3.67e9, false);
+        assert!(lin.len() >= 3, "{lin:?}");
+        assert_eq!(lin[0].1, "0");
+        assert_eq!(lin[1].1, "1e9");
+        let log = colour_ticks(3.67e9, true);
+        assert_eq!(
+            log.iter().map(|t| t.1.as_str()).collect::<Vec<_>>(),
+            ["1e6", "1e7", "1e8", "1e9"]
+        );
+        assert!(log.iter().all(|t| (0.0..=1.0).contains(&t.0)));
+    }
+
+    #[test]
+    fn envelope_keeps_the_peaks() {
+        let pts: Vec<(f64, f64)> = (0..10_000)
+            .map(|i| (i as f64, if i == 4321 { 9.0 } else { (i % 7) as f64 }))
+            .collect();
+        let e = envelope(&pts, 100, |p| p.1);
+        assert!(e.len() <= 200);
+        assert!(e.iter().any(|p| p.1 == 9.0));
+        assert!(e.windows(2).all(|w| w[0].0 <= w[1].0));
     }
 }

@@ -6,15 +6,23 @@
 //! curves from [`crate::theory`], the friction from [`crate::sweep::run_scene`] on a background
 //! thread ([`worker`]).
 //!
-//! Layout: a menu bar, a tool bar (Run / Cancel, progress), the input panels on the left (one
-//! file each: [`surface_panel`], [`material_panel`], [`conditions`]), the live results in the
-//! centre ([`results`]) and a message log at the bottom. [`RfxApp::show`] draws it all into any
-//! `egui::Ui`, which is what both the eframe window and the `egui_kittest` tests drive.
+//! Layout: a menu bar, a tool bar (Run / Cancel, the state of the current run, the scene), the
+//! input panels on the left (one file each: [`surface_panel`], [`material_panel`],
+//! [`conditions`]), the live results in the centre ([`results`], under the running lesson's
+//! text, [`lesson_panel`]) and a message log at the bottom. [`RfxApp::show`] draws it all into
+//! any `egui::Ui`, which is what both the eframe window and the `egui_kittest` tests drive.
+//!
+//! State is never shown out of date without saying so: the tool bar tells the current run's
+//! state (running with what the solver does and an estimate of the time left, finished, failed,
+//! cancelled), and once the scene is edited after a run its plots carry a stale mark until the
+//! next run.
 
 pub mod conditions;
 pub mod convergence_view;
+pub mod curves;
 pub mod export;
 pub mod files;
+pub mod lesson_panel;
 pub mod material_panel;
 pub mod micro_view;
 pub mod results;
@@ -33,7 +41,7 @@ use egui::{Color32, RichText, Ui};
 use crate::scene::{Scene, SceneFile};
 use export::Table;
 use files::{FileTarget, Files, Picker};
-use widgets::ERROR_COLOR;
+use widgets::{ERROR_COLOR, WARN_COLOR, fmt_len, format_number};
 use worker::{RunHandle, WorkerMsg};
 
 /// Open the explorer window on `scene` (or the built-in default scene) and block until it is
@@ -79,6 +87,16 @@ pub enum Tab {
     Conditions,
 }
 
+/// The state of the current (or last) run, as the tool bar tells it.
+#[derive(Debug, Clone, PartialEq)]
+pub enum RunStatus {
+    Idle,
+    Running,
+    Finished { points: usize, seconds: f64 },
+    Failed(String),
+    Cancelled { points: usize, seconds: f64 },
+}
+
 /// A line of the message log.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Notice {
@@ -115,6 +133,10 @@ pub struct RfxApp {
     pub queue: VecDeque<(String, SceneFile)>,
     /// Label of the running scene's curve in the comparison.
     pub run_label: Option<String>,
+    /// The lesson whose text is shown above the plots.
+    pub lesson: Option<teaching::Lesson>,
+    /// The state of the current run.
+    pub status: RunStatus,
 }
 
 impl RfxApp {
@@ -138,6 +160,8 @@ impl RfxApp {
             ctx: None,
             queue: VecDeque::new(),
             run_label: None,
+            lesson: None,
+            status: RunStatus::Idle,
             doc,
             origin,
         };
@@ -167,6 +191,7 @@ impl RfxApp {
                 let file = s.file.clone();
                 self.queue.clear();
                 self.run_label = None;
+                self.lesson = None;
                 self.set_doc(file, path.to_path_buf());
                 self.info(format!("opened scene {}", path.display()));
             }
@@ -197,6 +222,7 @@ impl RfxApp {
         self.generation += 1;
         let text = self.doc.to_toml();
         self.scene = Scene::from_toml(&text, &self.origin).map_err(|e| e.to_string());
+        self.results.scene_changed(&text);
     }
 
     pub fn info(&mut self, text: String) {
@@ -238,7 +264,15 @@ impl RfxApp {
                 return;
             }
         };
-        self.results.begin(&scene, self.run_label.take());
+        let label = self.run_label.take();
+        self.info(format!(
+            "run started: {}{} · {} velocities",
+            label.as_ref().map_or(String::new(), |l| format!("{l}: ")),
+            scene_title(&self.doc),
+            scene.conditions.velocities.len()
+        ));
+        self.results.begin(&scene, label, self.doc.to_toml());
+        self.status = RunStatus::Running;
         self.run = Some(worker::start_run(scene, ctx.clone()));
     }
 
@@ -289,20 +323,29 @@ impl RfxApp {
             match m {
                 WorkerMsg::Finished { wall_seconds } => {
                     self.results.finish(true);
+                    let points = self.results.points.len();
+                    self.status = RunStatus::Finished {
+                        points,
+                        seconds: wall_seconds,
+                    };
                     self.info(format!(
-                        "run finished: {} point(s) in {wall_seconds:.1} s",
-                        self.results.points.len()
+                        "run finished: {points} point(s) in {wall_seconds:.1} s"
                     ));
                     self.next_in_queue();
                 }
                 WorkerMsg::Failed(e) => {
                     self.results.finish(false);
                     self.queue.clear();
+                    self.status = RunStatus::Failed(e.clone());
                     self.error(format!("run failed: {e}"));
                 }
                 WorkerMsg::Cancelled => {
                     self.results.finish(false);
                     self.queue.clear();
+                    self.status = RunStatus::Cancelled {
+                        points: self.results.points.len(),
+                        seconds: elapsed,
+                    };
                     self.info(format!("run cancelled after {elapsed:.1} s"));
                 }
                 WorkerMsg::Notice(t) => self.info(t),
@@ -314,8 +357,14 @@ impl RfxApp {
     /// Start a lesson: its first scene now, the others as each run finishes.
     pub fn start_lesson(&mut self, lesson: teaching::Lesson) {
         self.results.history.clear();
+        self.results.hidden.clear();
         self.queue = lesson.scenes().into();
-        self.info(format!("{}: {}", lesson.title(), lesson.explanation()));
+        self.lesson = Some(lesson);
+        self.info(format!(
+            "lesson \"{}\": {} run(s); its explanation is above the plots",
+            lesson.title(),
+            self.queue.len()
+        ));
         self.origin = lesson.origin();
         self.next_in_queue();
     }
@@ -339,7 +388,11 @@ impl RfxApp {
 
     /// Handle chosen paths (dialog answers or scripted ones).
     fn handle_files(&mut self) {
-        for (target, path) in self.files.poll() {
+        let answers = self.files.poll();
+        for n in self.files.take_notices() {
+            self.error(n);
+        }
+        for (target, path) in answers {
             let Some(path) = path else {
                 continue; // dialog cancelled
             };
@@ -350,10 +403,9 @@ impl RfxApp {
     /// What a chosen path does. Public so that tests and scripts can feed paths directly.
     pub fn use_path(&mut self, target: FileTarget, path: &Path) {
         match target {
-            FileTarget::Profile => {
-                if let Err(e) = self.surface.load_file(&mut self.doc, path) {
-                    self.error(e);
-                } else {
+            FileTarget::Profile => match self.surface.load_file(&mut self.doc, path) {
+                Err(e) => self.error(e),
+                Ok(note) => {
                     self.touch();
                     self.revalidate();
                     match &self.scene {
@@ -363,8 +415,11 @@ impl RfxApp {
                             self.error(e);
                         }
                     }
+                    if let Some(n) = note {
+                        self.info(n);
+                    }
                 }
-            }
+            },
             FileTarget::MasterCurve => match self.material.import_master_curve(&mut self.doc, path)
             {
                 Ok(msg) => {
@@ -379,13 +434,16 @@ impl RfxApp {
             FileTarget::ExportPlot(name) => {
                 let tables = self.tables();
                 match tables.iter().find(|t| t.name == name) {
+                    Some(t) if t.rows.is_empty() => {
+                        self.error(format!("no data for {name} yet: nothing written"))
+                    }
                     Some(t) => match t.write(path) {
                         Ok(()) => {
                             self.info(format!("wrote {} ({} rows)", path.display(), t.rows.len()))
                         }
                         Err(e) => self.error(e.to_string()),
                     },
-                    None => self.error(format!("no data for plot {name} yet")),
+                    None => self.error(format!("no data for {name} yet: nothing written")),
                 }
             }
         }
@@ -399,6 +457,7 @@ impl RfxApp {
             t.extend(self.material.tables(scene));
         }
         t.extend(self.results.tables());
+        t.extend(self.convergence.tables());
         t
     }
 
@@ -408,19 +467,18 @@ impl RfxApp {
             self.error(format!("{}: cannot create folder: {e}", dir.display()));
             return;
         }
-        let tables = self.tables();
-        match export::write_all(dir, &tables) {
-            Ok(paths) => {
-                let scene = dir.join("scene.toml");
-                match files::write_atomic(&scene, self.doc.to_toml().as_bytes()) {
-                    Ok(()) => self.info(format!(
-                        "exported {} CSV file(s) and scene.toml into {}",
-                        paths.len(),
-                        dir.display()
-                    )),
-                    Err(e) => self.error(e.to_string()),
-                }
-            }
+        let tables: Vec<Table> = self
+            .tables()
+            .into_iter()
+            .filter(|t| !t.rows.is_empty())
+            .collect();
+        let scene = self.doc.to_toml();
+        match export::write_all(dir, &tables, &[("scene.toml", scene.as_bytes())]) {
+            Ok(paths) => self.info(format!(
+                "exported {} CSV file(s) and scene.toml into {}",
+                paths.len() - 1,
+                dir.display()
+            )),
             Err(e) => self.error(e.to_string()),
         }
     }
@@ -433,6 +491,7 @@ impl RfxApp {
         }
         self.handle_files();
         self.drain_worker();
+        self.files.ui(&ctx);
         self.revalidate();
         if self.autostart {
             self.autostart = false;
@@ -456,8 +515,16 @@ impl RfxApp {
             .show(ui, |ui| self.inputs(ui));
         let scene = self.scene.as_ref().ok();
         self.convergence.window(&ctx, scene);
+        if let Some(name) = self.convergence.export.take() {
+            self.files.request(FileTarget::ExportPlot(name), &ctx);
+        }
         egui::CentralPanel::default_margins().show(ui, |ui| {
             let mut export = None;
+            if let Some(l) = self.lesson
+                && !lesson_panel::ui(ui, l, &self.results, self.queue.len())
+            {
+                self.lesson = None;
+            }
             self.results.ui(ui, &mut export);
             if let Some(name) = export {
                 self.files.request(FileTarget::ExportPlot(name), &ctx);
@@ -484,6 +551,7 @@ impl RfxApp {
                 if ui.button("Default scene").clicked() {
                     let (doc, origin) = teaching::default_scene();
                     self.queue.clear();
+                    self.lesson = None;
                     self.set_doc(doc, origin);
                     ui.close();
                 }
@@ -532,53 +600,81 @@ impl RfxApp {
             {
                 self.start_convergence(&ctx);
             }
-            if let Some(run) = &self.run {
-                let (done, total) = self.results.progress_counts();
-                let frac = self.results.overall_fraction();
-                let text = if running {
-                    if run.is_cancel_requested() {
-                        "cancelling…".to_string()
-                    } else {
-                        let phase = self
-                            .results
-                            .running
-                            .values()
-                            .next_back()
-                            .map(|r| format!(" · {} {:.0} %", r.phase, 100.0 * r.fraction))
-                            .unwrap_or_default();
-                        format!(
-                            "point {}/{}{phase}  ({:.1} s)",
-                            (done + 1).min(total.max(1)),
-                            total,
-                            run.elapsed()
-                        )
-                    }
-                } else {
-                    format!("{done}/{total} points")
-                };
-                ui.add(
-                    egui::ProgressBar::new(frac as f32)
-                        .desired_width(260.0)
-                        .text(text),
-                );
-            }
+            self.status_ui(ui, running);
             ui.separator();
             match &self.scene {
                 Ok(s) => {
-                    let src: String = s.profile.source.chars().take(60).collect();
+                    let title = scene_title(&self.doc);
                     ui.label(format!(
-                        "scene: {src} · {} · {} · {} velocities",
+                        "scene: {title} · {} · {} · {} velocities · {}",
                         s.material.name,
                         if s.conditions.wet { "wet" } else { "dry" },
-                        s.conditions.velocities.len()
+                        s.conditions.velocities.len(),
+                        if crate::solver::steady::solves(&s.numerics) {
+                            "small strain, steady"
+                        } else {
+                            "finite strain, time-stepped"
+                        }
                     ))
                     .on_hover_text(&s.profile.source);
                 }
                 Err(e) => {
-                    ui.label(RichText::new(format!("scene invalid: {e}")).color(ERROR_COLOR));
+                    let text = match widget_hint(e) {
+                        Some(h) => format!("scene invalid: {h}  ({e})"),
+                        None => format!("scene invalid: {e}"),
+                    };
+                    ui.label(RichText::new(text).color(ERROR_COLOR));
                 }
             }
         });
+    }
+
+    /// The progress bar and the state of the current run in words.
+    fn status_ui(&self, ui: &mut Ui, running: bool) {
+        let (done, total) = self.results.progress_counts();
+        let frac = self.results.overall_fraction();
+        let (text, colour) = match &self.status {
+            _ if running => {
+                let text = if self.run.as_ref().is_some_and(|r| r.is_cancel_requested()) {
+                    "cancelling…".to_string()
+                } else {
+                    let elapsed = self.run.as_ref().map_or(0.0, |r| r.elapsed());
+                    let activity = self
+                        .results
+                        .activity()
+                        .map(|a| format!(" · {a}"))
+                        .unwrap_or_default();
+                    format!(
+                        "running point {}/{}{activity} · {elapsed:.1} s{}",
+                        (done + 1).min(total.max(1)),
+                        total,
+                        time_left(elapsed, frac)
+                    )
+                };
+                (text, None)
+            }
+            RunStatus::Idle => ("not run yet".to_string(), None),
+            RunStatus::Running => (format!("{done}/{total} points"), None),
+            RunStatus::Finished { points, seconds } => (
+                format!("finished: {points} point(s) in {seconds:.1} s"),
+                None,
+            ),
+            RunStatus::Failed(e) => {
+                let short: String = e.chars().take(80).collect();
+                (format!("failed: {short}"), Some(ERROR_COLOR))
+            }
+            RunStatus::Cancelled { points, seconds } => (
+                format!("cancelled after {seconds:.1} s ({points} point(s) done)"),
+                Some(WARN_COLOR),
+            ),
+        };
+        let bar = egui::ProgressBar::new(frac as f32)
+            .desired_width(420.0)
+            .text(RichText::new(text).color(colour.unwrap_or(ui.visuals().text_color())));
+        ui.add(bar);
+        if self.results.stale && !running {
+            ui.label(RichText::new("stale: scene edited, Run to update").color(WARN_COLOR));
+        }
     }
 
     fn log(&mut self, ui: &mut Ui) {
@@ -622,6 +718,9 @@ impl RfxApp {
                 if let Some(e) = out.error {
                     self.error(e);
                 }
+                if let Some(n) = out.note {
+                    self.info(n);
+                }
             });
     }
 }
@@ -637,6 +736,95 @@ pub struct PanelOutput {
     pub export: Option<&'static str>,
     /// A message to log.
     pub error: Option<String>,
+    /// Something the user should know (logged as information).
+    pub note: Option<String>,
+}
+
+/// "about 12 s left", from the time so far and the fraction done (once it means something).
+pub fn time_left(elapsed: f64, fraction: f64) -> String {
+    if fraction < 0.02 || elapsed < 1.0 {
+        return String::new();
+    }
+    let left = elapsed * (1.0 - fraction) / fraction;
+    if left < 1.0 {
+        String::new()
+    } else if left < 120.0 {
+        format!(", about {left:.0} s left")
+    } else {
+        format!(", about {:.0} min left", left / 60.0)
+    }
+}
+
+/// A scene's title in words and units: "sinusoid h0 = 5 µm, λ = 1 mm",
+/// "fine_asphalt.csv, window 0–20 mm", "self-affine H = 0.8, Rq = 20 µm, L = 4 mm".
+pub fn scene_title(doc: &SceneFile) -> String {
+    use crate::scene::SurfaceKind;
+    let s = &doc.surface;
+    match s.kind {
+        SurfaceKind::Sinusoid => {
+            let a = s.amplitude.as_ref().map(|n| n.to_vec()).unwrap_or_default();
+            let l = s.wavelength.as_ref().map(|n| n.to_vec()).unwrap_or_default();
+            match (a.as_slice(), l.as_slice()) {
+                ([a], [l]) => format!("sinusoid h0 = {}, λ = {}", fmt_len(*a), fmt_len(*l)),
+                (_, l) if !l.is_empty() => format!(
+                    "{} sinusoids, λ = {} … {}",
+                    l.len(),
+                    fmt_len(l.iter().copied().fold(f64::NEG_INFINITY, f64::max)),
+                    fmt_len(l.iter().copied().fold(f64::INFINITY, f64::min))
+                ),
+                _ => "sinusoid".into(),
+            }
+        }
+        SurfaceKind::SelfAffine => format!(
+            "self-affine H = {}, Rq = {}, L = {}",
+            s.hurst.map_or("?".into(), format_number),
+            s.rms.map_or("?".into(), fmt_len),
+            s.length.map_or("?".into(), fmt_len)
+        ),
+        SurfaceKind::File => {
+            let name = s
+                .path
+                .as_deref()
+                .map(|p| {
+                    Path::new(p)
+                        .file_name()
+                        .map_or(p.to_string(), |f| f.to_string_lossy().into_owned())
+                })
+                .unwrap_or_else(|| "profile file".into());
+            match s.window.as_deref() {
+                Some([a, b]) => format!(
+                    "{name}, window {}–{} mm",
+                    format_number(a * 1e3),
+                    format_number((a + b) * 1e3)
+                ),
+                _ => format!("{name}, whole record"),
+            }
+        }
+    }
+}
+
+/// The widgets that set what a scene validation message names (its TOML key), so the message
+/// points at the explorer's own fields.
+pub fn widget_hint(message: &str) -> Option<&'static str> {
+    let hints: [(&str, &str); 9] = [
+        (
+            "no adhesion law",
+            "this dry scene needs an adhesion law: tick \"Override the compound's adhesion law\" \
+             (Material tab) or \"Wet road (no adhesion)\" (Conditions tab)",
+        ),
+        ("adhesion.", "Material tab: the adhesion law's fields"),
+        ("conditions.pressure", "Conditions tab: Nominal pressure p0"),
+        ("conditions.velocities", "Conditions tab: the velocity range"),
+        ("conditions.temperature", "Conditions tab: Temperature T"),
+        ("surface.window", "Surface tab: Window start and length"),
+        ("scales.", "Surface tab: Scales (cut-offs, shortest wavelength)"),
+        ("material.", "Material tab: the compound's fields"),
+        ("surface.", "Surface tab: the profile source"),
+    ];
+    hints
+        .iter()
+        .find(|(k, _)| message.contains(k))
+        .map(|(_, h)| *h)
 }
 
 /// A small "CSV" button that asks to export the named plot's data.

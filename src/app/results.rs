@@ -1,33 +1,69 @@
-//! Live results: mu_hys, mu_adh, mu_total vs velocity growing point by point (with the analytic
-//! overlay and earlier runs for comparison), mu(t) and A/A0(t) of the running point, and the
+//! Live results: friction against velocity growing point by point (with the analytic overlay,
+//! the whole-band check and earlier runs for comparison, each point marked with its status),
+//! the real contact area against velocity, `mu(t)` or `A/A0(t)` of the running point, and the
 //! micro block of a finished point.
+//!
+//! Every curve of a plot comes from one list of labelled curves ([`super::curves`]) that is
+//! both drawn and exported, so a plot's CSV holds exactly what is on the screen. The friction
+//! axis is logarithmic when one part of the friction dwarfs another (the largest curve more
+//! than [`LOG_RATIO`] times the smallest), else linear; the user can fix either. A legend beside
+//! the plot (not over it) names each curve and hides it on a click.
 
 use eframe::egui;
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, HashSet};
+use std::sync::Arc;
 
-use egui::{Color32, RichText, Ui};
-use egui_plot::{Legend, Line, LineStyle, MarkerShape, Plot, PlotPoints, Points};
+use egui::{Color32, RichText, Ui, vec2};
+use egui_plot::{LineStyle, PlotPoints};
 
-use super::export::Table;
-use super::micro_view::MicroView;
-use super::widgets::{format_number, heading, log_x_plot, non_degenerate, sig};
+use super::curves::{self, Curve, CurvePoint};
+use super::export::{Cell, Table};
+use super::micro_view::{MicroMeta, MicroView};
+use super::widgets::{
+    Ax, Dash, ERROR_COLOR, LegendEntry, WARN_COLOR, fmt_pressure, format_number, heading,
+    legend, non_degenerate, plot, show_plot, sig, with_hover_texts,
+};
 use super::worker::WorkerMsg;
+use crate::results::{Diagnostics, Status};
 use crate::scene::Scene;
-use crate::solver::Sample;
+use crate::solver::{Phase, Progress, Sample};
 use crate::sweep::VelocityResult;
 use crate::theory::TheoryPoint;
+
+/// The friction axis turns logarithmic (in [`AxisMode::Auto`]) when the largest curve's
+/// maximum exceeds the smallest's by this factor.
+pub const LOG_RATIO: f64 = 5.0;
+
+/// Most `mu(t)` traces kept per running point (one per FE run: a multi-scale point runs one per
+/// table pressure).
+const MAX_TRACES: usize = 12;
+
+/// Width of the legend beside the friction plot.
+const LEGEND_W: f32 = 230.0;
+
+/// One FE run's trace of a running point.
+#[derive(Debug, Clone, Default)]
+pub struct Trace {
+    /// [`Progress::run`] of the FE run.
+    pub run: u64,
+    pub scale: usize,
+    /// Nominal pressure of the run (Pa).
+    pub pressure: f64,
+    pub samples: Vec<Sample>,
+    pub finished: bool,
+}
 
 /// The point being computed.
 #[derive(Debug, Clone, Default)]
 pub struct RunningPoint {
     pub velocity: f64,
     pub fraction: f64,
+    /// What the solver is doing, in words ("steady state, offset 2 of 4").
     pub phase: String,
-    pub samples: Vec<Sample>,
-    /// The FE run the trace follows (a multi-scale point runs several at once: the trace keeps
-    /// to one until it finishes, then takes up the next one that reports).
-    pub follow: Option<u64>,
-    /// Scale number and nominal pressure (Pa) of the followed run.
+    /// The traces of its FE runs, oldest first; each run keeps its own (a multi-scale point
+    /// runs several, one per table pressure, some at once).
+    pub traces: Vec<Trace>,
+    /// Scale number and nominal pressure (Pa) of the latest report.
     pub scale: usize,
     pub pressure: f64,
 }
@@ -38,6 +74,23 @@ pub struct RunSeries {
     pub label: String,
     pub wet: bool,
     pub points: Vec<VelocityResult>,
+    /// The run's analytic curves (drawn with it while the theory overlay is on).
+    pub theory: Vec<TheoryPoint>,
+}
+
+/// How the friction axis is scaled.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum AxisMode {
+    Auto,
+    Linear,
+    Log,
+}
+
+/// What the time-series plot shows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SeriesQuantity {
+    Mu,
+    Area,
 }
 
 pub struct ResultsPanel {
@@ -47,7 +100,7 @@ pub struct ResultsPanel {
     pub total: usize,
     /// Points in progress (index -> state).
     pub running: BTreeMap<usize, RunningPoint>,
-    /// Index of the point whose time series is shown.
+    /// Index of the point whose time series and block are shown.
     pub shown: Option<usize>,
     pub theory: Vec<TheoryPoint>,
     pub show_theory: bool,
@@ -69,6 +122,18 @@ pub struct ResultsPanel {
     /// The current run's scene is solved for its steady state (small strain): its time series
     /// is one node passage of a state that does not change otherwise.
     pub steady: bool,
+    /// Scale of the friction axis.
+    pub mu_axis: AxisMode,
+    /// Curves hidden from the plots (by label; clicked in the legend).
+    pub hidden: HashSet<String>,
+    /// The scene was edited after the current results were computed.
+    pub stale: bool,
+    /// The time-series plot's quantity.
+    pub series: SeriesQuantity,
+    /// Log colour scale of the block's dissipation.
+    pub log_colour: bool,
+    /// The scene document (TOML) the current results are of.
+    pub run_doc: Option<String>,
     /// The current run is also the last entry of `history` (drawn once, as the current run).
     archived: bool,
 }
@@ -90,28 +155,119 @@ impl Default for ResultsPanel {
             scale: None,
             n_scales: 1,
             steady: false,
+            mu_axis: AxisMode::Auto,
+            hidden: HashSet::new(),
+            stale: false,
+            series: SeriesQuantity::Mu,
+            log_colour: true,
+            run_doc: None,
             archived: false,
         }
     }
 }
 
-const COLORS: [Color32; 6] = [
+/// Colours of the runs in a comparison (Okabe-Ito, distinguishable with most colour vision).
+const PALETTE: [Color32; 7] = [
     Color32::from_rgb(230, 159, 0),
     Color32::from_rgb(86, 180, 233),
     Color32::from_rgb(0, 158, 115),
     Color32::from_rgb(204, 121, 167),
     Color32::from_rgb(240, 228, 66),
+    Color32::from_rgb(0, 114, 178),
     Color32::from_rgb(213, 94, 0),
 ];
 
+/// Colours of the quantities of a single run.
+const HYS: Color32 = Color32::from_rgb(86, 180, 233);
+const ADH: Color32 = Color32::from_rgb(90, 200, 120);
+const TOTAL: Color32 = Color32::from_gray(235);
+const WHOLE: Color32 = Color32::from_rgb(204, 121, 167);
+const PERSSON: Color32 = Color32::from_gray(165);
+const EXACT: Color32 = Color32::from_rgb(230, 90, 60);
+
+/// A run as the plots see it.
+struct RunView<'a> {
+    label: &'a str,
+    wet: bool,
+    points: &'a [VelocityResult],
+    theory: &'a [TheoryPoint],
+    color: Color32,
+}
+
+/// Words for what the solver reports: "steady state, offset 2 of 4" for a steady solve (nothing
+/// slides there: the road is placed at a few offsets of a node spacing), "sliding 40 %" for a
+/// time-stepped one, "compression step 3" while loading.
+pub fn phase_text(p: &Progress, steady: bool) -> String {
+    match p.phase {
+        Phase::Sliding if steady => {
+            let total = if p.fraction > 0.0 {
+                (p.step as f64 / p.fraction).round() as usize
+            } else {
+                p.step
+            };
+            format!("steady state, offset {} of {}", p.step, total.max(p.step))
+        }
+        Phase::Sliding => format!("sliding {:.0} %", 100.0 * p.fraction.clamp(0.0, 1.0)),
+        Phase::Hold => format!("hold {:.0} %", 100.0 * p.fraction.clamp(0.0, 1.0)),
+        Phase::Compression => format!("compression step {}", p.step),
+    }
+}
+
+/// The error budget of a point in words (its status, the figures it has, its warnings).
+pub fn diagnostics_text(d: &Diagnostics) -> String {
+    let pct = |v: Option<f64>| v.map_or("–".to_string(), |v| format!("{} %", sig(100.0 * v, 2)));
+    let mut t = format!(
+        "status: {}\nerror budget: energy gap {} · periodic {} · tables {} · discretisation {} · coupling {} · contact residual {}",
+        match d.status {
+            Status::Ok => "ok",
+            Status::Warning => "warning",
+            Status::NotConverged => "NOT CONVERGED",
+        },
+        pct(d.energy_gap),
+        pct(d.periodic_error),
+        pct(d.table_error),
+        pct(d.discretisation_error),
+        pct(d.coupling_error),
+        d.contact_residual.map_or("–".to_string(), |v| sig(v, 2)),
+    );
+    if let Some(w) = &d.whole_band {
+        t.push_str(&format!(
+            "\nwhole band (one solve): μ_hys {}, A/A0 {}",
+            sig(w.mu_hys, 4),
+            sig(w.contact_area_ratio, 4)
+        ));
+    }
+    for w in &d.warnings {
+        t.push_str(&format!("\n• {w}"));
+    }
+    t
+}
+
+/// The hover text of a computed point of curve `label`.
+fn point_hover(label: &str, value: f64, p: &VelocityResult) -> String {
+    format!(
+        "{label} = {}\nv = {} m/s · p0 = {}\nμ_hys {} · μ_adh {} · μ_total {} · A/A0 {}\n{}",
+        sig(value, 4),
+        format_number(p.velocity),
+        fmt_pressure(p.pressure),
+        sig(p.mu_hys, 4),
+        sig(p.mu_adh, 4),
+        sig(p.mu_total, 4),
+        sig(p.contact_area_ratio, 4),
+        diagnostics_text(&p.diagnostics)
+    )
+}
+
 impl ResultsPanel {
-    /// A new run of `scene` begins.
-    pub fn begin(&mut self, scene: &Scene, label: Option<String>) {
+    /// A new run of `scene` (document `doc`) begins.
+    pub fn begin(&mut self, scene: &Scene, label: Option<String>, doc: String) {
         self.points.clear();
         self.running.clear();
         self.theory.clear();
         self.fields.clear();
         self.shown = None;
+        self.stale = false;
+        self.run_doc = Some(doc);
         self.total = scene.conditions.velocities.len();
         self.n_scales = scene.scales.cutoffs.len() + 1;
         // an elastic single scale is a compression only (its series is the load ramp)
@@ -139,20 +295,35 @@ impl ResultsPanel {
         self.shown = None;
         self.total = 0;
         self.active = false;
+        self.stale = false;
+        self.run_doc = None;
     }
 
-    /// The run ended; a complete run joins the comparison.
+    /// The scene document changed to `doc`: the current results are stale unless it is the
+    /// document they were computed for.
+    pub fn scene_changed(&mut self, doc: &str) {
+        self.stale = self.run_doc.as_deref().is_some_and(|d| d != doc);
+    }
+
+    /// The run ended; a complete run joins the comparison (without its fields).
     pub fn finish(&mut self, complete: bool) {
         self.active = false;
         self.running.clear();
         if complete && !self.points.is_empty() {
             self.archived = true;
+            let mut points = self.points.clone();
+            for p in &mut points {
+                for s in &mut p.scales {
+                    s.fields = None;
+                }
+            }
             self.history.push(RunSeries {
                 label: self.label.clone(),
                 wet: self.wet,
-                points: self.points.clone(),
+                points,
+                theory: self.theory.clone(),
             });
-            if self.history.len() > COLORS.len() {
+            if self.history.len() > PALETTE.len() {
                 self.history.remove(0);
             }
         }
@@ -168,26 +339,34 @@ impl ResultsPanel {
                 scale,
                 progress,
             } => {
+                let steady = self.steady;
                 let r = self.running.entry(index).or_default();
                 r.velocity = velocity;
-                if r.follow.is_none() {
-                    r.follow = Some(progress.run);
-                    r.samples.clear();
-                    r.scale = scale;
-                    r.pressure = progress.pressure;
-                }
-                if r.follow != Some(progress.run) {
-                    return;
-                }
-                if progress.finished {
-                    r.follow = None;
-                    return;
-                }
                 r.fraction = progress.fraction;
-                r.phase = progress.phase.to_string();
+                r.phase = phase_text(&progress, steady);
+                r.scale = scale;
+                r.pressure = progress.pressure;
+                let k = match r.traces.iter().position(|t| t.run == progress.run) {
+                    Some(k) => k,
+                    None => {
+                        if r.traces.len() >= MAX_TRACES {
+                            let old = r.traces.iter().position(|t| t.finished).unwrap_or(0);
+                            r.traces.remove(old);
+                        }
+                        r.traces.push(Trace {
+                            run: progress.run,
+                            scale,
+                            pressure: progress.pressure,
+                            ..Default::default()
+                        });
+                        r.traces.len() - 1
+                    }
+                };
+                let t = &mut r.traces[k];
+                t.finished |= progress.finished;
                 // The running point's trace, from the instantaneous values of each step (the
                 // forces themselves arrive with the finished point).
-                r.samples.push(Sample {
+                t.samples.push(Sample {
                     time: progress.time,
                     sliding_distance: progress.sliding_distance,
                     fx: f64::NAN,
@@ -200,13 +379,25 @@ impl ResultsPanel {
             WorkerMsg::PointDone { result, fields } => {
                 self.running.remove(&result.index);
                 if let (Some(f), Some(top)) = (fields, result.scales.first()) {
-                    self.fields
-                        .insert((result.index, top.scale), MicroView::from_result(&f));
+                    let meta = MicroMeta {
+                        velocity: result.velocity,
+                        scale: top.scale,
+                        pressure: result.pressure,
+                    };
+                    self.fields.insert(
+                        (result.index, top.scale),
+                        MicroView::new(Arc::from(f), meta),
+                    );
                 }
                 for sc in result.scales.iter().skip(1) {
                     if let Some(f) = &sc.fields {
+                        let meta = MicroMeta {
+                            velocity: result.velocity,
+                            scale: sc.scale,
+                            pressure: sc.pressure,
+                        };
                         self.fields
-                            .insert((result.index, sc.scale), MicroView::from_result(f));
+                            .insert((result.index, sc.scale), MicroView::new(f.clone(), meta));
                     }
                 }
                 let i = self.points.partition_point(|p| p.index < result.index);
@@ -239,16 +430,353 @@ impl ResultsPanel {
         ((self.points.len() as f64 + running) / self.total as f64).min(1.0)
     }
 
-    /// The time series of the shown point: live samples if running, else the finished result's.
-    fn shown_series(&self) -> Option<(f64, &[Sample])> {
+    /// What the running point is doing, for the status line: "v = 1e-3 m/s · scale 1 table
+    /// at 2.1 MPa · steady state, offset 2 of 4".
+    pub fn activity(&self) -> Option<String> {
+        let r = self.running.values().next_back()?;
+        let scale = if self.n_scales > 1 {
+            if r.scale < self.n_scales {
+                format!(" · scale {} table at {}", r.scale, fmt_pressure(r.pressure))
+            } else {
+                format!(" · scale {} (coarsest)", r.scale)
+            }
+        } else {
+            String::new()
+        };
+        Some(format!(
+            "v = {} m/s{scale} · {}",
+            format_number(r.velocity),
+            r.phase
+        ))
+    }
+
+    /// The finished point shown (the chosen one, else the last).
+    fn shown_point(&self) -> Option<&VelocityResult> {
+        self.shown
+            .and_then(|i| self.points.iter().find(|p| p.index == i))
+            .or(self.points.last())
+    }
+
+    /// The traces of the shown point: (velocity, [(label, samples, active)]).
+    fn shown_traces(&self) -> Option<(f64, Vec<(String, &[Sample], bool)>)> {
         let i = self.shown?;
         if let Some(r) = self.running.get(&i) {
-            return Some((r.velocity, &r.samples));
+            let traces = r
+                .traces
+                .iter()
+                .map(|t| {
+                    let label = if self.n_scales > 1 {
+                        if t.scale < self.n_scales {
+                            format!("scale {} at {}", t.scale, fmt_pressure(t.pressure))
+                        } else {
+                            format!("scale {} (coarsest)", t.scale)
+                        }
+                    } else {
+                        "this run".to_string()
+                    };
+                    (label, t.samples.as_slice(), !t.finished)
+                })
+                .collect();
+            return Some((r.velocity, traces));
         }
-        self.points
-            .iter()
-            .find(|p| p.index == i)
-            .map(|p| (p.velocity, p.timeseries.as_slice()))
+        self.points.iter().find(|p| p.index == i).map(|p| {
+            let label = if self.n_scales > 1 {
+                format!("scale {} (coarsest)", self.n_scales)
+            } else {
+                "this run".to_string()
+            };
+            (p.velocity, vec![(label, p.timeseries.as_slice(), true)])
+        })
+    }
+
+    /// The runs on the plots: the comparison (without the current run's archived copy), then
+    /// the current run.
+    fn runs(&self) -> Vec<RunView<'_>> {
+        let mut out = Vec::new();
+        let n = self.history.len();
+        for (k, h) in self.history.iter().enumerate() {
+            if self.archived && k + 1 == n {
+                continue;
+            }
+            out.push(RunView {
+                label: &h.label,
+                wet: h.wet,
+                points: &h.points,
+                theory: &h.theory,
+                color: PALETTE[k % PALETTE.len()],
+            });
+        }
+        if !self.points.is_empty() || self.active || !self.theory.is_empty() {
+            let k = if self.archived { n - 1 } else { n };
+            out.push(RunView {
+                label: &self.label,
+                wet: self.wet,
+                points: &self.points,
+                theory: &self.theory,
+                color: PALETTE[k % PALETTE.len()],
+            });
+        }
+        out
+    }
+
+    /// Every curve of the friction plot, in drawing order.
+    pub fn friction_curves(&self) -> Vec<Curve> {
+        let runs = self.runs();
+        let comparison = runs.len() > 1;
+        let mut out = Vec::new();
+        for r in &runs {
+            let name = |q: &str| {
+                if comparison {
+                    format!("{}: {q}", r.label)
+                } else {
+                    q.to_string()
+                }
+            };
+            let pick = |single: Color32| if comparison { r.color } else { single };
+            let mut measured = |q: &str, quantity: &str, color, dash, f: &dyn Fn(&VelocityResult) -> f64| {
+                let label = name(q);
+                out.push(Curve {
+                    points: r
+                        .points
+                        .iter()
+                        .map(|p| CurvePoint {
+                            x: p.velocity,
+                            y: f(p),
+                            status: Some(p.diagnostics.status),
+                            hover: Some(point_hover(&label, f(p), p)),
+                        })
+                        .collect(),
+                    label,
+                    quantity: quantity.into(),
+                    run: r.label.to_string(),
+                    color,
+                    dash,
+                    width: 2.0,
+                    markers: true,
+                });
+            };
+            let dash = |d: Dash| if comparison { d } else { Dash::Solid };
+            measured("μ_hys", "mu_hys", pick(HYS), dash(Dash::Dashed), &|p| p.mu_hys);
+            if !r.wet {
+                measured("μ_adh", "mu_adh", pick(ADH), dash(Dash::Dotted), &|p| p.mu_adh);
+                measured("μ_total", "mu_total", pick(TOTAL), Dash::Solid, &|p| p.mu_total);
+            }
+            let whole: Vec<CurvePoint> = r
+                .points
+                .iter()
+                .filter_map(|p| {
+                    p.diagnostics.whole_band.map(|w| CurvePoint {
+                        x: p.velocity,
+                        y: w.mu_hys,
+                        status: None,
+                        hover: None,
+                    })
+                })
+                .collect();
+            if !whole.is_empty() {
+                out.push(Curve {
+                    label: name("whole band μ_hys (one solve)"),
+                    quantity: "mu_hys_whole_band".into(),
+                    run: r.label.to_string(),
+                    color: pick(WHOLE),
+                    dash: Dash::Dashed,
+                    width: 1.5,
+                    markers: false,
+                    points: whole,
+                });
+            }
+            if self.show_theory && !r.theory.is_empty() {
+                out.push(Curve {
+                    label: name("Persson 1D μ_hys"),
+                    quantity: "mu_persson_1d".into(),
+                    run: r.label.to_string(),
+                    color: pick(PERSSON),
+                    dash: Dash::Dotted,
+                    width: 1.2,
+                    markers: false,
+                    points: r
+                        .theory
+                        .iter()
+                        .map(|t| CurvePoint {
+                            x: t.velocity,
+                            y: t.mu_persson_1d,
+                            status: None,
+                            hover: None,
+                        })
+                        .collect(),
+                });
+                let exact: Vec<CurvePoint> = r
+                    .theory
+                    .iter()
+                    .filter_map(|t| {
+                        t.mu_exact.map(|m| CurvePoint {
+                            x: t.velocity,
+                            y: m,
+                            status: None,
+                            hover: None,
+                        })
+                    })
+                    .collect();
+                if !exact.is_empty() {
+                    out.push(Curve {
+                        label: name("exact μ_hys (full contact)"),
+                        quantity: "mu_exact".into(),
+                        run: r.label.to_string(),
+                        color: pick(EXACT),
+                        dash: Dash::Dashed,
+                        width: 1.2,
+                        markers: false,
+                        points: exact,
+                    });
+                }
+            }
+        }
+        out
+    }
+
+    /// Every curve of the contact-area plot.
+    pub fn area_curves(&self) -> Vec<Curve> {
+        let runs = self.runs();
+        let comparison = runs.len() > 1;
+        let mut out = Vec::new();
+        for r in &runs {
+            let name = |q: &str| {
+                if comparison {
+                    format!("{}: {q}", r.label)
+                } else {
+                    q.to_string()
+                }
+            };
+            let pick = |single: Color32| if comparison { r.color } else { single };
+            let label = name("A/A0");
+            out.push(Curve {
+                points: r
+                    .points
+                    .iter()
+                    .map(|p| CurvePoint {
+                        x: p.velocity,
+                        y: p.contact_area_ratio,
+                        status: Some(p.diagnostics.status),
+                        hover: Some(point_hover(&label, p.contact_area_ratio, p)),
+                    })
+                    .collect(),
+                label,
+                quantity: "contact_area_ratio".into(),
+                run: r.label.to_string(),
+                color: pick(HYS),
+                dash: Dash::Solid,
+                width: 2.0,
+                markers: true,
+            });
+            let whole: Vec<CurvePoint> = r
+                .points
+                .iter()
+                .filter_map(|p| {
+                    p.diagnostics.whole_band.map(|w| CurvePoint {
+                        x: p.velocity,
+                        y: w.contact_area_ratio,
+                        status: None,
+                        hover: None,
+                    })
+                })
+                .collect();
+            if !whole.is_empty() {
+                out.push(Curve {
+                    label: name("whole band A/A0 (one solve)"),
+                    quantity: "contact_area_ratio_whole_band".into(),
+                    run: r.label.to_string(),
+                    color: pick(WHOLE),
+                    dash: Dash::Dashed,
+                    width: 1.5,
+                    markers: false,
+                    points: whole,
+                });
+            }
+            if self.show_theory && !r.theory.is_empty() {
+                out.push(Curve {
+                    label: name("Persson 1D A/A0"),
+                    quantity: "area_persson_1d".into(),
+                    run: r.label.to_string(),
+                    color: pick(PERSSON),
+                    dash: Dash::Dotted,
+                    width: 1.2,
+                    markers: false,
+                    points: r
+                        .theory
+                        .iter()
+                        .map(|t| CurvePoint {
+                            x: t.velocity,
+                            y: t.area_persson_1d,
+                            status: None,
+                            hover: None,
+                        })
+                        .collect(),
+                });
+                let exact: Vec<CurvePoint> = r
+                    .theory
+                    .iter()
+                    .filter_map(|t| {
+                        t.area_exact.map(|a| CurvePoint {
+                            x: t.velocity,
+                            y: a,
+                            status: None,
+                            hover: None,
+                        })
+                    })
+                    .collect();
+                if !exact.is_empty() {
+                    out.push(Curve {
+                        label: name("exact A/A0"),
+                        quantity: "area_exact".into(),
+                        run: r.label.to_string(),
+                        color: pick(EXACT),
+                        dash: Dash::Dashed,
+                        width: 1.2,
+                        markers: false,
+                        points: exact,
+                    });
+                }
+            }
+        }
+        out
+    }
+
+    /// Whether the friction axis is logarithmic for these curves.
+    pub fn friction_log(&self, curves: &[Curve]) -> bool {
+        match self.mu_axis {
+            AxisMode::Linear => false,
+            AxisMode::Log => true,
+            AxisMode::Auto => {
+                let maxima: Vec<f64> = curves
+                    .iter()
+                    .filter(|c| c.markers && !self.hidden.contains(&c.label))
+                    .map(|c| {
+                        c.points
+                            .iter()
+                            .map(|p| p.y)
+                            .filter(|y| y.is_finite())
+                            .fold(0.0, f64::max)
+                    })
+                    .filter(|m| *m > 0.0)
+                    .collect();
+                let hi = maxima.iter().copied().fold(0.0, f64::max);
+                let lo = maxima.iter().copied().fold(f64::INFINITY, f64::min);
+                lo.is_finite() && hi > LOG_RATIO * lo
+            }
+        }
+    }
+
+    /// Paint the stale mark over a plot.
+    fn stale_mark(&self, ui: &Ui, rect: egui::Rect) {
+        if self.stale {
+            ui.painter().text(
+                rect.left_top() + vec2(48.0, 4.0),
+                egui::Align2::LEFT_TOP,
+                "stale: the scene was edited after this run",
+                egui::FontId::proportional(13.0),
+                WARN_COLOR,
+            );
+        }
     }
 
     pub fn ui(&mut self, ui: &mut Ui, export: &mut Option<&'static str>) {
@@ -259,64 +787,298 @@ impl ResultsPanel {
                 .on_hover_text(
                     "Persson (1D line form) and, for a sinusoid in full contact, the exact result",
                 );
+            egui::ComboBox::from_id_salt("mu_axis")
+                .selected_text(match self.mu_axis {
+                    AxisMode::Auto => "μ axis: auto",
+                    AxisMode::Linear => "μ axis: linear",
+                    AxisMode::Log => "μ axis: log",
+                })
+                .show_ui(ui, |ui| {
+                    ui.selectable_value(&mut self.mu_axis, AxisMode::Auto, "auto")
+                        .on_hover_text(format!(
+                            "logarithmic when one curve exceeds another more than {LOG_RATIO}-fold"
+                        ));
+                    ui.selectable_value(&mut self.mu_axis, AxisMode::Linear, "linear");
+                    ui.selectable_value(&mut self.mu_axis, AxisMode::Log, "log");
+                });
             super::export_button(ui, "mu_v", export);
+            super::export_button(ui, "mu_v_plot", export);
             if !self.history.is_empty() && ui.small_button("clear comparison").clicked() {
                 self.history.clear();
+                self.archived = false;
             }
         });
-        self.mu_plot(ui, (total_h * 0.34).max(180.0));
+        let curves = self.friction_curves();
+        let h = (total_h * 0.34).max(180.0);
+        ui.horizontal(|ui| {
+            let w = (ui.available_width() - LEGEND_W).max(200.0);
+            ui.allocate_ui(vec2(w, h), |ui| self.mu_plot(ui, &curves, w, h));
+            ui.vertical(|ui| {
+                ui.set_width(LEGEND_W - 12.0);
+                egui::ScrollArea::vertical()
+                    .id_salt("mu_legend")
+                    .max_height(h)
+                    .show(ui, |ui| {
+                        let entries: Vec<LegendEntry> =
+                            curves.iter().map(Curve::legend_entry).collect();
+                        if let Some(l) = legend(ui, &entries, &self.hidden)
+                            && !self.hidden.remove(&l)
+                        {
+                            self.hidden.insert(l);
+                        }
+                        super::widgets::status_key(ui);
+                    });
+            });
+        });
+        self.budget_summary(ui);
 
         ui.columns(2, |cols| {
-            let h = (total_h * 0.18).max(110.0);
-            let phase = self
-                .shown
-                .and_then(|i| self.running.get(&i))
-                .map(|r| {
-                    if self.n_scales > 1 {
-                        format!(
-                            " ({}, scale {} at {} MPa)",
-                            r.phase,
-                            r.scale,
-                            sig(r.pressure * 1e-6, 3)
-                        )
-                    } else {
-                        format!(" ({})", r.phase)
-                    }
-                })
-                .unwrap_or_default();
-            let title = match self.shown_series() {
-                Some((v, _)) if self.steady => format!(
-                    "μ at v = {} m/s: steady state, one node passage",
-                    format_number(v)
-                ),
-                Some((v, _)) => format!("μ(t) at v = {} m/s{phase}", format_number(v)),
-                None => "μ(t) of the running point".into(),
-            };
-            cols[0].horizontal(|ui| {
-                heading(ui, &title);
-                super::export_button(ui, "timeseries", export);
-            });
-            self.series_plot(&mut cols[0], "mu_t", "μ", h, |s| s.mu);
-            cols[1].horizontal(|ui| {
-                heading(ui, "Real contact area A/A0(t)");
-            });
-            self.series_plot(&mut cols[1], "area_t", "A/A0", h, |s| s.area);
+            let h = (total_h * 0.2).max(110.0);
+            self.series_ui(&mut cols[0], h, export);
+            self.area_ui(&mut cols[1], h, export);
         });
 
-        ui.horizontal(|ui| {
-            heading(
-                ui,
-                "Micro block: dissipation density, road, contact pressure",
+        self.block_ui(ui, export);
+    }
+
+    fn mu_plot(&self, ui: &mut Ui, curves: &[Curve], w: f32, h: f32) {
+        let log = self.friction_log(curves);
+        let xa = Ax::log("v", "m/s");
+        let ya = if log { Ax::log("μ", "") } else { Ax::lin("μ", "") };
+        let mut prepared = curves::prepare(curves, true, log, &self.hidden);
+        let hover = std::mem::take(&mut prepared.hover);
+        let mut extent = prepared.extent.clone();
+        let running: Vec<f64> = self
+            .running
+            .values()
+            .map(|r| r.velocity.log10())
+            .collect();
+        let y0 = extent.first().map_or(0.0, |p| p[1]);
+        extent.extend(running.iter().map(|x| [*x, y0]));
+        let mut p = with_hover_texts(plot("mu_v_plot", &xa, &ya), &xa, &ya, hover)
+            .width(w)
+            .height(h);
+        if !log {
+            p = p.include_y(0.0);
+        }
+        let not_drawn = prepared.not_drawn;
+        let resp = show_plot(ui, "mu_v_plot", non_degenerate(p, &extent), move |pu| {
+            prepared.draw(pu);
+            // Where the running points are.
+            for x in running {
+                pu.vline(
+                    egui_plot::VLine::new("running", x)
+                        .color(Color32::from_gray(120))
+                        .style(LineStyle::dotted_loose()),
+                );
+            }
+        });
+        self.stale_mark(ui, resp.response.rect);
+        if not_drawn > 0 {
+            ui.painter().text(
+                resp.response.rect.left_bottom() + vec2(48.0, -36.0),
+                egui::Align2::LEFT_BOTTOM,
+                format!("{not_drawn} value(s) ≤ 0 not drawn on the log axis"),
+                egui::FontId::proportional(11.0),
+                WARN_COLOR,
             );
+        }
+    }
+
+    /// One line with the status counts of the current run, and the error budget per point.
+    fn budget_summary(&self, ui: &mut Ui) {
+        if self.points.is_empty() {
+            return;
+        }
+        let count = |s: Status| {
+            self.points
+                .iter()
+                .filter(|p| p.diagnostics.status == s)
+                .count()
+        };
+        let (ok, warn, bad) = (
+            count(Status::Ok),
+            count(Status::Warning),
+            count(Status::NotConverged),
+        );
+        let colour = if bad > 0 {
+            ERROR_COLOR
+        } else if warn > 0 {
+            WARN_COLOR
+        } else {
+            ui.visuals().text_color()
+        };
+        egui::CollapsingHeader::new(
+            RichText::new(format!(
+                "Error budget: {ok} ok, {warn} warning, {bad} not converged"
+            ))
+            .color(colour),
+        )
+        .id_salt("error_budget")
+        .show(ui, |ui| {
+            egui::ScrollArea::vertical()
+                .id_salt("budget_scroll")
+                .max_height(160.0)
+                .show(ui, |ui| {
+                    for p in &self.points {
+                        ui.label(
+                            RichText::new(format!(
+                                "v = {} m/s: {}",
+                                format_number(p.velocity),
+                                diagnostics_text(&p.diagnostics).replace('\n', " · ")
+                            ))
+                            .small(),
+                        );
+                    }
+                });
+        });
+    }
+
+    fn series_ui(&mut self, ui: &mut Ui, h: f32, export: &mut Option<&'static str>) {
+        let traces: Option<(f64, Vec<(String, Vec<Sample>, bool)>)> =
+            self.shown_traces().map(|(v, t)| {
+                (
+                    v,
+                    t.into_iter()
+                        .map(|(l, s, a)| (l, s.to_vec(), a))
+                        .collect(),
+                )
+            });
+        let phase = self
+            .shown
+            .and_then(|i| self.running.get(&i))
+            .map(|r| format!(" ({})", r.phase))
+            .unwrap_or_default();
+        let q = match self.series {
+            SeriesQuantity::Mu => "μ",
+            SeriesQuantity::Area => "A/A0",
+        };
+        let title = match &traces {
+            Some((v, _)) if self.steady => format!(
+                "{q} at v = {} m/s: steady state, one node passage{phase}",
+                format_number(*v)
+            ),
+            Some((v, _)) => format!("{q}(t) at v = {} m/s{phase}", format_number(*v)),
+            None => format!("{q}(t) of the running point"),
+        };
+        ui.horizontal(|ui| {
+            heading(ui, &title);
+        });
+        ui.horizontal(|ui| {
+            ui.radio_value(&mut self.series, SeriesQuantity::Mu, "μ");
+            ui.radio_value(&mut self.series, SeriesQuantity::Area, "A/A0");
+            super::export_button(ui, "timeseries", export);
+        });
+        let f: fn(&Sample) -> f64 = match self.series {
+            SeriesQuantity::Mu => |s| s.mu,
+            SeriesQuantity::Area => |s| s.area,
+        };
+        let mut lines: Vec<(String, Vec<[f64; 2]>, bool)> = Vec::new();
+        if let Some((_, t)) = &traces {
+            for (label, s, active) in t {
+                let pts: Vec<[f64; 2]> = s
+                    .iter()
+                    .filter(|s| s.sliding_distance > 0.0 && f(s).is_finite())
+                    .map(|s| [s.sliding_distance * 1e3, f(s)])
+                    .collect();
+                lines.push((label.clone(), pts, *active));
+            }
+        }
+        let all: Vec<[f64; 2]> = lines.iter().flat_map(|l| l.1.iter().copied()).collect();
+        let xa = Ax::lin("s = v t", "mm");
+        let ya = Ax::lin(q, "");
+        let p = non_degenerate(plot("series_plot", &xa, &ya), &all)
+            .height(h)
+            .include_y(0.0);
+        let n = lines.len();
+        let resp = show_plot(ui, "series_plot", p, move |pu| {
+            for (k, (label, pts, active)) in lines.into_iter().enumerate() {
+                let c = PALETTE[(n - 1 - k) % PALETTE.len()];
+                let c = if active { c } else { c.gamma_multiply(0.55) };
+                pu.line(
+                    egui_plot::Line::new(label, PlotPoints::new(pts))
+                        .color(c)
+                        .width(if active { 1.8 } else { 1.0 }),
+                );
+            }
+        });
+        self.stale_mark(ui, resp.response.rect);
+    }
+
+    fn area_ui(&mut self, ui: &mut Ui, h: f32, export: &mut Option<&'static str>) {
+        ui.horizontal(|ui| {
+            heading(ui, "Real contact area A/A0 vs velocity");
+        });
+        ui.horizontal(|ui| {
+            super::export_button(ui, "area_v_plot", export);
+        });
+        let curves = self.area_curves();
+        let positive: Vec<f64> = curves
+            .iter()
+            .filter(|c| c.markers)
+            .flat_map(|c| c.points.iter().map(|p| p.y))
+            .filter(|y| *y > 0.0 && y.is_finite())
+            .collect();
+        let hi = positive.iter().copied().fold(0.0, f64::max);
+        let lo = positive.iter().copied().fold(f64::INFINITY, f64::min);
+        let log = lo.is_finite() && hi > 30.0 * lo;
+        let xa = Ax::log("v", "m/s");
+        let ya = if log {
+            Ax::log("A/A0", "")
+        } else {
+            Ax::lin("A/A0", "")
+        };
+        let mut prepared = curves::prepare(&curves, true, log, &self.hidden);
+        let hover = std::mem::take(&mut prepared.hover);
+        let mut p = non_degenerate(
+            with_hover_texts(plot("area_v_plot", &xa, &ya), &xa, &ya, hover),
+            &prepared.extent,
+        )
+        .height(h);
+        if !log {
+            p = p.include_y(0.0);
+        }
+        let resp = show_plot(ui, "area_v_plot", p, move |pu| prepared.draw(pu));
+        self.stale_mark(ui, resp.response.rect);
+    }
+
+    fn block_ui(&mut self, ui: &mut Ui, export: &mut Option<&'static str>) {
+        let shown = self.shown_point().map(|p| (p.index, p.velocity));
+        // the scales this point has views of, finest first
+        let scales: Vec<usize> = shown
+            .map(|(i, _)| {
+                self.fields
+                    .range((i, 0)..=(i, usize::MAX))
+                    .map(|((_, s), _)| *s)
+                    .collect()
+            })
+            .unwrap_or_default();
+        let chosen = self
+            .scale
+            .filter(|s| scales.contains(s))
+            .or(scales.first().copied());
+        ui.horizontal(|ui| {
+            let title = match (shown, chosen) {
+                (Some((_, v)), Some(s)) => format!(
+                    "Block of scale {s} at v = {} m/s: dissipation density, road, contact pressure",
+                    format_number(v)
+                ),
+                _ => "Micro block: dissipation density, road, contact pressure".into(),
+            };
+            heading(ui, &title);
+        });
+        ui.horizontal(|ui| {
+            ui.checkbox(&mut self.log_colour, "log colour scale")
+                .on_hover_text(format!(
+                    "{} decades below the maximum: the weak dissipation of a coarse scale shows",
+                    super::micro_view::LOG_DECADES
+                ));
             super::export_button(ui, "pressure", export);
+            super::export_button(ui, "dissipation", export);
             if !self.points.is_empty() {
-                let current = self
-                    .shown
-                    .and_then(|i| self.points.iter().find(|p| p.index == i))
-                    .or(self.points.last())
-                    .map_or(String::new(), |p| {
-                        format!("v = {} m/s", format_number(p.velocity))
-                    });
+                let current = shown.map_or(String::new(), |(_, v)| {
+                    format!("v = {} m/s", format_number(v))
+                });
                 egui::ComboBox::from_id_salt("micro_point")
                     .selected_text(current)
                     .show_ui(ui, |ui| {
@@ -329,57 +1091,42 @@ impl ResultsPanel {
                         }
                     });
             }
-        });
-        let shown_done = self
-            .shown
-            .and_then(|i| self.points.iter().find(|p| p.index == i))
-            .or(self.points.last());
-        // the scales this point has views of, finest first
-        let scales: Vec<usize> = shown_done
-            .map(|p| {
-                self.fields
-                    .range((p.index, 0)..=(p.index, usize::MAX))
-                    .map(|((_, s), _)| *s)
-                    .collect()
-            })
-            .unwrap_or_default();
-        if scales.len() > 1 {
-            let chosen = self
-                .scale
-                .filter(|s| scales.contains(s))
-                .unwrap_or(scales[0]);
-            let label = |s: usize| {
-                let sr = shown_done.and_then(|p| p.scales.iter().find(|x| x.scale == s));
-                match sr {
-                    Some(x) => format!(
-                        "scale {s}: {}–{} mm, p = {} MPa",
-                        sig(x.shortest_wavelength * 1e3, 3),
-                        sig(x.longest_wavelength * 1e3, 3),
-                        sig(x.pressure * 1e-6, 3)
-                    ),
-                    None => format!("scale {s}"),
-                }
-            };
-            ui.horizontal(|ui| {
-                egui::ComboBox::new("micro_scale", "block of scale")
-                    .selected_text(label(chosen))
+            if scales.len() > 1
+                && let Some(c) = chosen
+            {
+                let point = self.shown_point();
+                let label = |s: usize| {
+                    let sr = point.and_then(|p| p.scales.iter().find(|x| x.scale == s));
+                    match sr {
+                        Some(x) => format!(
+                            "scale {s}: {}–{} mm, p = {}",
+                            sig(x.shortest_wavelength * 1e3, 3),
+                            sig(x.longest_wavelength * 1e3, 3),
+                            fmt_pressure(x.pressure)
+                        ),
+                        None => format!("scale {s}"),
+                    }
+                };
+                let mut pick = None;
+                egui::ComboBox::new("micro_scale", "scale")
+                    .selected_text(label(c))
                     .show_ui(ui, |ui| {
                         for &s in &scales {
-                            if ui.selectable_label(s == chosen, label(s)).clicked() {
-                                self.scale = Some(s);
+                            if ui.selectable_label(s == c, label(s)).clicked() {
+                                pick = Some(s);
                             }
                         }
                     });
-            });
-        }
-        let chosen = self
-            .scale
-            .filter(|s| scales.contains(s))
-            .or(scales.first().copied());
-        match shown_done.and_then(|p| chosen.and_then(|s| self.fields.get(&(p.index, s)))) {
+                if pick.is_some() {
+                    self.scale = pick;
+                }
+            }
+        });
+        let (log, stale) = (self.log_colour, self.stale);
+        match shown.and_then(|(i, _)| chosen.and_then(|s| self.fields.get_mut(&(i, s)))) {
             Some(view) => {
                 let h = ui.available_height().max(160.0);
-                view.ui(ui, h);
+                view.ui(ui, h, log, stale);
             }
             None => {
                 ui.label(RichText::new("the fields appear when a point is finished").italics());
@@ -387,149 +1134,25 @@ impl ResultsPanel {
         }
     }
 
-    fn mu_plot(&self, ui: &mut Ui, height: f32) {
-        let lg = |v: f64| v.log10();
-        let all: Vec<[f64; 2]> = self
-            .points
-            .iter()
-            .map(|p| [lg(p.velocity), p.mu_total])
-            .chain(self.running.values().map(|r| [lg(r.velocity), 0.0]))
-            .chain(
-                self.theory
-                    .iter()
-                    .map(|t| [lg(t.velocity), t.mu_persson_1d]),
-            )
-            .chain(
-                self.history
-                    .iter()
-                    .flat_map(|h| h.points.iter().map(|p| [lg(p.velocity), p.mu_total])),
-            )
+    /// The block view on screen, if any.
+    pub fn shown_view(&self) -> Option<&MicroView> {
+        let p = self.shown_point()?;
+        let scales: Vec<usize> = self
+            .fields
+            .range((p.index, 0)..=(p.index, usize::MAX))
+            .map(|((_, s), _)| *s)
             .collect();
-        non_degenerate(log_x_plot("mu_v_plot"), &all)
-            .height(height)
-            .x_axis_label("v (m/s)")
-            .y_axis_label("μ")
-            .legend(Legend::default())
-            .include_y(0.0)
-            .show(ui, |pu| {
-                let skip = if self.archived {
-                    self.history.len().checked_sub(1)
-                } else {
-                    None
-                };
-                for (k, run) in self.history.iter().enumerate() {
-                    if Some(k) == skip {
-                        continue;
-                    }
-                    let c = COLORS[k % COLORS.len()].gamma_multiply(0.7);
-                    let pts: Vec<[f64; 2]> = run
-                        .points
-                        .iter()
-                        .map(|p| [lg(p.velocity), p.mu_total])
-                        .collect();
-                    pu.line(
-                        Line::new(format!("{} μ_total", run.label), PlotPoints::new(pts))
-                            .color(c)
-                            .style(LineStyle::dashed_dense()),
-                    );
-                }
-                let series = |f: &dyn Fn(&VelocityResult) -> f64| -> Vec<[f64; 2]> {
-                    self.points.iter().map(|p| [lg(p.velocity), f(p)]).collect()
-                };
-                let hys = series(&|p| p.mu_hys);
-                pu.line(
-                    Line::new("μ_hys", PlotPoints::new(hys.clone()))
-                        .color(Color32::LIGHT_BLUE)
-                        .width(2.0),
-                );
-                pu.points(
-                    Points::new("μ_hys", PlotPoints::new(hys))
-                        .color(Color32::LIGHT_BLUE)
-                        .radius(3.5)
-                        .shape(MarkerShape::Circle),
-                );
-                if !self.wet {
-                    let adh = series(&|p| p.mu_adh);
-                    pu.line(
-                        Line::new("μ_adh", PlotPoints::new(adh.clone()))
-                            .color(Color32::LIGHT_GREEN)
-                            .width(2.0),
-                    );
-                    pu.points(
-                        Points::new("μ_adh", PlotPoints::new(adh))
-                            .color(Color32::LIGHT_GREEN)
-                            .radius(3.5),
-                    );
-                    let tot = series(&|p| p.mu_total);
-                    pu.line(
-                        Line::new("μ_total", PlotPoints::new(tot.clone()))
-                            .color(Color32::WHITE)
-                            .width(2.5),
-                    );
-                    pu.points(
-                        Points::new("μ_total", PlotPoints::new(tot))
-                            .color(Color32::WHITE)
-                            .radius(3.5),
-                    );
-                }
-                if self.show_theory && !self.theory.is_empty() {
-                    let p1: Vec<[f64; 2]> = self
-                        .theory
-                        .iter()
-                        .map(|t| [lg(t.velocity), t.mu_persson_1d])
-                        .collect();
-                    pu.line(
-                        Line::new("Persson 1D μ_hys", PlotPoints::new(p1))
-                            .color(Color32::GOLD)
-                            .style(LineStyle::dashed_loose()),
-                    );
-                    let ex: Vec<[f64; 2]> = self
-                        .theory
-                        .iter()
-                        .filter_map(|t| t.mu_exact.map(|m| [lg(t.velocity), m]))
-                        .collect();
-                    if !ex.is_empty() {
-                        pu.line(
-                            Line::new("exact (full contact)", PlotPoints::new(ex))
-                                .color(Color32::RED)
-                                .style(LineStyle::dotted_dense()),
-                        );
-                    }
-                }
-                // Where the running points are.
-                for r in self.running.values() {
-                    pu.vline(
-                        egui_plot::VLine::new("running", lg(r.velocity))
-                            .color(Color32::from_gray(120))
-                            .style(LineStyle::dotted_loose()),
-                    );
-                }
-            });
+        let s = self
+            .scale
+            .filter(|s| scales.contains(s))
+            .or(scales.first().copied())?;
+        self.fields.get(&(p.index, s))
     }
 
-    fn series_plot(&self, ui: &mut Ui, id: &str, name: &str, height: f32, f: fn(&Sample) -> f64) {
-        let pts: Vec<[f64; 2]> = self
-            .shown_series()
-            .map(|(_, s)| {
-                s.iter()
-                    .filter(|s| s.sliding_distance > 0.0)
-                    .map(|s| [s.sliding_distance * 1e3, f(s)])
-                    .collect()
-            })
-            .unwrap_or_default();
-        non_degenerate(Plot::new(id.to_string()), &pts)
-            .height(height)
-            .x_axis_label("sliding distance s = v t (mm)")
-            .y_axis_label(name)
-            .include_y(0.0)
-            .show(ui, |pu| {
-                pu.line(
-                    Line::new(name.to_string(), PlotPoints::new(pts)).color(Color32::LIGHT_BLUE),
-                );
-            });
-    }
-
-    /// The tables behind these plots.
+    /// The tables behind these plots: `mu_v` (the current run, as `rfx run` writes it, with its
+    /// diagnostics), each plot's curves (`mu_v_plot`, `area_v_plot`), `theory`, the earlier
+    /// runs (`comparison`, labelled, without the current run), the traces on screen
+    /// (`timeseries`) and the block's fields (`pressure`, `dissipation`).
     pub fn tables(&self) -> Vec<Table> {
         let mut out = Vec::new();
         let mut mu = Table::new(
@@ -543,21 +1166,54 @@ impl ResultsPanel {
                 "contact_area_ratio",
                 "mu_energy",
                 "wall_seconds",
+                "status",
+                "energy_gap",
+                "periodic_error",
+                "table_error",
+                "discretisation_error",
+                "coupling_error",
+                "whole_band_mu_hys",
+                "whole_band_contact_area_ratio",
+                "contact_residual",
+                "warnings",
             ],
         );
         for p in &self.points {
-            mu.push(vec![
-                p.velocity,
-                p.pressure,
-                p.mu_hys,
-                p.mu_adh,
-                p.mu_total,
-                p.contact_area_ratio,
-                p.mu_energy,
-                p.wall_seconds,
+            let d = &p.diagnostics;
+            mu.push_cells(vec![
+                p.velocity.into(),
+                p.pressure.into(),
+                p.mu_hys.into(),
+                p.mu_adh.into(),
+                p.mu_total.into(),
+                p.contact_area_ratio.into(),
+                p.mu_energy.into(),
+                p.wall_seconds.into(),
+                d.status.as_str().into(),
+                d.energy_gap.into(),
+                d.periodic_error.into(),
+                d.table_error.into(),
+                d.discretisation_error.into(),
+                d.coupling_error.into(),
+                d.whole_band.map(|w| w.mu_hys).into(),
+                d.whole_band.map(|w| w.contact_area_ratio).into(),
+                d.contact_residual.into(),
+                d.warnings.join(" | ").into(),
             ]);
         }
         out.push(mu);
+        out.push(curves::table(
+            "mu_v_plot",
+            "velocity_m_per_s",
+            "mu",
+            &self.friction_curves(),
+        ));
+        out.push(curves::table(
+            "area_v_plot",
+            "velocity_m_per_s",
+            "contact_area_ratio",
+            &self.area_curves(),
+        ));
         if !self.theory.is_empty() {
             let mut t = Table::new(
                 "theory",
@@ -568,6 +1224,7 @@ impl ResultsPanel {
                     "mu_persson_2d",
                     "area_persson_2d",
                     "mu_exact",
+                    "area_exact",
                 ],
             );
             for p in &self.theory {
@@ -578,14 +1235,55 @@ impl ResultsPanel {
                     p.mu_persson_2d,
                     p.area_persson_2d,
                     p.mu_exact.unwrap_or(f64::NAN),
+                    p.area_exact.unwrap_or(f64::NAN),
                 ]);
             }
             out.push(t);
         }
-        if let Some((_, s)) = self.shown_series() {
+        let n = self.history.len();
+        let earlier: Vec<&RunSeries> = self
+            .history
+            .iter()
+            .enumerate()
+            .filter(|(k, _)| !(self.archived && k + 1 == n))
+            .map(|(_, h)| h)
+            .collect();
+        if !earlier.is_empty() {
+            let mut t = Table::new(
+                "comparison",
+                &[
+                    "run",
+                    "velocity_m_per_s",
+                    "pressure_pa",
+                    "mu_hys",
+                    "mu_adh",
+                    "mu_total",
+                    "contact_area_ratio",
+                    "status",
+                ],
+            );
+            for run in earlier {
+                for p in &run.points {
+                    t.push_cells(vec![
+                        run.label.as_str().into(),
+                        p.velocity.into(),
+                        p.pressure.into(),
+                        p.mu_hys.into(),
+                        p.mu_adh.into(),
+                        p.mu_total.into(),
+                        p.contact_area_ratio.into(),
+                        p.diagnostics.status.as_str().into(),
+                    ]);
+                }
+            }
+            out.push(t);
+        }
+        if let Some((v, traces)) = self.shown_traces() {
             let mut t = Table::new(
                 "timeseries",
                 &[
+                    "trace",
+                    "velocity_m_per_s",
                     "time_s",
                     "sliding_distance_m",
                     "fx_n_per_m",
@@ -594,43 +1292,48 @@ impl ResultsPanel {
                     "contact_area_ratio",
                 ],
             );
-            for s in s {
-                t.push(vec![s.time, s.sliding_distance, s.fx, s.fz, s.mu, s.area]);
+            for (label, samples, _) in traces {
+                for s in samples {
+                    t.push_cells(vec![
+                        Cell::from(label.as_str()),
+                        v.into(),
+                        s.time.into(),
+                        s.sliding_distance.into(),
+                        s.fx.into(),
+                        s.fz.into(),
+                        s.mu.into(),
+                        s.area.into(),
+                    ]);
+                }
             }
             out.push(t);
         }
-        let shown = self
-            .shown
-            .and_then(|i| self.points.iter().find(|p| p.index == i))
-            .or(self.points.last());
-        if let Some(p) = shown {
-            let mut t = Table::new("pressure", &["x_m", "pressure_pa"]);
-            for (x, pr) in &p.pressure_field {
-                t.push(vec![*x, *pr]);
+        match self.shown_view() {
+            Some(view) => {
+                out.push(view.pressure_table());
+                out.push(view.dissipation_table());
             }
-            out.push(t);
-        }
-        for (k, run) in self.history.iter().enumerate() {
-            let mut t = Table::new(
-                &format!("comparison_{}", k + 1),
-                &[
-                    "velocity_m_per_s",
-                    "mu_hys",
-                    "mu_adh",
-                    "mu_total",
-                    "contact_area_ratio",
-                ],
-            );
-            for p in &run.points {
-                t.push(vec![
-                    p.velocity,
-                    p.mu_hys,
-                    p.mu_adh,
-                    p.mu_total,
-                    p.contact_area_ratio,
-                ]);
+            None => {
+                if let Some(p) = self.shown_point() {
+                    // no fields kept: the coarsest scale's pressure of the result
+                    let mut t = Table::new(
+                        "pressure",
+                        &[
+                            "velocity_m_per_s",
+                            "scale",
+                            "nominal_pressure_pa",
+                            "x_m",
+                            "pressure_pa",
+                            "gap_m",
+                        ],
+                    );
+                    let scale = p.scales.first().map_or(1, |s| s.scale) as f64;
+                    for (x, pr) in &p.pressure_field {
+                        t.push(vec![p.velocity, scale, p.pressure, *x, *pr, f64::NAN]);
+                    }
+                    out.push(t);
+                }
             }
-            out.push(t);
         }
         out
     }
@@ -639,7 +1342,6 @@ impl ResultsPanel {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::solver::{Phase, Progress};
 
     fn msg(run: u64, mu: f64, finished: bool) -> WorkerMsg {
         WorkerMsg::Progress {
@@ -662,23 +1364,44 @@ mod tests {
     }
 
     /// Regression: the table points of a multi-scale point run in parallel, and their reports
-    /// were drawn as one trace (lines jumping between runs).
+    /// were drawn as one trace (lines jumping between runs); then every new table pressure
+    /// cleared the trace of the one before. Each run keeps its own trace.
     #[test]
-    fn the_running_trace_follows_one_run_at_a_time() {
+    fn each_run_keeps_its_own_trace() {
         let mut p = ResultsPanel::default();
         for (run, mu) in [(1, 0.1), (2, 0.9), (1, 0.2), (2, 0.8), (1, 0.3)] {
             p.receive(msg(run, mu, false));
         }
         let r = &p.running[&0];
-        let mus: Vec<f64> = r.samples.iter().map(|s| s.mu).collect();
-        assert_eq!(mus, vec![0.1, 0.2, 0.3]);
-        assert_eq!(r.pressure, 1e5);
-        // run 1 ends: the next report (run 2) starts a new trace
-        p.receive(msg(1, 0.3, true));
-        p.receive(msg(2, 0.7, false));
+        let mus = |k: usize| -> Vec<f64> { r.traces[k].samples.iter().map(|s| s.mu).collect() };
+        assert_eq!(mus(0), vec![0.1, 0.2, 0.3]);
+        assert_eq!(mus(1), vec![0.9, 0.8]);
+        assert_eq!(r.traces[0].pressure, 1e5);
+        // run 1 ends, run 3 starts: runs 1 and 2 stay
+        p.receive(msg(1, 0.35, true));
+        p.receive(msg(3, 0.7, false));
         let r = &p.running[&0];
-        let mus: Vec<f64> = r.samples.iter().map(|s| s.mu).collect();
-        assert_eq!(mus, vec![0.7]);
-        assert_eq!(r.pressure, 2e5);
+        assert_eq!(r.traces.len(), 3);
+        assert!(r.traces[0].finished);
+        assert_eq!(r.traces[0].samples.len(), 4);
+        assert_eq!(r.traces[2].pressure, 3e5);
+    }
+
+    #[test]
+    fn steady_progress_says_offsets_not_sliding() {
+        let p = Progress {
+            phase: Phase::Sliding,
+            step: 2,
+            fraction: 0.5,
+            time: 0.0,
+            sliding_distance: 0.0,
+            mu: 0.1,
+            area: 0.5,
+            run: 1,
+            pressure: 1e5,
+            finished: false,
+        };
+        assert_eq!(phase_text(&p, true), "steady state, offset 2 of 4");
+        assert_eq!(phase_text(&p, false), "sliding 50 %");
     }
 }

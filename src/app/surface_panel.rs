@@ -1,25 +1,29 @@
 //! Surface panel: where the profile comes from (bundled sample, file, sinusoid, generator),
-//! window and sign, statistics, the profile, its PSD with draggable cut-offs, and each scale.
+//! window and sign, the scales, the PSD with its draggable cut-offs right under them (in view
+//! on the first screen), the profile, its statistics, and each scale.
 //!
 //! Everything shown is computed by [`crate::surface`] from the validated scene's profile; the
-//! panel caches it per scene generation so a frame only draws.
+//! panel caches it per scene generation, decimated to what a plot can show (a min/max envelope
+//! of the profile, the PSD's extremes per bin of log q), so a frame only draws.
 
 use eframe::egui;
 use std::path::{Path, PathBuf};
 
 use egui::{Color32, RichText, Ui};
-use egui_plot::{Legend, Line, Plot, PlotPoints, VLine};
+use egui_plot::{Legend, Line, PlotPoints, VLine};
 
 use super::PanelOutput;
 use super::export::Table;
 use super::files::FileTarget;
 use super::samples::bundled_samples;
-use super::widgets::{ERROR_COLOR, NumField, heading, log_xy_plot, non_degenerate, sig};
+use super::widgets::{Ax, ERROR_COLOR, NumField, heading, non_degenerate, plot, show_plot, sig};
 use crate::scene::{Numbers, Scene, SceneFile, SurfaceFile, SurfaceKind};
 use crate::surface::{self, Profile, Psd};
 
 /// Most points drawn per profile curve; longer profiles are shown as a min/max envelope.
 const MAX_DRAWN: usize = 4000;
+/// Bins of log q the PSD is drawn in (its smallest and largest value in each).
+const PSD_BINS: usize = 800;
 
 /// Source choice in the panel.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -36,6 +40,11 @@ struct Derived {
     report: Result<surface::SurfaceReport, String>,
     psd: Psd,
     scales: Result<Vec<Profile>, String>,
+    /// The drawn profile (mm, µm), the drawn PSD (log10 q, log10 C1) and each scale's drawn
+    /// profile.
+    profile_pts: Vec<[f64; 2]>,
+    psd_pts: Vec<[f64; 2]>,
+    scale_pts: Vec<Vec<[f64; 2]>>,
 }
 
 pub struct SurfacePanel {
@@ -194,25 +203,61 @@ impl SurfacePanel {
     }
 
     /// Load a profile file: the library's loader reads it first, so a bad file is refused with
-    /// its message and the document keeps its current surface.
-    pub fn load_file(&mut self, doc: &mut SceneFile, path: &Path) -> Result<(), String> {
+    /// its message and the document keeps its current surface. A window in use is kept when it
+    /// fits into the new record; when it does not, the whole record is used and the returned
+    /// note says so (never silently: a long record takes long to run).
+    pub fn load_file(&mut self, doc: &mut SceneFile, path: &Path) -> Result<Option<String>, String> {
         let opts = surface::LoadOptions {
             invert: doc.surface.invert.unwrap_or(false),
             ..Default::default()
         };
-        surface::load_profile(path, &opts).map_err(|e| e.to_string())?;
+        let p = surface::load_profile(path, &opts).map_err(|e| e.to_string())?;
         let invert = doc.surface.invert.filter(|&i| i);
+        let window = if self.use_window {
+            match (self.window_start.value(), self.window_length.value()) {
+                (Some(a), Some(b)) => Some((a, b)),
+                _ => None,
+            }
+        } else {
+            None
+        };
+        let (start, end) = (p.x0, p.x0 + p.len());
+        let mm = |v: f64| super::widgets::format_number(v * 1e3);
+        let (kept, note) = match window {
+            Some((a, b)) if a >= start - 1e-12 && a + b <= end + 1e-9 => (
+                Some(vec![a, b]),
+                Some(format!(
+                    "kept the window {}–{} mm of the {} mm record (untick \"Use a window of the \
+                     record\" for the whole record)",
+                    mm(a),
+                    mm(a + b),
+                    mm(p.len())
+                )),
+            ),
+            Some((a, b)) => (
+                None,
+                Some(format!(
+                    "the window {}–{} mm does not fit into the {} mm record: the whole record \
+                     is used",
+                    mm(a),
+                    mm(a + b),
+                    mm(p.len())
+                )),
+            ),
+            None => (None, None),
+        };
         doc.surface = SurfaceFile {
             path: Some(path.to_string_lossy().into_owned()),
             invert,
+            window: kept.clone(),
             ..SurfaceFile::of_kind(SurfaceKind::File)
         };
         self.path_text = path.to_string_lossy().into_owned();
-        self.use_window = false;
+        self.use_window = kept.is_some();
         if self.source != Source::Sample {
             self.source = Source::File;
         }
-        Ok(())
+        Ok(note)
     }
 
     fn derived(&mut self, scene: &Scene, generation: u64) -> &Derived {
@@ -228,11 +273,20 @@ impl SurfacePanel {
             let psd = surface::psd(p);
             let scales = surface::split_scales(p, cut, scene.scales.shortest_wavelength)
                 .map_err(|e| e.to_string());
+            let profile_pts = profile_points(p);
+            let psd_pts = psd_points(&psd);
+            let scale_pts = scales
+                .as_ref()
+                .map(|s| s.iter().map(profile_points).collect())
+                .unwrap_or_default();
             self.derived = Some(Derived {
                 generation,
                 report,
                 psd,
                 scales,
+                profile_pts,
+                psd_pts,
+                scale_pts,
             });
         }
         self.derived.as_ref().expect("just set")
@@ -344,7 +398,10 @@ impl SurfacePanel {
                     });
                 if let Some(p) = chosen {
                     match self.load_file(doc, &p) {
-                        Ok(()) => changed = true,
+                        Ok(note) => {
+                            changed = true;
+                            out.note = note;
+                        }
                         Err(e) => out.error = Some(e),
                     }
                 }
@@ -357,7 +414,10 @@ impl SurfacePanel {
                     if ui.button("Load").clicked() {
                         let p = PathBuf::from(self.path_text.trim());
                         match self.load_file(doc, &p) {
-                            Ok(()) => changed = true,
+                            Ok(note) => {
+                                changed = true;
+                                out.note = note;
+                            }
                             Err(e) => out.error = Some(e),
                         }
                     }
@@ -465,8 +525,32 @@ impl SurfacePanel {
         generation: u64,
         out: &mut PanelOutput,
     ) {
-        let p = scene.profile.clone();
-        let d = self.derived(scene, generation);
+        self.derived(scene, generation);
+        let d = self.derived.take().expect("just derived");
+
+        // The PSD first: its lines move the cut-offs set just above.
+        ui.horizontal(|ui| {
+            heading(ui, "PSD C1(q)");
+            super::export_button(ui, "psd", &mut out.export);
+            ui.label(
+                RichText::new("drag the dashed lines: cut-offs (orange), λmin (red)")
+                    .small()
+                    .italics(),
+            );
+        });
+        self.psd_plot(ui, doc, scene, &d.psd_pts, out);
+
+        ui.horizontal(|ui| {
+            heading(ui, "Profile");
+            super::export_button(ui, "profile", &mut out.export);
+        });
+        let (xa, ya) = (Ax::lin("x", "mm"), Ax::lin("z", "µm"));
+        let pts = d.profile_pts.clone();
+        let pl = non_degenerate(plot("profile_plot", &xa, &ya), &pts).height(150.0);
+        show_plot(ui, "profile_plot", pl, move |pu| {
+            pu.line(Line::new("profile", PlotPoints::new(pts)).color(Color32::LIGHT_BLUE));
+        });
+
         heading(ui, "Statistics");
         match &d.report {
             Ok(r) => stats_grid(ui, r),
@@ -474,33 +558,8 @@ impl SurfacePanel {
                 ui.colored_label(ERROR_COLOR, e);
             }
         }
+
         let n_scales = d.scales.as_ref().map_or(0, |s| s.len());
-        let scales = d.scales.clone();
-        let psd = d.psd.clone();
-
-        ui.horizontal(|ui| {
-            heading(ui, "Profile");
-            super::export_button(ui, "profile", &mut out.export);
-        });
-        Plot::new("profile_plot")
-            .height(150.0)
-            .x_axis_label("x (mm)")
-            .y_axis_label("z (µm)")
-            .show(ui, |pu| {
-                pu.line(Line::new("profile", profile_points(&p)).color(Color32::LIGHT_BLUE));
-            });
-
-        ui.horizontal(|ui| {
-            heading(ui, "PSD C1(q)");
-            super::export_button(ui, "psd", &mut out.export);
-        });
-        ui.label(
-            RichText::new("drag the dashed lines: cut-offs (orange), λmin (red)")
-                .small()
-                .italics(),
-        );
-        self.psd_plot(ui, doc, scene, &psd, out);
-
         if n_scales > 1 {
             ui.horizontal(|ui| {
                 heading(ui, "Scale profiles");
@@ -521,30 +580,29 @@ impl SurfacePanel {
                 super::export_button(ui, "scales", &mut out.export);
             });
         }
-        match &scales {
+        match &d.scales {
             Ok(s) if s.len() > 1 => {
                 let i = self.scale_shown.min(s.len() - 1);
-                Plot::new("scale_plot")
+                let whole = d.profile_pts.clone();
+                let part = d.scale_pts.get(i).cloned().unwrap_or_default();
+                let label = format!("scale {}", s.len() - i);
+                let pl = non_degenerate(plot("scale_plot", &xa, &ya), &whole)
                     .height(130.0)
-                    .x_axis_label("x (mm)")
-                    .y_axis_label("z (µm)")
-                    .legend(Legend::default())
-                    .show(ui, |pu| {
-                        pu.line(
-                            Line::new("whole profile", profile_points(&p))
-                                .color(Color32::from_gray(110)),
-                        );
-                        pu.line(
-                            Line::new(format!("scale {}", s.len() - i), profile_points(&s[i]))
-                                .color(Color32::GOLD),
-                        );
-                    });
+                    .legend(Legend::default());
+                show_plot(ui, "scale_plot", pl, move |pu| {
+                    pu.line(
+                        Line::new("whole profile", PlotPoints::new(whole))
+                            .color(Color32::from_gray(110)),
+                    );
+                    pu.line(Line::new(label, PlotPoints::new(part)).color(Color32::GOLD));
+                });
             }
             Ok(_) => {}
             Err(e) => {
                 ui.colored_label(ERROR_COLOR, e);
             }
         }
+        self.derived = Some(d);
     }
 
     fn psd_plot(
@@ -552,19 +610,10 @@ impl SurfacePanel {
         ui: &mut Ui,
         doc: &mut SceneFile,
         scene: &Scene,
-        psd: &Psd,
+        pts: &[[f64; 2]],
         out: &mut PanelOutput,
     ) {
-        // Drawn down to 1e-16 of the peak: below that is round-off (a sampled sinusoid's PSD is
-        // one spike over a floor of ~1e-32 relative).
-        let floor = psd.c1.iter().cloned().fold(0.0, f64::max) * 1e-16;
-        let pts: Vec<[f64; 2]> = psd
-            .q
-            .iter()
-            .zip(&psd.c1)
-            .filter(|(q, c)| **q > 0.0 && **c > floor)
-            .map(|(q, c)| [q.log10(), c.log10()])
-            .collect();
+        let pts = pts.to_vec();
         // Lines: (index, log10 q) with usize::MAX for lambda_min.
         let mut lines: Vec<(usize, f64)> = self
             .cutoffs
@@ -588,12 +637,12 @@ impl SurfacePanel {
                 .iter()
                 .map(|(_, x)| [*x, pts.first().map_or(0.0, |p| p[1])]),
         );
-        let resp = non_degenerate(log_xy_plot("psd_plot"), &extent)
+        let (xa, ya) = (Ax::log("q", "rad/m"), Ax::log("C1", "m³"));
+        let pl = non_degenerate(plot("psd_plot", &xa, &ya), &extent)
             .height(170.0)
-            .x_axis_label("q (rad/m)")
-            .y_axis_label("C1 (m³)")
-            .allow_drag(false)
-            .show(ui, |pu| {
+            .allow_drag(false);
+        let drawn_lines = lines.clone();
+        let resp = show_plot(ui, "psd_plot", pl, move |pu| {
                 if pts.len() < 64 {
                     // A few spectral lines (a sinusoid, a sum of sinusoids): show them as points.
                     pu.points(
@@ -603,7 +652,7 @@ impl SurfacePanel {
                     );
                 }
                 pu.line(Line::new("C1(q)", PlotPoints::new(pts)).color(Color32::LIGHT_GREEN));
-                for (i, x) in &lines {
+                for (i, x) in &drawn_lines {
                     let (name, color) = if *i == usize::MAX {
                         ("λmin".to_string(), Color32::RED)
                     } else {
@@ -619,6 +668,12 @@ impl SurfacePanel {
                 }
                 pu.pointer_coordinate()
             });
+        let resp = egui_plot::PlotResponse {
+            inner: resp.inner.0,
+            response: resp.response,
+            transform: resp.transform,
+            hovered_plot_item: resp.hovered_plot_item,
+        };
         let r = &resp.response;
         let tf = &resp.transform;
         self.line_screen = lines
@@ -685,7 +740,7 @@ impl SurfacePanel {
                 for i in 0..p.points() {
                     let mut row = vec![p.x0 + i as f64 * p.dx];
                     row.extend(s.iter().map(|sp| sp.z.get(i).copied().unwrap_or(f64::NAN)));
-                    t.rows.push(row);
+                    t.push(row);
                 }
                 out.push(t);
             }
@@ -694,12 +749,54 @@ impl SurfacePanel {
     }
 }
 
+/// The PSD as drawn: (log10 q, log10 C1) down to 1e-16 of the peak (below that is round-off:
+/// a sampled sinusoid's PSD is one spike over a floor of ~1e-32 relative), its smallest and
+/// largest value in each of [`PSD_BINS`] bins of log q where there are more points.
+fn psd_points(psd: &Psd) -> Vec<[f64; 2]> {
+    let floor = psd.c1.iter().cloned().fold(0.0, f64::max) * 1e-16;
+    let pts: Vec<[f64; 2]> = psd
+        .q
+        .iter()
+        .zip(&psd.c1)
+        .filter(|(q, c)| **q > 0.0 && **c > floor)
+        .map(|(q, c)| [q.log10(), c.log10()])
+        .collect();
+    if pts.len() <= 2 * PSD_BINS {
+        return pts;
+    }
+    let (lo, hi) = (pts[0][0], pts[pts.len() - 1][0]);
+    let w = (hi - lo) / PSD_BINS as f64;
+    let mut out = Vec::with_capacity(2 * PSD_BINS);
+    let mut i = 0;
+    while i < pts.len() {
+        let b = ((pts[i][0] - lo) / w).floor();
+        let mut j = i;
+        let (mut mn, mut mx) = (i, i);
+        while j < pts.len() && ((pts[j][0] - lo) / w).floor() == b {
+            if pts[j][1] < pts[mn][1] {
+                mn = j;
+            }
+            if pts[j][1] > pts[mx][1] {
+                mx = j;
+            }
+            j += 1;
+        }
+        let (f, s) = if mn <= mx { (mn, mx) } else { (mx, mn) };
+        out.push(pts[f]);
+        if s != f {
+            out.push(pts[s]);
+        }
+        i = j;
+    }
+    out
+}
+
 /// A profile as plot points in mm / µm, decimated to a min/max envelope past [`MAX_DRAWN`].
-fn profile_points(p: &Profile) -> PlotPoints<'static> {
+fn profile_points(p: &Profile) -> Vec<[f64; 2]> {
     let n = p.points();
     let x = |i: usize| (p.x0 + i as f64 * p.dx) * 1e3;
     if n <= MAX_DRAWN {
-        return PlotPoints::new((0..n).map(|i| [x(i), p.z[i] * 1e6]).collect());
+        return (0..n).map(|i| [x(i), p.z[i] * 1e6]).collect();
     }
     let bins = MAX_DRAWN / 2;
     let mut v = Vec::with_capacity(2 * bins);
@@ -718,7 +815,7 @@ fn profile_points(p: &Profile) -> PlotPoints<'static> {
         v.push([x(first.0), first.1 * 1e6]);
         v.push([x(second.0), second.1 * 1e6]);
     }
-    PlotPoints::new(v)
+    v
 }
 
 fn stats_grid(ui: &mut Ui, rep: &surface::SurfaceReport) {

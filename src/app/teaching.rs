@@ -6,7 +6,8 @@
 use std::path::PathBuf;
 
 use crate::scene::{
-    ConditionsFile, MaterialFile, Numbers, ScalesFile, SceneFile, SurfaceFile, SurfaceKind,
+    AdhesionFile, ConditionsFile, MaterialFile, Numbers, ScalesFile, SceneFile, SurfaceFile,
+    SurfaceKind,
 };
 use crate::solver::{Model, Numerics};
 
@@ -156,6 +157,61 @@ pub const ALL: [Lesson; 4] = [
     Lesson::Cutoff,
 ];
 
+/// The hysteresis lesson's sinusoid: wavelength and amplitude (m), and the nominal pressure
+/// (Pa) that keeps it in full contact at every velocity of the sweep, where the exact result
+/// holds: `p0 >= (k h0 / 2) |E*(k v)|` with `|E*| <= 4 (G_eq + G_1) = 40 MPa` gives 1.26 MPa.
+pub const PEAK_WAVELENGTH: f64 = 1.0e-3;
+pub const PEAK_AMPLITUDE: f64 = 10.0e-6;
+pub const PEAK_PRESSURE: f64 = 1.5e6;
+/// The standard linear solid of the hysteresis lesson: `G_eq`, one Maxwell branch `(G_1,
+/// tau_1)` at 20 °C, the usual WLF constants.
+pub const SLS_G_EQ: f64 = 1.0e6;
+pub const SLS_G1: f64 = 9.0e6;
+pub const SLS_TAU: f64 = 1.0e-3;
+/// The temperatures of the hysteresis lesson's two runs (°C).
+pub const PEAK_TEMPERATURES: [f64; 2] = [20.0, 0.0];
+
+/// The adhesion law's `tau0` of the wet/dry lesson (Pa), and the compound's own.
+pub const LESSON_TAU0: f64 = 0.25e6;
+pub const FILLED_SBR_TAU0: f64 = 4.0e6;
+
+/// The rubber of the hysteresis lesson.
+fn standard_linear_solid() -> MaterialFile {
+    MaterialFile {
+        preset: None,
+        shear_modulus: Some(SLS_G_EQ),
+        bulk_modulus: Some(2.0e9),
+        branches: Some(vec![crate::material::Branch {
+            shear_modulus: SLS_G1,
+            relaxation_time: SLS_TAU,
+        }]),
+        wlf: Some(crate::material::Wlf {
+            c1: 8.86,
+            c2: 101.6,
+            reference_temperature: 20.0,
+        }),
+    }
+}
+
+/// The velocity where the hysteresis lesson's `mu_hys` peaks at temperature `t` (°C): the
+/// loss modulus of a standard linear solid peaks at `omega tau(T) = 1`, and the road excites
+/// `omega = k v`, so `v = lambda / (2 pi tau a_T)` (the finite bulk modulus shifts it by far
+/// less than 1 %).
+pub fn peak_velocity(t: f64) -> f64 {
+    let a = crate::material::Wlf {
+        c1: 8.86,
+        c2: 101.6,
+        reference_temperature: 20.0,
+    }
+    .shift_factor(t);
+    PEAK_WAVELENGTH / (2.0 * std::f64::consts::PI * SLS_TAU * a)
+}
+
+/// `v` in m/s with two significant digits.
+fn speed(v: f64) -> String {
+    super::widgets::short(super::widgets::sig(v, 2).parse::<f64>().unwrap_or(v))
+}
+
 impl Lesson {
     pub fn title(self) -> &'static str {
         match self {
@@ -166,27 +222,82 @@ impl Lesson {
         }
     }
 
-    pub fn explanation(self) -> &'static str {
+    /// What the lesson runs and why (shown in the lesson panel beside the plots).
+    pub fn explanation(self) -> String {
+        match self {
+            Lesson::HysteresisPeak => format!(
+                "A gentle sinusoid (λ = {}, h0 = {}) pressed at {} stays in full contact at \
+                 every velocity, where the exact result holds: μ_hys = k² h0² Im E*(kv) / (4 p0), \
+                 k = 2π/λ. The rubber is a standard linear solid: G_eq = 1 MPa and one Maxwell \
+                 branch G1 = 9 MPa, τ = 1 ms at 20 °C. The road excites it at ω = kv; its loss \
+                 modulus peaks at ωτ = 1, so μ_hys peaks at v = λ/(2πτ) ≈ {} m/s: small when the \
+                 rubber relaxes between asperities (slow), small when it cannot follow (fast, \
+                 glassy). At 0 °C the WLF shift a_T ≈ {:.0} slows the rubber down, and the peak \
+                 moves to ≈ {} m/s.",
+                super::widgets::fmt_len(PEAK_WAVELENGTH),
+                super::widgets::fmt_len(PEAK_AMPLITUDE),
+                super::widgets::fmt_pressure(PEAK_PRESSURE),
+                speed(peak_velocity(20.0)),
+                crate::material::Wlf {
+                    c1: 8.86,
+                    c2: 101.6,
+                    reference_temperature: 20.0
+                }
+                .shift_factor(0.0),
+                speed(peak_velocity(0.0)),
+            ),
+            Lesson::WetDry => format!(
+                "The same two-octave road (λ = 1 mm and 250 µm) and filled_sbr, dry then wet. \
+                 Hysteresis is the rubber's bulk losses, so μ_hys is the same wet or dry; on \
+                 the wet road a water film carries no interfacial shear: μ_adh = 0. Dry, \
+                 μ_adh = τ(v) A/A0 / p0. This smooth road leaves a quarter to two thirds of \
+                 the surface in contact (A/A0, right); a real road's micrometre texture leaves \
+                 a few percent, and the compound's τ0 = {} MPa belongs to that area. The lesson \
+                 therefore sets τ0 = {} MPa (Material tab, adhesion override): with {} MPa, \
+                 μ_adh would be {:.0} times larger, about 10.",
+                FILLED_SBR_TAU0 * 1e-6,
+                LESSON_TAU0 * 1e-6,
+                FILLED_SBR_TAU0 * 1e-6,
+                FILLED_SBR_TAU0 / LESSON_TAU0,
+            ),
+            Lesson::Compounds => "soft_tread, filled_sbr and high_tg_tread on the same road, \
+                 wet (hysteresis only). The road excites the rubber at f = v/λ, from 0.1 Hz \
+                 (0.1 mm/s over 1 mm) to 400 Hz (0.1 m/s over 250 µm). There high_tg_tread has \
+                 by far the largest tan δ (its glass transition is nearest: see the Material \
+                 tab) and grips best at low speed; its μ_hys peaks inside the sweep, near \
+                 1 mm/s, because the stiffening rubber touches less and less of the road (its \
+                 A/A0 falls from about a quarter to a few percent, right plot). filled_sbr and \
+                 soft_tread, whose loss peaks lie at higher frequencies, still rise at 0.1 m/s, \
+                 where filled_sbr overtakes high_tg_tread; soft_tread has the lowest μ_hys at \
+                 every velocity."
+                .into(),
+            Lesson::Cutoff => "The same road cut at λmin = 1 mm, 250 µm and 62.5 µm (one, two, \
+                 three octaves kept), filled_sbr, wet. Each finer octave adds hysteresis at \
+                 every velocity and shrinks the real contact area (right plot): λmin must be a \
+                 deliberate choice, not the sensor's noise floor."
+                .into(),
+        }
+    }
+
+    /// What to look at on the plots.
+    pub fn look_at(self) -> &'static str {
         match self {
             Lesson::HysteresisPeak => {
-                "A single sinusoid (lambda = 1 mm) swept over six decades of velocity on a wet \
-                 road: the excitation frequency is w = 2 pi v / lambda, and mu_hys follows \
-                 Im E*(w): small when the rubber is relaxed (slow) or glassy (fast), largest \
-                 between. high_tg_tread at -10 °C puts the loss peak (WLF shift) near 0.04 m/s. \
-                 The theory overlay shows the exact full-contact result where it applies."
+                "Look at: the two μ_hys curves (markers: the finite-element result) on their \
+                 exact curves (dashed), each with one peak; hover a point for its value."
             }
             Lesson::WetDry => {
-                "The same two-octave road and compound, dry then wet: the hysteresis is the same, \
-                 the wet run has no adhesion (the water film carries no interfacial shear)."
+                "Look at: the dashed μ_hys curves of dry and wet lie on top of each other; \
+                 the dry μ_total (solid) is μ_hys + μ_adh (dotted). The μ axis turns \
+                 logarithmic so that both show."
             }
             Lesson::Compounds => {
-                "soft_tread, filled_sbr and high_tg_tread on the same road, wet: the compound \
-                 whose loss peak lies at the road's excitation frequencies grips best."
+                "Look at: one colour per compound; the peak of high_tg_tread near 1 mm/s and \
+                 its falling A/A0 on the right."
             }
             Lesson::Cutoff => {
-                "The same road cut at lambda_min = 1 mm, 250 um and 62.5 um (one, two, three \
-                 octaves kept): finer roughness adds hysteresis and shrinks the real contact \
-                 area, so lambda_min must be a deliberate choice, not the sensor's noise floor."
+                "Look at: μ_hys rises and A/A0 (right) falls as λmin shrinks, at every \
+                 velocity."
             }
         }
     }
@@ -194,26 +305,32 @@ impl Lesson {
     /// The scenes of the lesson, each with the label its curve gets, run in this order.
     pub fn scenes(self) -> Vec<(String, SceneFile)> {
         match self {
-            Lesson::HysteresisPeak => {
-                let mut s = scene(
-                    sinusoid(5e-6, 1e-3),
-                    "high_tg_tread",
-                    log_velocities(1e-5, 10.0, 7),
-                    true,
-                );
-                s.conditions.pressure = 5.0e5;
-                s.conditions.temperature = -10.0;
-                vec![("sinusoid, high_tg_tread, -10 °C, wet".into(), s)]
-            }
+            Lesson::HysteresisPeak => PEAK_TEMPERATURES
+                .iter()
+                .map(|&t| {
+                    let mut s = scene(
+                        sinusoid(PEAK_AMPLITUDE, PEAK_WAVELENGTH),
+                        "filled_sbr",
+                        log_velocities(1e-5, 10.0, 13),
+                        true,
+                    );
+                    s.material = standard_linear_solid();
+                    s.conditions.pressure = PEAK_PRESSURE;
+                    s.conditions.temperature = t;
+                    (format!("{t} °C"), s)
+                })
+                .collect(),
             Lesson::WetDry => {
                 let v = log_velocities(1e-4, 1e-1, 4);
-                vec![
-                    (
-                        "dry".into(),
-                        scene(lesson_road(), "filled_sbr", v.clone(), false),
-                    ),
-                    ("wet".into(), scene(lesson_road(), "filled_sbr", v, true)),
-                ]
+                let mut dry = scene(lesson_road(), "filled_sbr", v.clone(), false);
+                dry.adhesion = Some(AdhesionFile {
+                    tau0: Some(LESSON_TAU0),
+                    v0: None,
+                    c: None,
+                });
+                let mut wet = scene(lesson_road(), "filled_sbr", v, true);
+                wet.adhesion = dry.adhesion.clone();
+                vec![("dry".into(), dry), ("wet".into(), wet)]
             }
             Lesson::Compounds => {
                 let v = log_velocities(1e-4, 1e-1, 4);
@@ -227,7 +344,10 @@ impl Lesson {
                 (1..=ROAD.len())
                     .map(|n| {
                         let s = scene(sum_of_sinusoids(&ROAD[..n]), "filled_sbr", v.clone(), true);
-                        (format!("lambda_min = {} um", ROAD[n - 1].1 * 1e6), s)
+                        (
+                            format!("λmin = {}", super::widgets::fmt_len(ROAD[n - 1].1)),
+                            s,
+                        )
                     })
                     .collect()
             }
@@ -254,6 +374,33 @@ mod tests {
                 crate::scene::Scene::from_toml(&s.to_toml(), origin)
                     .unwrap_or_else(|e| panic!("{}: {label}: {e}", l.title()));
             }
+        }
+    }
+
+    #[test]
+    fn the_peak_the_lesson_names_is_where_the_exact_curve_peaks() {
+        let origin = std::path::Path::new("lesson.toml");
+        for (k, (_, s)) in Lesson::HysteresisPeak.scenes().into_iter().enumerate() {
+            let sc = crate::scene::Scene::from_toml(&s.to_toml(), origin).unwrap();
+            // the exact full-contact curve on a fine grid, every point in full contact
+            let (mut best, mut at) = (0.0, 0.0);
+            for i in 0..=600 {
+                let v = 10f64.powf(-5.0 + 6.0 * i as f64 / 600.0);
+                let mu = crate::theory::exact_sinusoid_mu(
+                    &sc.material,
+                    PEAK_AMPLITUDE,
+                    PEAK_WAVELENGTH,
+                    PEAK_PRESSURE,
+                    v,
+                    sc.conditions.temperature,
+                )
+                .expect("full contact at every velocity");
+                if mu > best {
+                    (best, at) = (mu, v);
+                }
+            }
+            let named = peak_velocity(PEAK_TEMPERATURES[k]);
+            assert!((at / named - 1.0).abs() < 0.03, "peak at {at}, named {named}");
         }
     }
 
