@@ -107,16 +107,16 @@ impl ConditionsPanel {
             ui.colored_label(super::widgets::ERROR_COLOR, e);
         } else {
             ui.label(
-            egui::RichText::new(format!(
-                "velocities (m/s): {}",
-                doc.conditions
-                    .velocities
-                    .iter()
-                    .map(|v| format_number(*v))
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            ))
-            .small(),
+                egui::RichText::new(format!(
+                    "velocities (m/s): {}",
+                    doc.conditions
+                        .velocities
+                        .iter()
+                        .map(|v| format_number(*v))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ))
+                .small(),
             );
         }
         if self.temperature.ui(ui)

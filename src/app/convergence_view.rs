@@ -13,7 +13,9 @@ use egui::{Color32, RichText, Ui};
 use egui_plot::{Legend, Line, LineStyle, MarkerShape, PlotPoints, Points};
 
 use super::export::Table;
-use super::widgets::{Ax, ERROR_COLOR, fmt_pressure, format_number, non_degenerate, plot, show_plot, sig};
+use super::widgets::{
+    Ax, ERROR_COLOR, fmt_pressure, format_number, non_degenerate, plot, show_plot, sig,
+};
 use super::worker::{self, RunHandle, WorkerMsg};
 use crate::convergence::{Level, Study};
 use crate::scene::Scene;
@@ -167,7 +169,7 @@ impl ConvergencePanel {
             }
         });
         if !self.subject.is_empty() {
-            ui.label(RichText::new(format!("study at {}", self.subject)).small());
+            ui.label(format!("study at {}", self.subject));
         }
         if let Some(st) = &self.study {
             ui.label(format!(
@@ -208,30 +210,30 @@ impl ConvergencePanel {
             .legend(Legend::default().position(egui_plot::Corner::RightTop))
             .height(260.0);
         show_plot(ui, "convergence_plot", pl, move |p| {
-                let blue = Color32::from_rgb(0, 114, 178);
-                let orange = Color32::from_rgb(213, 94, 0);
-                for (name, pts, colour, dashed) in [
-                    ("μ_hys estimated error", &est, blue, false),
-                    ("μ_hys true error", &truth, blue, true),
-                    ("A/A0 estimated error", &area_est, orange, false),
-                    ("A/A0 true error", &area_truth, orange, true),
-                ] {
-                    if pts.is_empty() {
-                        continue;
-                    }
-                    let mut line = Line::new(name, PlotPoints::new(pts.clone())).color(colour);
-                    if dashed {
-                        line = line.style(LineStyle::dashed_loose());
-                    }
-                    p.line(line);
-                    p.points(
-                        Points::new(name, PlotPoints::new(pts.clone()))
-                            .color(colour)
-                            .shape(MarkerShape::Circle)
-                            .radius(3.0),
-                    );
+            let blue = Color32::from_rgb(0, 114, 178);
+            let orange = Color32::from_rgb(213, 94, 0);
+            for (name, pts, colour, dashed) in [
+                ("μ_hys estimated error", &est, blue, false),
+                ("μ_hys true error", &truth, blue, true),
+                ("A/A0 estimated error", &area_est, orange, false),
+                ("A/A0 true error", &area_truth, orange, true),
+            ] {
+                if pts.is_empty() {
+                    continue;
                 }
-            });
+                let mut line = Line::new(name, PlotPoints::new(pts.clone())).color(colour);
+                if dashed {
+                    line = line.style(LineStyle::dashed_loose());
+                }
+                p.line(line);
+                p.points(
+                    Points::new(name, PlotPoints::new(pts.clone()))
+                        .color(colour)
+                        .shape(MarkerShape::Circle)
+                        .radius(3.0),
+                );
+            }
+        });
     }
 
     /// One row per level: resolution, seconds, values, estimates, true errors.
@@ -243,7 +245,7 @@ impl ConvergencePanel {
                 "…".into()
             }
         };
-        egui::ScrollArea::vertical()
+        egui::ScrollArea::both()
             .id_salt("convergence_table")
             .max_height(180.0)
             .show(ui, |ui| {

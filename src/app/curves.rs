@@ -43,6 +43,10 @@ pub struct Curve {
     pub width: f32,
     /// Draw a status marker at every point.
     pub markers: bool,
+    /// Radius of the status markers (points).
+    pub marker_radius: f32,
+    /// Draw the line as a wide translucent band (a reference the computed points lie on).
+    pub band: bool,
     pub points: Vec<CurvePoint>,
 }
 
@@ -86,6 +90,8 @@ struct PreparedCurve {
     color: Color32,
     dash: Dash,
     width: f32,
+    radius: f32,
+    band: bool,
     line: Vec<[f64; 2]>,
     markers: Vec<(Status, [f64; 2])>,
 }
@@ -104,6 +110,8 @@ pub fn prepare(curves: &[Curve], xlog: bool, ylog: bool, hidden: &HashSet<String
             color: c.color,
             dash: c.dash,
             width: c.width,
+            radius: c.marker_radius,
+            band: c.band,
             line: Vec::new(),
             markers: Vec::new(),
         };
@@ -132,7 +140,13 @@ impl Prepared {
     /// Draw the curves into a plot.
     pub fn draw(self, pu: &mut PlotUi<'_>) {
         for c in self.items {
-            if c.line.len() > 1 {
+            if c.band && c.line.len() > 1 {
+                pu.line(
+                    Line::new(c.label.clone(), PlotPoints::new(c.line.clone()))
+                        .color(c.color.gamma_multiply(0.35))
+                        .width(c.width),
+                );
+            } else if c.line.len() > 1 {
                 pu.line(
                     Line::new(c.label.clone(), PlotPoints::new(c.line.clone()))
                         .color(c.color)
@@ -162,14 +176,14 @@ impl Prepared {
                             .color(c.color)
                             .shape(MarkerShape::Circle)
                             .filled(true)
-                            .radius(3.5),
+                            .radius(c.radius),
                     ),
                     Status::Warning => pu.points(
                         Points::new(c.label.clone(), PlotPoints::new(pts))
                             .color(c.color)
                             .shape(MarkerShape::Up)
                             .filled(true)
-                            .radius(5.5),
+                            .radius(c.radius + 2.0),
                     ),
                     Status::NotConverged => {
                         pu.points(
@@ -177,13 +191,13 @@ impl Prepared {
                                 .color(NOT_CONVERGED)
                                 .shape(MarkerShape::Circle)
                                 .filled(false)
-                                .radius(7.0),
+                                .radius(c.radius + 3.5),
                         );
                         pu.points(
                             Points::new(c.label.clone(), PlotPoints::new(pts))
                                 .color(c.color)
                                 .shape(MarkerShape::Cross)
-                                .radius(6.0),
+                                .radius(c.radius + 2.5),
                         );
                     }
                 }
@@ -198,7 +212,10 @@ pub const NOT_CONVERGED: Color32 = Color32::from_rgb(230, 60, 50);
 /// The export of a plot's curves, long format: one row per point, with the curve's label, its
 /// quantity and run, the coordinates in `x_column` and `y_column` and the point's status.
 pub fn table(name: &str, x_column: &str, y_column: &str, curves: &[Curve]) -> Table {
-    let mut t = Table::new(name, &["curve", "quantity", "run", x_column, y_column, "status"]);
+    let mut t = Table::new(
+        name,
+        &["curve", "quantity", "run", x_column, y_column, "status"],
+    );
     for c in curves {
         for p in &c.points {
             t.push_cells(vec![
@@ -227,6 +244,8 @@ mod tests {
             dash: Dash::Solid,
             width: 1.0,
             markers: true,
+            marker_radius: 3.5,
+            band: false,
             points: ys
                 .iter()
                 .enumerate()

@@ -103,9 +103,8 @@ const NO_DIALOG_BELOW: Duration = Duration::from_millis(350);
 /// zenity.
 fn dialog_possible() -> bool {
     let bus = std::env::var_os("DBUS_SESSION_BUS_ADDRESS").is_some_and(|b| !b.is_empty());
-    let zenity = std::env::var_os("PATH").is_some_and(|p| {
-        std::env::split_paths(&p).any(|d| d.join("zenity").is_file())
-    });
+    let zenity = std::env::var_os("PATH")
+        .is_some_and(|p| std::env::split_paths(&p).any(|d| d.join("zenity").is_file()));
     bus || zenity
 }
 
@@ -253,9 +252,8 @@ impl Files {
                 ui.label(egui::RichText::new(&prompt.note).color(super::widgets::WARN_COLOR));
                 ui.horizontal(|ui| {
                     let l = ui.label("Path");
-                    let r = ui.add(
-                        egui::TextEdit::singleline(&mut prompt.text).desired_width(400.0),
-                    );
+                    let r =
+                        ui.add(egui::TextEdit::singleline(&mut prompt.text).desired_width(400.0));
                     let r = r.labelled_by(l.id);
                     let enter = r.lost_focus() && ui.input(|i| i.key_pressed(egui::Key::Enter));
                     if enter {

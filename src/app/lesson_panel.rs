@@ -87,47 +87,49 @@ pub fn ui(ui: &mut Ui, lesson: Lesson, results: &ResultsPanel, remaining: usize)
                 }
             });
         });
-        ui.label(RichText::new(lesson.explanation()).small());
-        ui.label(RichText::new(lesson.look_at()).small().italics());
         let rows = all_figures(results);
-        if !rows.is_empty() {
-            egui::Grid::new("lesson_figures")
-                .striped(true)
-                .spacing([14.0, 2.0])
-                .show(ui, |ui| {
-                    for h in [
-                        "run",
-                        "μ_hys from – to",
-                        "largest μ_hys at v",
-                        "largest μ_total",
-                        "A/A0 from – to",
-                    ] {
-                        ui.label(RichText::new(h).small().strong());
-                    }
-                    ui.end_row();
-                    for f in rows {
-                        ui.label(RichText::new(&f.label).small());
-                        ui.label(
-                            RichText::new(format!(
-                                "{} – {}",
-                                sig(f.mu_hys.0, 3),
-                                sig(f.mu_hys.1, 3)
-                            ))
-                            .small(),
-                        );
-                        ui.label(
-                            RichText::new(format!("{} m/s", format_number(f.peak_velocity)))
-                                .small(),
-                        );
-                        ui.label(RichText::new(sig(f.max_mu_total, 3)).small());
-                        ui.label(
-                            RichText::new(format!("{} – {}", sig(f.area.0, 3), sig(f.area.1, 3)))
-                                .small(),
-                        );
-                        ui.end_row();
-                    }
-                });
-        }
+        let text_w = if rows.is_empty() {
+            ui.available_width()
+        } else {
+            (ui.available_width() * 0.6).max(300.0)
+        };
+        ui.horizontal_top(|ui| {
+            ui.vertical(|ui| {
+                ui.set_width(text_w);
+                ui.label(lesson.explanation());
+                ui.label(RichText::new(lesson.look_at()).italics().weak());
+            });
+            if !rows.is_empty() {
+                ui.add_space(12.0);
+                ui.vertical(|ui| figures_grid(ui, rows));
+            }
+        });
     });
     keep
+}
+
+/// The figures of the lesson's runs, one row per run.
+fn figures_grid(ui: &mut Ui, rows: Vec<RunFigures>) {
+    egui::Grid::new("lesson_figures")
+        .striped(true)
+        .spacing([10.0, 2.0])
+        .show(ui, |ui| {
+            for h in ["run", "μ_hys", "peak at v", "max μ_total", "A/A0"] {
+                ui.label(RichText::new(h).small().strong());
+            }
+            ui.end_row();
+            for f in rows {
+                ui.label(RichText::new(&f.label).small());
+                ui.label(
+                    RichText::new(format!("{} – {}", sig(f.mu_hys.0, 3), sig(f.mu_hys.1, 3)))
+                        .small(),
+                );
+                ui.label(RichText::new(format!("{} m/s", format_number(f.peak_velocity))).small());
+                ui.label(RichText::new(sig(f.max_mu_total, 3)).small());
+                ui.label(
+                    RichText::new(format!("{} – {}", sig(f.area.0, 3), sig(f.area.1, 3))).small(),
+                );
+                ui.end_row();
+            }
+        });
 }

@@ -401,52 +401,54 @@ impl MaterialPanel {
             .height(170.0)
             .legend(Legend::default().position(egui_plot::Corner::LeftTop));
         show_plot(ui, "moduli_plot", pl, |pu| {
-                let pts = |g: &dyn Fn(usize) -> f64| {
-                    PlotPoints::new((0..f.len()).map(|i| [f[i].log10(), lg(g(i))]).collect())
-                };
-                pu.line(Line::new("E'", pts(&|i| e[i].re)).color(Color32::LIGHT_BLUE));
-                pu.line(Line::new("E''", pts(&|i| e[i].im)).color(Color32::LIGHT_RED));
-                if let Some(c) = &self.master {
-                    // Data are at T_ref: shift them to T for the comparison (f_T = f / a_T).
-                    let a = m.shift_factor(t);
-                    let p1 = c
-                        .points
-                        .iter()
-                        .map(|p| [(p.frequency / a).log10(), lg(p.storage)]);
-                    let p2 = c
-                        .points
-                        .iter()
-                        .map(|p| [(p.frequency / a).log10(), lg(p.loss)]);
-                    pu.points(
-                        Points::new("data E'", PlotPoints::new(p1.collect()))
-                            .radius(2.5)
-                            .color(Color32::LIGHT_BLUE),
-                    );
-                    pu.points(
-                        Points::new("data E''", PlotPoints::new(p2.collect()))
-                            .radius(2.5)
-                            .color(Color32::LIGHT_RED),
-                    );
-                }
-            });
+            let pts = |g: &dyn Fn(usize) -> f64| {
+                PlotPoints::new((0..f.len()).map(|i| [f[i].log10(), lg(g(i))]).collect())
+            };
+            pu.line(Line::new("E'", pts(&|i| e[i].re)).color(Color32::LIGHT_BLUE));
+            pu.line(Line::new("E''", pts(&|i| e[i].im)).color(Color32::LIGHT_RED));
+            if let Some(c) = &self.master {
+                // Data are at T_ref: shift them to T for the comparison (f_T = f / a_T).
+                let a = m.shift_factor(t);
+                let p1 = c
+                    .points
+                    .iter()
+                    .map(|p| [(p.frequency / a).log10(), lg(p.storage)]);
+                let p2 = c
+                    .points
+                    .iter()
+                    .map(|p| [(p.frequency / a).log10(), lg(p.loss)]);
+                pu.points(
+                    Points::new("data E'", PlotPoints::new(p1.collect()))
+                        .radius(2.5)
+                        .color(Color32::LIGHT_BLUE),
+                );
+                pu.points(
+                    Points::new("data E''", PlotPoints::new(p2.collect()))
+                        .radius(2.5)
+                        .color(Color32::LIGHT_RED),
+                );
+            }
+        });
         ui.horizontal(|ui| {
             heading(ui, "tan δ");
         });
         let (xa, ya) = (Ax::log("f", "Hz"), Ax::lin("tan δ", ""));
-        let pl = plot("tan_delta_plot", &xa, &ya).height(130.0).include_y(0.0);
+        let pl = plot("tan_delta_plot", &xa, &ya)
+            .height(130.0)
+            .include_y(0.0);
         show_plot(ui, "tan_delta_plot", pl, |pu| {
-                pu.line(
-                    Line::new(
-                        "tan δ",
-                        PlotPoints::new(
-                            (0..f.len())
-                                .map(|i| [f[i].log10(), e[i].im / e[i].re])
-                                .collect(),
-                        ),
-                    )
-                    .color(Color32::GOLD),
-                );
-            });
+            pu.line(
+                Line::new(
+                    "tan δ",
+                    PlotPoints::new(
+                        (0..f.len())
+                            .map(|i| [f[i].log10(), e[i].im / e[i].re])
+                            .collect(),
+                    ),
+                )
+                .color(Color32::GOLD),
+            );
+        });
         ui.horizontal(|ui| {
             heading(ui, "Adhesive shear stress τ(v)");
             super::export_button(ui, "adhesion", &mut out.export);
@@ -465,18 +467,18 @@ impl MaterialPanel {
                 let (xa, ya) = (Ax::log("v", "m/s"), Ax::lin("τ", "MPa"));
                 let pl = plot("adhesion_plot", &xa, &ya).height(130.0).include_y(0.0);
                 show_plot(ui, "adhesion_plot", pl, |pu| {
-                        pu.line(
-                            Line::new(
-                                "τ(v)",
-                                PlotPoints::new(
-                                    v.iter()
-                                        .map(|v| [v.log10(), law.shear_stress(*v, a) * 1e-6])
-                                        .collect(),
-                                ),
-                            )
-                            .color(Color32::LIGHT_GREEN),
-                        );
-                    });
+                    pu.line(
+                        Line::new(
+                            "τ(v)",
+                            PlotPoints::new(
+                                v.iter()
+                                    .map(|v| [v.log10(), law.shear_stress(*v, a) * 1e-6])
+                                    .collect(),
+                            ),
+                        )
+                        .color(Color32::LIGHT_GREEN),
+                    );
+                });
             }
             None => {
                 ui.label("this compound has no adhesion law (set one above for dry scenes)");

@@ -236,7 +236,12 @@ impl MicroView {
             None => {
                 let w = self.drawn.cols + 1;
                 let (r, c) = (e / self.drawn.cols, e % self.drawn.cols);
-                [r * w + c, r * w + c + 1, (r + 1) * w + c + 1, (r + 1) * w + c]
+                [
+                    r * w + c,
+                    r * w + c + 1,
+                    (r + 1) * w + c + 1,
+                    (r + 1) * w + c,
+                ]
             }
         }
     }
@@ -253,7 +258,7 @@ impl MicroView {
 
     /// Position on the colour scale (0..1) of density `d`.
     fn scale_of(d: f64, dmax: f64, log: bool) -> f64 {
-        if !(dmax > 0.0) || !d.is_finite() || d <= 0.0 {
+        if dmax.is_nan() || dmax <= 0.0 || !d.is_finite() || d <= 0.0 {
             return 0.0;
         }
         if log {
@@ -272,7 +277,7 @@ impl MicroView {
         let text = ui.visuals().text_color();
         let font = FontId::proportional(11.0);
         let bar_w = 96.0;
-        let p_h = (height * 0.3).max(76.0);
+        let p_h = (height * 0.3).clamp(50.0, 90.0);
         let left = 58.0;
         let plot = Rect::from_min_max(
             rect.min + Vec2::new(left, 18.0),
@@ -404,7 +409,15 @@ impl MicroView {
             font.clone(),
             text,
         );
-        for (t, label) in colour_ticks(dmax, log) {
+        let ticks = colour_ticks(dmax, log);
+        // every k-th label where the bar is too short for all of them
+        let every = ((ticks.len() as f32 * 14.0) / bar.height().max(1.0))
+            .ceil()
+            .max(1.0) as usize;
+        for (k, (t, label)) in ticks.into_iter().enumerate() {
+            if k % every != 0 {
+                continue;
+            }
             let y = bar.max.y - bar.height() * t as f32;
             painter.line_segment(
                 [pos2(bar.max.x, y), pos2(bar.max.x + 4.0, y)],
@@ -552,7 +565,10 @@ impl MicroView {
         let c = c as usize;
         let w = self.drawn.cols + 1;
         for r in 0..self.drawn.rows {
-            let (b, t) = (self.drawn.nodes[r * w + c][1], self.drawn.nodes[(r + 1) * w + c][1]);
+            let (b, t) = (
+                self.drawn.nodes[r * w + c][1],
+                self.drawn.nodes[(r + 1) * w + c][1],
+            );
             if y >= b.min(t) && y <= b.max(t) {
                 let d = self.drawn.value[r * self.drawn.cols + c];
                 let of = if self.drawn.group > 1 {
@@ -578,11 +594,7 @@ impl MicroView {
         } else {
             i
         };
-        format!(
-            "x = {}\np = {}",
-            fmt_len(p[j].0),
-            fmt_pressure(p[j].1)
-        )
+        format!("x = {}\np = {}", fmt_len(p[j].0), fmt_pressure(p[j].1))
     }
 
     /// The contact pressure on screen as a table, with the point and scale it belongs to.

@@ -763,7 +763,11 @@ pub fn scene_title(doc: &SceneFile) -> String {
     match s.kind {
         SurfaceKind::Sinusoid => {
             let a = s.amplitude.as_ref().map(|n| n.to_vec()).unwrap_or_default();
-            let l = s.wavelength.as_ref().map(|n| n.to_vec()).unwrap_or_default();
+            let l = s
+                .wavelength
+                .as_ref()
+                .map(|n| n.to_vec())
+                .unwrap_or_default();
             match (a.as_slice(), l.as_slice()) {
                 ([a], [l]) => format!("sinusoid h0 = {}, λ = {}", fmt_len(*a), fmt_len(*l)),
                 (_, l) if !l.is_empty() => format!(
@@ -814,10 +818,16 @@ pub fn widget_hint(message: &str) -> Option<&'static str> {
         ),
         ("adhesion.", "Material tab: the adhesion law's fields"),
         ("conditions.pressure", "Conditions tab: Nominal pressure p0"),
-        ("conditions.velocities", "Conditions tab: the velocity range"),
+        (
+            "conditions.velocities",
+            "Conditions tab: the velocity range",
+        ),
         ("conditions.temperature", "Conditions tab: Temperature T"),
         ("surface.window", "Surface tab: Window start and length"),
-        ("scales.", "Surface tab: Scales (cut-offs, shortest wavelength)"),
+        (
+            "scales.",
+            "Surface tab: Scales (cut-offs, shortest wavelength)",
+        ),
         ("material.", "Material tab: the compound's fields"),
         ("surface.", "Surface tab: the profile source"),
     ];

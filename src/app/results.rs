@@ -20,8 +20,8 @@ use super::curves::{self, Curve, CurvePoint};
 use super::export::{Cell, Table};
 use super::micro_view::{MicroMeta, MicroView};
 use super::widgets::{
-    Ax, Dash, ERROR_COLOR, LegendEntry, WARN_COLOR, fmt_pressure, format_number, heading,
-    legend, non_degenerate, plot, show_plot, sig, with_hover_texts,
+    Ax, Dash, ERROR_COLOR, LegendEntry, WARN_COLOR, fmt_pressure, format_number, heading, legend,
+    non_degenerate, plot, show_plot, sig, with_hover_texts,
 };
 use super::worker::WorkerMsg;
 use crate::results::{Diagnostics, Status};
@@ -39,7 +39,7 @@ pub const LOG_RATIO: f64 = 5.0;
 const MAX_TRACES: usize = 12;
 
 /// Width of the legend beside the friction plot.
-const LEGEND_W: f32 = 230.0;
+const LEGEND_W: f32 = 250.0;
 
 /// One FE run's trace of a running point.
 #[derive(Debug, Clone, Default)]
@@ -185,6 +185,11 @@ const WHOLE: Color32 = Color32::from_rgb(204, 121, 167);
 const PERSSON: Color32 = Color32::from_gray(165);
 const EXACT: Color32 = Color32::from_rgb(230, 90, 60);
 
+/// The traces of the shown point: its velocity and, per FE run, (label, samples, still running).
+type Traces<'a> = (f64, Vec<(String, &'a [Sample], bool)>);
+/// [`Traces`] owned.
+type OwnedTraces = (f64, Vec<(String, Vec<Sample>, bool)>);
+
 /// A run as the plots see it.
 struct RunView<'a> {
     label: &'a str,
@@ -192,6 +197,9 @@ struct RunView<'a> {
     points: &'a [VelocityResult],
     theory: &'a [TheoryPoint],
     color: Color32,
+    /// Extra width of its lines and markers (points): earlier runs of a comparison are drawn
+    /// wider, so that a later run on top of an earlier one leaves it visible as a halo.
+    extra: f32,
 }
 
 /// Words for what the solver reports: "steady state, offset 2 of 4" for a steady solve (nothing
@@ -215,7 +223,11 @@ pub fn phase_text(p: &Progress, steady: bool) -> String {
 
 /// The error budget of a point in words (its status, the figures it has, its warnings).
 pub fn diagnostics_text(d: &Diagnostics) -> String {
-    let pct = |v: Option<f64>| v.map_or("–".to_string(), |v| format!("{} %", sig(100.0 * v, 2)));
+    let pct = |v: Option<f64>| {
+        v.map_or("–".to_string(), |v| {
+            format!("{} %", super::widgets::short(100.0 * v))
+        })
+    };
     let mut t = format!(
         "status: {}\nerror budget: energy gap {} · periodic {} · tables {} · discretisation {} · coupling {} · contact residual {}",
         match d.status {
@@ -458,7 +470,7 @@ impl ResultsPanel {
     }
 
     /// The traces of the shown point: (velocity, [(label, samples, active)]).
-    fn shown_traces(&self) -> Option<(f64, Vec<(String, &[Sample], bool)>)> {
+    fn shown_traces(&self) -> Option<Traces<'_>> {
         let i = self.shown?;
         if let Some(r) = self.running.get(&i) {
             let traces = r
@@ -504,6 +516,7 @@ impl ResultsPanel {
                 points: &h.points,
                 theory: &h.theory,
                 color: PALETTE[k % PALETTE.len()],
+                extra: 0.0,
             });
         }
         if !self.points.is_empty() || self.active || !self.theory.is_empty() {
@@ -514,7 +527,12 @@ impl ResultsPanel {
                 points: &self.points,
                 theory: &self.theory,
                 color: PALETTE[k % PALETTE.len()],
+                extra: 0.0,
             });
+        }
+        let n = out.len();
+        for (i, r) in out.iter_mut().enumerate() {
+            r.extra = (1.2 * (n - 1 - i) as f32).min(3.6);
         }
         out
     }
@@ -523,6 +541,8 @@ impl ResultsPanel {
     pub fn friction_curves(&self) -> Vec<Curve> {
         let runs = self.runs();
         let comparison = runs.len() > 1;
+        // hysteresis dashed where it must be told from the total of a dry run
+        let any_dry = runs.iter().any(|r| !r.wet);
         let mut out = Vec::new();
         for r in &runs {
             let name = |q: &str| {
@@ -533,33 +553,48 @@ impl ResultsPanel {
                 }
             };
             let pick = |single: Color32| if comparison { r.color } else { single };
-            let mut measured = |q: &str, quantity: &str, color, dash, f: &dyn Fn(&VelocityResult) -> f64| {
-                let label = name(q);
-                out.push(Curve {
-                    points: r
-                        .points
-                        .iter()
-                        .map(|p| CurvePoint {
-                            x: p.velocity,
-                            y: f(p),
-                            status: Some(p.diagnostics.status),
-                            hover: Some(point_hover(&label, f(p), p)),
-                        })
-                        .collect(),
-                    label,
-                    quantity: quantity.into(),
-                    run: r.label.to_string(),
-                    color,
-                    dash,
-                    width: 2.0,
-                    markers: true,
-                });
+            let mut measured =
+                |q: &str, quantity: &str, color, dash, f: &dyn Fn(&VelocityResult) -> f64| {
+                    let label = name(q);
+                    out.push(Curve {
+                        points: r
+                            .points
+                            .iter()
+                            .map(|p| CurvePoint {
+                                x: p.velocity,
+                                y: f(p),
+                                status: Some(p.diagnostics.status),
+                                hover: Some(point_hover(&label, f(p), p)),
+                            })
+                            .collect(),
+                        label,
+                        quantity: quantity.into(),
+                        run: r.label.to_string(),
+                        color,
+                        dash,
+                        width: 2.0 + r.extra,
+                        markers: true,
+                        marker_radius: 3.5 + r.extra,
+                        band: false,
+                    });
+                };
+            let dash = |d: Dash| {
+                if comparison && any_dry {
+                    d
+                } else {
+                    Dash::Solid
+                }
             };
-            let dash = |d: Dash| if comparison { d } else { Dash::Solid };
-            measured("μ_hys", "mu_hys", pick(HYS), dash(Dash::Dashed), &|p| p.mu_hys);
+            measured("μ_hys", "mu_hys", pick(HYS), dash(Dash::Dashed), &|p| {
+                p.mu_hys
+            });
             if !r.wet {
-                measured("μ_adh", "mu_adh", pick(ADH), dash(Dash::Dotted), &|p| p.mu_adh);
-                measured("μ_total", "mu_total", pick(TOTAL), Dash::Solid, &|p| p.mu_total);
+                measured("μ_adh", "mu_adh", pick(ADH), dash(Dash::Dotted), &|p| {
+                    p.mu_adh
+                });
+                measured("μ_total", "mu_total", pick(TOTAL), Dash::Solid, &|p| {
+                    p.mu_total
+                });
             }
             let whole: Vec<CurvePoint> = r
                 .points
@@ -582,6 +617,8 @@ impl ResultsPanel {
                     dash: Dash::Dashed,
                     width: 1.5,
                     markers: false,
+                    marker_radius: 3.5,
+                    band: false,
                     points: whole,
                 });
             }
@@ -594,6 +631,8 @@ impl ResultsPanel {
                     dash: Dash::Dotted,
                     width: 1.2,
                     markers: false,
+                    marker_radius: 3.5,
+                    band: false,
                     points: r
                         .theory
                         .iter()
@@ -623,9 +662,11 @@ impl ResultsPanel {
                         quantity: "mu_exact".into(),
                         run: r.label.to_string(),
                         color: pick(EXACT),
-                        dash: Dash::Dashed,
-                        width: 1.2,
+                        dash: Dash::Solid,
+                        width: 8.0 + r.extra,
                         markers: false,
+                        marker_radius: 3.5,
+                        band: true,
                         points: exact,
                     });
                 }
@@ -665,8 +706,10 @@ impl ResultsPanel {
                 run: r.label.to_string(),
                 color: pick(HYS),
                 dash: Dash::Solid,
-                width: 2.0,
+                width: 2.0 + r.extra,
                 markers: true,
+                marker_radius: 3.5 + r.extra,
+                band: false,
             });
             let whole: Vec<CurvePoint> = r
                 .points
@@ -689,6 +732,8 @@ impl ResultsPanel {
                     dash: Dash::Dashed,
                     width: 1.5,
                     markers: false,
+                    marker_radius: 3.5,
+                    band: false,
                     points: whole,
                 });
             }
@@ -701,6 +746,8 @@ impl ResultsPanel {
                     dash: Dash::Dotted,
                     width: 1.2,
                     markers: false,
+                    marker_radius: 3.5,
+                    band: false,
                     points: r
                         .theory
                         .iter()
@@ -730,9 +777,11 @@ impl ResultsPanel {
                         quantity: "area_exact".into(),
                         run: r.label.to_string(),
                         color: pick(EXACT),
-                        dash: Dash::Dashed,
-                        width: 1.2,
+                        dash: Dash::Solid,
+                        width: 8.0 + r.extra,
                         markers: false,
+                        marker_radius: 3.5,
+                        band: true,
                         points: exact,
                     });
                 }
@@ -787,11 +836,11 @@ impl ResultsPanel {
                 .on_hover_text(
                     "Persson (1D line form) and, for a sinusoid in full contact, the exact result",
                 );
-            egui::ComboBox::from_id_salt("mu_axis")
+            egui::ComboBox::new("mu_axis", "μ axis")
                 .selected_text(match self.mu_axis {
-                    AxisMode::Auto => "μ axis: auto",
-                    AxisMode::Linear => "μ axis: linear",
-                    AxisMode::Log => "μ axis: log",
+                    AxisMode::Auto => "auto",
+                    AxisMode::Linear => "linear",
+                    AxisMode::Log => "log",
                 })
                 .show_ui(ui, |ui| {
                     ui.selectable_value(&mut self.mu_axis, AxisMode::Auto, "auto")
@@ -809,7 +858,7 @@ impl ResultsPanel {
             }
         });
         let curves = self.friction_curves();
-        let h = (total_h * 0.34).max(180.0);
+        let h = (total_h * 0.34).max(150.0);
         ui.horizontal(|ui| {
             let w = (ui.available_width() - LEGEND_W).max(200.0);
             ui.allocate_ui(vec2(w, h), |ui| self.mu_plot(ui, &curves, w, h));
@@ -833,7 +882,7 @@ impl ResultsPanel {
         self.budget_summary(ui);
 
         ui.columns(2, |cols| {
-            let h = (total_h * 0.2).max(110.0);
+            let h = (total_h * 0.19).max(90.0);
             self.series_ui(&mut cols[0], h, export);
             self.area_ui(&mut cols[1], h, export);
         });
@@ -844,15 +893,15 @@ impl ResultsPanel {
     fn mu_plot(&self, ui: &mut Ui, curves: &[Curve], w: f32, h: f32) {
         let log = self.friction_log(curves);
         let xa = Ax::log("v", "m/s");
-        let ya = if log { Ax::log("μ", "") } else { Ax::lin("μ", "") };
+        let ya = if log {
+            Ax::log("μ", "")
+        } else {
+            Ax::lin("μ", "")
+        };
         let mut prepared = curves::prepare(curves, true, log, &self.hidden);
         let hover = std::mem::take(&mut prepared.hover);
         let mut extent = prepared.extent.clone();
-        let running: Vec<f64> = self
-            .running
-            .values()
-            .map(|r| r.velocity.log10())
-            .collect();
+        let running: Vec<f64> = self.running.values().map(|r| r.velocity.log10()).collect();
         let y0 = extent.first().map_or(0.0, |p| p[1]);
         extent.extend(running.iter().map(|x| [*x, y0]));
         let mut p = with_hover_texts(plot("mu_v_plot", &xa, &ya), &xa, &ya, hover)
@@ -935,15 +984,12 @@ impl ResultsPanel {
     }
 
     fn series_ui(&mut self, ui: &mut Ui, h: f32, export: &mut Option<&'static str>) {
-        let traces: Option<(f64, Vec<(String, Vec<Sample>, bool)>)> =
-            self.shown_traces().map(|(v, t)| {
-                (
-                    v,
-                    t.into_iter()
-                        .map(|(l, s, a)| (l, s.to_vec(), a))
-                        .collect(),
-                )
-            });
+        let traces: Option<OwnedTraces> = self.shown_traces().map(|(v, t)| {
+            (
+                v,
+                t.into_iter().map(|(l, s, a)| (l, s.to_vec(), a)).collect(),
+            )
+        });
         let phase = self
             .shown
             .and_then(|i| self.running.get(&i))
@@ -1079,7 +1125,7 @@ impl ResultsPanel {
                 let current = shown.map_or(String::new(), |(_, v)| {
                     format!("v = {} m/s", format_number(v))
                 });
-                egui::ComboBox::from_id_salt("micro_point")
+                egui::ComboBox::new("micro_point", "point")
                     .selected_text(current)
                     .show_ui(ui, |ui| {
                         for p in &self.points {
@@ -1125,7 +1171,7 @@ impl ResultsPanel {
         let (log, stale) = (self.log_colour, self.stale);
         match shown.and_then(|(i, _)| chosen.and_then(|s| self.fields.get_mut(&(i, s)))) {
             Some(view) => {
-                let h = ui.available_height().max(160.0);
+                let h = ui.available_height().max(130.0);
                 view.ui(ui, h, log, stale);
             }
             None => {

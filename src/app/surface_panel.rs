@@ -206,7 +206,11 @@ impl SurfacePanel {
     /// its message and the document keeps its current surface. A window in use is kept when it
     /// fits into the new record; when it does not, the whole record is used and the returned
     /// note says so (never silently: a long record takes long to run).
-    pub fn load_file(&mut self, doc: &mut SceneFile, path: &Path) -> Result<Option<String>, String> {
+    pub fn load_file(
+        &mut self,
+        doc: &mut SceneFile,
+        path: &Path,
+    ) -> Result<Option<String>, String> {
         let opts = surface::LoadOptions {
             invert: doc.surface.invert.unwrap_or(false),
             ..Default::default()
@@ -643,31 +647,31 @@ impl SurfacePanel {
             .allow_drag(false);
         let drawn_lines = lines.clone();
         let resp = show_plot(ui, "psd_plot", pl, move |pu| {
-                if pts.len() < 64 {
-                    // A few spectral lines (a sinusoid, a sum of sinusoids): show them as points.
-                    pu.points(
-                        egui_plot::Points::new("C1(q)", PlotPoints::new(pts.clone()))
-                            .radius(3.0)
-                            .color(Color32::LIGHT_GREEN),
-                    );
-                }
-                pu.line(Line::new("C1(q)", PlotPoints::new(pts)).color(Color32::LIGHT_GREEN));
-                for (i, x) in &drawn_lines {
-                    let (name, color) = if *i == usize::MAX {
-                        ("λmin".to_string(), Color32::RED)
-                    } else {
-                        (format!("cut-off {}", i + 1), Color32::ORANGE)
-                    };
-                    let w = if dragging == Some(*i) { 3.0 } else { 1.5 };
-                    pu.vline(
-                        VLine::new(name, *x)
-                            .color(color)
-                            .width(w)
-                            .style(egui_plot::LineStyle::dashed_loose()),
-                    );
-                }
-                pu.pointer_coordinate()
-            });
+            if pts.len() < 64 {
+                // A few spectral lines (a sinusoid, a sum of sinusoids): show them as points.
+                pu.points(
+                    egui_plot::Points::new("C1(q)", PlotPoints::new(pts.clone()))
+                        .radius(3.0)
+                        .color(Color32::LIGHT_GREEN),
+                );
+            }
+            pu.line(Line::new("C1(q)", PlotPoints::new(pts)).color(Color32::LIGHT_GREEN));
+            for (i, x) in &drawn_lines {
+                let (name, color) = if *i == usize::MAX {
+                    ("λmin".to_string(), Color32::RED)
+                } else {
+                    (format!("cut-off {}", i + 1), Color32::ORANGE)
+                };
+                let w = if dragging == Some(*i) { 3.0 } else { 1.5 };
+                pu.vline(
+                    VLine::new(name, *x)
+                        .color(color)
+                        .width(w)
+                        .style(egui_plot::LineStyle::dashed_loose()),
+                );
+            }
+            pu.pointer_coordinate()
+        });
         let resp = egui_plot::PlotResponse {
             inner: resp.inner.0,
             response: resp.response,

@@ -284,10 +284,11 @@ impl Lesson {
         match self {
             Lesson::HysteresisPeak => {
                 "Look at: the two μ_hys curves (markers: the finite-element result) on their \
-                 exact curves (dashed), each with one peak; hover a point for its value."
+                 exact curves (the wide pale bands), each with one peak; hover a point for its \
+                 value."
             }
             Lesson::WetDry => {
-                "Look at: the dashed μ_hys curves of dry and wet lie on top of each other; \
+                "Look at: the wet μ_hys curve lies on the dry one (drawn wider beneath it); \
                  the dry μ_total (solid) is μ_hys + μ_adh (dotted). The μ axis turns \
                  logarithmic so that both show."
             }
@@ -400,7 +401,10 @@ mod tests {
                 }
             }
             let named = peak_velocity(PEAK_TEMPERATURES[k]);
-            assert!((at / named - 1.0).abs() < 0.03, "peak at {at}, named {named}");
+            assert!(
+                (at / named - 1.0).abs() < 0.03,
+                "peak at {at}, named {named}"
+            );
         }
     }
 

@@ -260,7 +260,7 @@ pub fn linear_label(mark: GridMark) -> String {
     if v.abs() < 1e-9 * s {
         return "0".into();
     }
-    if s >= 1e5 || s < 1e-3 {
+    if !(1e-3..1e5).contains(&s) {
         // mantissa and exponent, with the digits the step resolves
         let e = v.abs().log10().floor();
         let digits = ((e - s.log10().floor()).max(0.0) as usize).min(6);
@@ -286,12 +286,25 @@ fn trim_exponent(t: &str) -> String {
     }
 }
 
-/// Format a log10 axis mark as the number it stands for (`1e-3`, `0.01`, `100`); only whole
-/// decades at a labelled step carry a label.
+/// `step_size` of a labelled mark between decades (2 or 5 times a decade, where a decade is
+/// wide enough): the formatter labels these and whole decades at a step of at least one.
+const LABELLED_SUB: f64 = 0.25;
+
+/// Format a log10 axis mark as the number it stands for (`1e-3`, `0.01`, `100`, `2`, `5e-4`);
+/// only whole decades at a labelled step and the labelled marks between them carry a label.
 pub fn log_axis_label(mark: GridMark) -> String {
     let v = mark.value;
     if mark.step_size >= 1.0 && (v - v.round()).abs() < 1e-9 {
         decade_text(v.round() as i32)
+    } else if mark.step_size == LABELLED_SUB {
+        let x = 10f64.powf(v);
+        let e = x.log10().floor() as i32;
+        let m = (x / 10f64.powi(e)).round();
+        if (-2..=3).contains(&e) {
+            format_number(m * 10f64.powi(e))
+        } else {
+            format!("{m}e{e}")
+        }
     } else {
         String::new()
     }
@@ -343,12 +356,22 @@ fn decade_marks_px(input: GridInput, label_px: f64, end_px: f64) -> Vec<GridMark
             },
         });
         if decade_px >= 60.0 {
+            // 2 and 5 labelled where a decade holds four labels, 3 too where it holds seven
+            let labelled = |m: usize| {
+                (decade_px >= 4.0 * label_px && (m == 2 || m == 5))
+                    || (decade_px >= 7.0 * label_px && m == 3)
+            };
             for m in 2..10 {
                 let x = v + (m as f64).log10();
                 if x > lo && x < hi {
+                    let near_end = x - lo < margin || hi - x < margin;
                     marks.push(GridMark {
                         value: x,
-                        step_size: 0.1,
+                        step_size: if labelled(m) && !near_end {
+                            LABELLED_SUB
+                        } else {
+                            0.1
+                        },
                     });
                 }
             }
@@ -575,7 +598,11 @@ pub fn legend(ui: &mut Ui, entries: &[LegendEntry], hidden: &HashSet<String>) ->
         let off = hidden.contains(&e.label);
         let (rect, resp) = ui.allocate_exact_size(vec2(ui.available_width(), 18.0), Sense::click());
         let painter = ui.painter_at(rect);
-        let c = if off { e.color.gamma_multiply(0.25) } else { e.color };
+        let c = if off {
+            e.color.gamma_multiply(0.25)
+        } else {
+            e.color
+        };
         let y = rect.center().y;
         let (x0, x1) = (rect.min.x + 2.0, rect.min.x + 28.0);
         let stroke = Stroke::new(e.width.min(2.5), c);
@@ -636,19 +663,44 @@ pub fn status_key(ui: &mut Ui) {
     let mut x = rect.min.x + 6.0;
     p.circle_filled(pos2(x, y), 3.5, c);
     x += 7.0;
-    x += p.text(pos2(x, y), egui::Align2::LEFT_CENTER, "ok", font.clone(), c).width() + 10.0;
-    let t = [pos2(x, y - 4.5), pos2(x - 4.5, y + 3.5), pos2(x + 4.5, y + 3.5)];
+    x += p
+        .text(pos2(x, y), egui::Align2::LEFT_CENTER, "ok", font.clone(), c)
+        .width()
+        + 10.0;
+    let t = [
+        pos2(x, y - 4.5),
+        pos2(x - 4.5, y + 3.5),
+        pos2(x + 4.5, y + 3.5),
+    ];
     p.add(egui::Shape::convex_polygon(t.to_vec(), c, Stroke::NONE));
     x += 8.0;
     x += p
-        .text(pos2(x, y), egui::Align2::LEFT_CENTER, "warning", font.clone(), c)
+        .text(
+            pos2(x, y),
+            egui::Align2::LEFT_CENTER,
+            "warning",
+            font.clone(),
+            c,
+        )
         .width()
         + 12.0;
     p.circle_stroke(pos2(x, y), 5.5, Stroke::new(1.2, c));
-    p.line_segment([pos2(x - 3.5, y - 3.5), pos2(x + 3.5, y + 3.5)], Stroke::new(1.2, c));
-    p.line_segment([pos2(x - 3.5, y + 3.5), pos2(x + 3.5, y - 3.5)], Stroke::new(1.2, c));
+    p.line_segment(
+        [pos2(x - 3.5, y - 3.5), pos2(x + 3.5, y + 3.5)],
+        Stroke::new(1.2, c),
+    );
+    p.line_segment(
+        [pos2(x - 3.5, y + 3.5), pos2(x + 3.5, y - 3.5)],
+        Stroke::new(1.2, c),
+    );
     x += 9.0;
-    p.text(pos2(x, y), egui::Align2::LEFT_CENTER, "not converged", font, c);
+    p.text(
+        pos2(x, y),
+        egui::Align2::LEFT_CENTER,
+        "not converged",
+        font,
+        c,
+    );
     resp.on_hover_text(
         "The marker of each computed point is its status; hover a point for its error budget",
     );
@@ -710,8 +762,8 @@ pub fn non_degenerate<'a>(mut plot: Plot<'a>, points: &[[f64; 2]]) -> Plot<'a> {
             .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
                 (a.min(v), b.max(v))
             });
-        if lo.is_finite() && hi - lo <= 1e-12 * lo.abs().max(1.0) {
-            let pad = (lo.abs() * 0.1).max(1e-3);
+        if lo.is_finite() && hi - lo <= 1e-12 * lo.abs().max(1e-300) {
+            let pad = if lo == 0.0 { 1e-3 } else { lo.abs() * 0.1 };
             plot = if axis == 0 {
                 plot.include_x(lo - pad).include_x(hi + pad)
             } else {
