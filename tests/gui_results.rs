@@ -275,18 +275,18 @@ fn exports_hold_every_curve_with_its_label_and_the_fields_say_what_they_are() {
     // the friction plot: every curve with its label, the earlier run's too, and the theory
     let plot = read("mu_v_plot.csv");
     for label in [
-        "filled_sbr, dry: μ_hys",
-        "filled_sbr, dry: μ_total",
+        "sinusoid · filled_sbr · dry: μ_hys",
+        "sinusoid · filled_sbr · dry: μ_total",
         "wet run: μ_hys",
         "wet run: Persson 1D μ_hys",
-        "filled_sbr, dry: exact μ_hys (full contact)",
+        "sinusoid · filled_sbr · dry: exact μ_hys (full contact)",
     ] {
         assert!(plot.contains(label), "{label} missing from\n{plot}");
     }
     // the comparison keeps its label and is not the current run again
     let cmp = read("comparison.csv");
     assert!(cmp.starts_with("run,velocity_m_per_s"));
-    assert!(cmp.contains("filled_sbr, dry"));
+    assert!(cmp.contains("sinusoid · filled_sbr · dry"));
     assert!(
         !cmp.contains("wet run"),
         "the current run is in mu_v.csv only"
@@ -490,4 +490,14 @@ fn scene_titles_speak_in_units() {
     let mut s = small_scene();
     s.surface.amplitude = Some(rfx::scene::Numbers::One(5e-6));
     assert_eq!(rfx::app::scene_title(&s), "sinusoid h0 = 5 µm, λ = 1 mm");
+}
+
+#[test]
+fn time_estimates_and_durations_read_as_words() {
+    assert_eq!(rfx::app::time_left(10.0, 0.25), ", about 30 s left");
+    assert_eq!(rfx::app::time_left(60.0, 0.1), ", about 9 min left");
+    assert_eq!(rfx::app::time_left(10.0, 0.01), "", "no estimate from 1 %");
+    assert_eq!(rfx::app::fmt_seconds(0.0463), "0.046 s");
+    assert_eq!(rfx::app::fmt_seconds(3.21), "3.2 s");
+    assert_eq!(rfx::app::fmt_seconds(74.4), "74 s");
 }

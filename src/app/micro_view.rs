@@ -512,7 +512,7 @@ impl MicroView {
             xm += xs;
         }
         painter.text(
-            pos2(p_rect.max.x + 20.0, p_rect.max.y + 5.0),
+            pos2(rect.min.x + 4.0, p_rect.max.y + 5.0),
             Align2::LEFT_TOP,
             "x (mm)",
             font.clone(),

@@ -264,14 +264,27 @@ impl RfxApp {
                 return;
             }
         };
-        let label = self.run_label.take();
+        let label = self.run_label.take().unwrap_or_else(|| {
+            // what tells this run from the earlier ones on the plot, unique among them
+            let base = run_label(&self.doc, &scene);
+            let taken = |l: &str| self.results.history.iter().any(|h| h.label == l);
+            (1..)
+                .map(|k| {
+                    if k == 1 {
+                        base.clone()
+                    } else {
+                        format!("{base} ({k})")
+                    }
+                })
+                .find(|l| !taken(l))
+                .unwrap_or(base)
+        });
         self.info(format!(
-            "run started: {}{} · {} velocities",
-            label.as_ref().map_or(String::new(), |l| format!("{l}: ")),
+            "run started: {label}: {} · {} velocities",
             scene_title(&self.doc),
             scene.conditions.velocities.len()
         ));
-        self.results.begin(&scene, label, self.doc.to_toml());
+        self.results.begin(&scene, Some(label), self.doc.to_toml());
         self.status = RunStatus::Running;
         self.run = Some(worker::start_run(scene, ctx.clone()));
     }
@@ -329,7 +342,8 @@ impl RfxApp {
                         seconds: wall_seconds,
                     };
                     self.info(format!(
-                        "run finished: {points} point(s) in {wall_seconds:.1} s"
+                        "run finished: {points} point(s) in {}",
+                        fmt_seconds(wall_seconds)
                     ));
                     self.next_in_queue();
                 }
@@ -639,16 +653,16 @@ impl RfxApp {
                     "cancelling…".to_string()
                 } else {
                     let elapsed = self.run.as_ref().map_or(0.0, |r| r.elapsed());
-                    let activity = self
-                        .results
-                        .activity()
-                        .map(|a| format!(" · {a}"))
-                        .unwrap_or_default();
+                    // once a point is done, the points' mean time; before, the fraction
+                    let left = if done > 0 && total > done {
+                        time_left(elapsed, done as f64 / total as f64)
+                    } else {
+                        time_left(elapsed, frac)
+                    };
                     format!(
-                        "running point {}/{}{activity} · {elapsed:.1} s{}",
+                        "running point {}/{} · {elapsed:.1} s{left}",
                         (done + 1).min(total.max(1)),
                         total,
-                        time_left(elapsed, frac)
                     )
                 };
                 (text, None)
@@ -656,7 +670,7 @@ impl RfxApp {
             RunStatus::Idle => ("not run yet".to_string(), None),
             RunStatus::Running => (format!("{done}/{total} points"), None),
             RunStatus::Finished { points, seconds } => (
-                format!("finished: {points} point(s) in {seconds:.1} s"),
+                format!("finished: {points} point(s) in {}", fmt_seconds(*seconds)),
                 None,
             ),
             RunStatus::Failed(e) => {
@@ -669,9 +683,12 @@ impl RfxApp {
             ),
         };
         let bar = egui::ProgressBar::new(frac as f32)
-            .desired_width(420.0)
+            .desired_width(330.0)
             .text(RichText::new(text).color(colour.unwrap_or(ui.visuals().text_color())));
         ui.add(bar);
+        if running && let Some(a) = self.results.activity() {
+            ui.label(a);
+        }
         if self.results.stale && !running {
             ui.label(RichText::new("stale: scene edited, Run to update").color(WARN_COLOR));
         }
@@ -740,9 +757,21 @@ pub struct PanelOutput {
     pub note: Option<String>,
 }
 
-/// "about 12 s left", from the time so far and the fraction done (once it means something).
+/// Seconds as read: `0.046 s`, `3.2 s`, `74 s`.
+pub fn fmt_seconds(s: f64) -> String {
+    if s < 10.0 {
+        format!(
+            "{} s",
+            widgets::short(widgets::sig(s, 2).parse().unwrap_or(s))
+        )
+    } else {
+        format!("{s:.0} s")
+    }
+}
+
+/// ", about 12 s left", from the time so far and the fraction done (once it means something).
 pub fn time_left(elapsed: f64, fraction: f64) -> String {
-    if fraction < 0.02 || elapsed < 1.0 {
+    if !(0.02..1.0).contains(&fraction) || elapsed < 1.0 {
         return String::new();
     }
     let left = elapsed * (1.0 - fraction) / fraction;
@@ -805,6 +834,27 @@ pub fn scene_title(doc: &SceneFile) -> String {
             }
         }
     }
+}
+
+/// The default label of a run's curves: the road, the compound and dry or wet
+/// ("fine_asphalt · filled_sbr · dry").
+pub fn run_label(doc: &SceneFile, scene: &Scene) -> String {
+    use crate::scene::SurfaceKind;
+    let road = match doc.surface.kind {
+        SurfaceKind::File => doc
+            .surface
+            .path
+            .as_deref()
+            .and_then(|p| Path::new(p).file_stem())
+            .map_or("profile".into(), |s| s.to_string_lossy().into_owned()),
+        SurfaceKind::Sinusoid => "sinusoid".into(),
+        SurfaceKind::SelfAffine => "self-affine".into(),
+    };
+    format!(
+        "{road} · {} · {}",
+        scene.material.name,
+        if scene.conditions.wet { "wet" } else { "dry" }
+    )
 }
 
 /// The widgets that set what a scene validation message names (its TOML key), so the message

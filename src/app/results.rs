@@ -51,6 +51,8 @@ pub struct Trace {
     pub pressure: f64,
     pub samples: Vec<Sample>,
     pub finished: bool,
+    /// When its first report arrived (for the estimate of the time it has left).
+    pub started: Option<std::time::Instant>,
 }
 
 /// The point being computed.
@@ -369,6 +371,7 @@ impl ResultsPanel {
                             run: progress.run,
                             scale,
                             pressure: progress.pressure,
+                            started: Some(std::time::Instant::now()),
                             ..Default::default()
                         });
                         r.traces.len() - 1
@@ -455,8 +458,19 @@ impl ResultsPanel {
         } else {
             String::new()
         };
+        // the solve reported last: its fraction and time so far give its time left
+        let left = r
+            .traces
+            .iter()
+            .rev()
+            .find(|t| !t.finished)
+            .and_then(|t| t.started)
+            .map(|t0| super::time_left(t0.elapsed().as_secs_f64(), r.fraction))
+            .filter(|l| !l.is_empty())
+            .map(|l| format!(" (this solve{l})"))
+            .unwrap_or_default();
         Some(format!(
-            "v = {} m/s{scale} · {}",
+            "v = {} m/s{scale} · {}{left}",
             format_number(r.velocity),
             r.phase
         ))

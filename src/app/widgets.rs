@@ -596,14 +596,27 @@ pub fn legend(ui: &mut Ui, entries: &[LegendEntry], hidden: &HashSet<String>) ->
     let mut clicked = None;
     for e in entries {
         let off = hidden.contains(&e.label);
-        let (rect, resp) = ui.allocate_exact_size(vec2(ui.available_width(), 18.0), Sense::click());
+        let text = if off {
+            RichText::new(&e.label).weak().strikethrough()
+        } else {
+            RichText::new(&e.label)
+        };
+        // long labels wrap onto a second line rather than being cut
+        let galley = egui::WidgetText::from(text).into_galley(
+            ui,
+            Some(egui::TextWrapMode::Wrap),
+            ui.available_width() - 34.0,
+            egui::TextStyle::Body,
+        );
+        let h = (galley.size().y + 2.0).max(18.0);
+        let (rect, resp) = ui.allocate_exact_size(vec2(ui.available_width(), h), Sense::click());
         let painter = ui.painter_at(rect);
         let c = if off {
             e.color.gamma_multiply(0.25)
         } else {
             e.color
         };
-        let y = rect.center().y;
+        let y = rect.min.y + 9.0;
         let (x0, x1) = (rect.min.x + 2.0, rect.min.x + 28.0);
         let stroke = Stroke::new(e.width.min(2.5), c);
         match e.dash {
@@ -626,19 +639,8 @@ pub fn legend(ui: &mut Ui, entries: &[LegendEntry], hidden: &HashSet<String>) ->
         if e.marker {
             painter.circle_filled(pos2((x0 + x1) / 2.0, y), 3.0, c);
         }
-        let text = if off {
-            RichText::new(&e.label).weak().strikethrough()
-        } else {
-            RichText::new(&e.label)
-        };
-        let galley = egui::WidgetText::from(text).into_galley(
-            ui,
-            Some(egui::TextWrapMode::Truncate),
-            rect.width() - 34.0,
-            egui::TextStyle::Body,
-        );
         painter.galley(
-            pos2(x1 + 5.0, y - galley.size().y / 2.0),
+            pos2(x1 + 5.0, rect.min.y + 1.0),
             galley,
             ui.visuals().text_color(),
         );
