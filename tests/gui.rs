@@ -442,6 +442,14 @@ fn import_master_curve_fits_prony_series() {
     }
     // The fit summary is on screen (in the panel and in the log).
     assert!(h.query_all_by_label_contains("fitted").count() >= 1);
+    // The plot's data points are in its export beside the fitted curve.
+    let data = h
+        .state()
+        .tables()
+        .into_iter()
+        .find(|t| t.name == "master_curve")
+        .expect("the imported points are exported");
+    assert_eq!(data.rows.len(), 61);
 }
 
 /// Regression: a one-velocity run (and a running point whose trace has a single sample) made

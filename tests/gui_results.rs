@@ -501,3 +501,18 @@ fn time_estimates_and_durations_read_as_words() {
     assert_eq!(rfx::app::fmt_seconds(3.21), "3.2 s");
     assert_eq!(rfx::app::fmt_seconds(74.4), "74 s");
 }
+
+/// At 1400x900 the PSD and its draggable lines are in view as the explorer opens (no scrolling).
+#[test]
+fn the_psd_with_its_cut_off_lines_is_on_the_first_screen() {
+    let mut h = harness(app());
+    h.run_steps(3);
+    let app = h.state();
+    assert!(!app.surface.line_screen.is_empty());
+    for (_, p) in &app.surface.line_screen {
+        assert!(
+            p.y > 60.0 && p.y < 760.0,
+            "a PSD line at {p:?} is out of view"
+        );
+    }
+}

@@ -520,6 +520,23 @@ impl MaterialPanel {
             moduli.push(vec![f, e.re, e.im, e.im / e.re]);
         }
         let mut out = vec![moduli];
+        if let Some(c) = &self.master {
+            // the imported points as the plot shows them: shifted from T_ref to T
+            let a = m.shift_factor(t);
+            let mut data = Table::new(
+                "master_curve",
+                &[
+                    "frequency_hz",
+                    "frequency_at_t_ref_hz",
+                    "storage_modulus_pa",
+                    "loss_modulus_pa",
+                ],
+            );
+            for p in &c.points {
+                data.push(vec![p.frequency / a, p.frequency, p.storage, p.loss]);
+            }
+            out.push(data);
+        }
         if let Some(law) = self.law(scene) {
             let a = m.shift_factor(t);
             let mut ad = Table::new("adhesion", &["velocity_m_per_s", "shear_stress_pa"]);
