@@ -14,7 +14,7 @@ use egui_plot::{Legend, Line, PlotPoints, Points};
 use super::PanelOutput;
 use super::export::Table;
 use super::files::FileTarget;
-use super::widgets::{ERROR_COLOR, NumField, format_number, heading, log_x_plot, log_xy_plot};
+use super::widgets::{Ax, ERROR_COLOR, NumField, format_number, heading, plot, show_plot};
 use crate::material::{self, AdhesionLaw, Branch, MasterCurve, Material, Wlf};
 use crate::scene::{AdhesionFile, MaterialFile, Scene, SceneFile};
 
@@ -41,8 +41,9 @@ pub struct BranchRow {
 impl BranchRow {
     fn new(b: &Branch) -> Self {
         BranchRow {
-            modulus: NumField::new("G_i", "MPa", 1e6, (0.0, 1e12), b.shear_modulus),
-            tau: NumField::new("τ_i", "s", 1.0, (1e-15, 1e12), b.relaxation_time),
+            modulus: NumField::new("G_i", "MPa", 1e6, (0.0, 1e12), b.shear_modulus).wide(150.0),
+            // wide enough for a full exponent: 5.0329212e-14
+            tau: NumField::new("τ_i", "s", 1.0, (1e-15, 1e12), b.relaxation_time).wide(150.0),
         }
     }
 }
@@ -266,9 +267,22 @@ impl MaterialPanel {
                 }
                 None => {
                     self.apply_custom(doc);
+                    // a Prony table has no adhesion law of its own: keep the compound's as an
+                    // override, so a dry scene stays valid
+                    if doc.adhesion.is_none() && !doc.conditions.wet {
+                        self.override_adhesion = true;
+                        self.apply_adhesion(doc);
+                    }
                 }
             }
             out.changed = true;
+        }
+        if self.preset.is_none() && !self.override_adhesion && !doc.conditions.wet {
+            ui.colored_label(
+                ERROR_COLOR,
+                "a custom compound has no adhesion law: tick \"Override the compound's adhesion \
+                 law\" below, or \"Wet road (no adhesion)\" in the Conditions tab",
+            );
         }
 
         if self.preset.is_none() {
@@ -382,60 +396,59 @@ impl MaterialPanel {
             super::export_button(ui, "moduli", &mut out.export);
         });
         let lg = |v: f64| if v > 0.0 { v.log10() } else { f64::NAN };
-        log_xy_plot("moduli_plot")
+        let (xa, ya) = (Ax::log("f", "Hz"), Ax::log("E", "Pa"));
+        let pl = plot("moduli_plot", &xa, &ya)
             .height(170.0)
-            .x_axis_label("f (Hz)")
-            .y_axis_label("E (Pa)")
-            .legend(Legend::default())
-            .show(ui, |pu| {
-                let pts = |g: &dyn Fn(usize) -> f64| {
-                    PlotPoints::new((0..f.len()).map(|i| [f[i].log10(), lg(g(i))]).collect())
-                };
-                pu.line(Line::new("E'", pts(&|i| e[i].re)).color(Color32::LIGHT_BLUE));
-                pu.line(Line::new("E''", pts(&|i| e[i].im)).color(Color32::LIGHT_RED));
-                if let Some(c) = &self.master {
-                    // Data are at T_ref: shift them to T for the comparison (f_T = f / a_T).
-                    let a = m.shift_factor(t);
-                    let p1 = c
-                        .points
-                        .iter()
-                        .map(|p| [(p.frequency / a).log10(), lg(p.storage)]);
-                    let p2 = c
-                        .points
-                        .iter()
-                        .map(|p| [(p.frequency / a).log10(), lg(p.loss)]);
-                    pu.points(
-                        Points::new("data E'", PlotPoints::new(p1.collect()))
-                            .radius(2.5)
-                            .color(Color32::LIGHT_BLUE),
-                    );
-                    pu.points(
-                        Points::new("data E''", PlotPoints::new(p2.collect()))
-                            .radius(2.5)
-                            .color(Color32::LIGHT_RED),
-                    );
-                }
-            });
+            .legend(Legend::default().position(egui_plot::Corner::LeftTop));
+        show_plot(ui, "moduli_plot", pl, |pu| {
+            let pts = |g: &dyn Fn(usize) -> f64| {
+                PlotPoints::new((0..f.len()).map(|i| [f[i].log10(), lg(g(i))]).collect())
+            };
+            pu.line(Line::new("E'", pts(&|i| e[i].re)).color(Color32::LIGHT_BLUE));
+            pu.line(Line::new("E''", pts(&|i| e[i].im)).color(Color32::LIGHT_RED));
+            if let Some(c) = &self.master {
+                // Data are at T_ref: shift them to T for the comparison (f_T = f / a_T).
+                let a = m.shift_factor(t);
+                let p1 = c
+                    .points
+                    .iter()
+                    .map(|p| [(p.frequency / a).log10(), lg(p.storage)]);
+                let p2 = c
+                    .points
+                    .iter()
+                    .map(|p| [(p.frequency / a).log10(), lg(p.loss)]);
+                pu.points(
+                    Points::new("data E'", PlotPoints::new(p1.collect()))
+                        .radius(2.5)
+                        .color(Color32::LIGHT_BLUE),
+                );
+                pu.points(
+                    Points::new("data E''", PlotPoints::new(p2.collect()))
+                        .radius(2.5)
+                        .color(Color32::LIGHT_RED),
+                );
+            }
+        });
         ui.horizontal(|ui| {
             heading(ui, "tan δ");
         });
-        log_x_plot("tan_delta_plot")
+        let (xa, ya) = (Ax::log("f", "Hz"), Ax::lin("tan δ", ""));
+        let pl = plot("tan_delta_plot", &xa, &ya)
             .height(130.0)
-            .x_axis_label("f (Hz)")
-            .y_axis_label("tan δ")
-            .show(ui, |pu| {
-                pu.line(
-                    Line::new(
-                        "tan δ",
-                        PlotPoints::new(
-                            (0..f.len())
-                                .map(|i| [f[i].log10(), e[i].im / e[i].re])
-                                .collect(),
-                        ),
-                    )
-                    .color(Color32::GOLD),
-                );
-            });
+            .include_y(0.0);
+        show_plot(ui, "tan_delta_plot", pl, |pu| {
+            pu.line(
+                Line::new(
+                    "tan δ",
+                    PlotPoints::new(
+                        (0..f.len())
+                            .map(|i| [f[i].log10(), e[i].im / e[i].re])
+                            .collect(),
+                    ),
+                )
+                .color(Color32::GOLD),
+            );
+        });
         ui.horizontal(|ui| {
             heading(ui, "Adhesive shear stress τ(v)");
             super::export_button(ui, "adhesion", &mut out.export);
@@ -451,23 +464,21 @@ impl MaterialPanel {
                             .italics(),
                     );
                 }
-                log_x_plot("adhesion_plot")
-                    .height(130.0)
-                    .x_axis_label("v (m/s)")
-                    .y_axis_label("τ (MPa)")
-                    .show(ui, |pu| {
-                        pu.line(
-                            Line::new(
-                                "τ(v)",
-                                PlotPoints::new(
-                                    v.iter()
-                                        .map(|v| [v.log10(), law.shear_stress(*v, a) * 1e-6])
-                                        .collect(),
-                                ),
-                            )
-                            .color(Color32::LIGHT_GREEN),
-                        );
-                    });
+                let (xa, ya) = (Ax::log("v", "m/s"), Ax::lin("τ", "MPa"));
+                let pl = plot("adhesion_plot", &xa, &ya).height(130.0).include_y(0.0);
+                show_plot(ui, "adhesion_plot", pl, |pu| {
+                    pu.line(
+                        Line::new(
+                            "τ(v)",
+                            PlotPoints::new(
+                                v.iter()
+                                    .map(|v| [v.log10(), law.shear_stress(*v, a) * 1e-6])
+                                    .collect(),
+                            ),
+                        )
+                        .color(Color32::LIGHT_GREEN),
+                    );
+                });
             }
             None => {
                 ui.label("this compound has no adhesion law (set one above for dry scenes)");
@@ -509,6 +520,23 @@ impl MaterialPanel {
             moduli.push(vec![f, e.re, e.im, e.im / e.re]);
         }
         let mut out = vec![moduli];
+        if let Some(c) = &self.master {
+            // the imported points as the plot shows them: shifted from T_ref to T
+            let a = m.shift_factor(t);
+            let mut data = Table::new(
+                "master_curve",
+                &[
+                    "frequency_hz",
+                    "frequency_at_t_ref_hz",
+                    "storage_modulus_pa",
+                    "loss_modulus_pa",
+                ],
+            );
+            for p in &c.points {
+                data.push(vec![p.frequency / a, p.frequency, p.storage, p.loss]);
+            }
+            out.push(data);
+        }
         if let Some(law) = self.law(scene) {
             let a = m.shift_factor(t);
             let mut ad = Table::new("adhesion", &["velocity_m_per_s", "shear_stress_pa"]);
