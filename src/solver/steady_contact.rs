@@ -57,6 +57,17 @@ pub const CERTIFICATE: f64 = 1e-9;
 /// Largest face accepted (surface nodes), the size the projection method was benchmarked to.
 pub const MAX_NODES: usize = super::problem::MAX_FACE_NODES;
 
+/// Inner tolerance floor (relative to the heights' range) of the projection steps: with the
+/// step's gaps `gamma` times the problem's, a floor of `1e-11 gamma` certifies to about 1e-10.
+const INNER_FLOOR: f64 = 1e-11;
+
+/// An accelerated iterate is dropped (plain steps from the best) when its fixed-point residual
+/// exceeds the best one by this factor (below it: the inner solves' noise).
+const SAFEGUARD: f64 = 2.0;
+
+/// Fixed-point change (relative to the load) below which a projection iterate is certified.
+const CERTIFY_BELOW: f64 = 1e-8;
+
 /// Past the direct solve, Anderson mixing of this many previous steps.
 const ANDERSON_DEPTH: usize = 5;
 
@@ -486,13 +497,18 @@ fn projection(
             return Err("cancelled".into());
         }
         steps += 1;
-        let inner_tol = (0.01 * change).clamp(gamma * 1e-13, tol.clamp(1e-10, 1e-6));
+        // the inner solve a hundred times finer than the last step, down to the level the
+        // certificate needs (the problem's gaps are the inner ones over gamma)
+        let inner_tol = (0.01 * change).clamp(INNER_FLOOR * gamma, tol.clamp(1e-10, 1e-6));
         let g = map(&x, inner_tol, &mut inner)?;
         let r = change_of(&g, &x);
         if r < best.0 {
             best = (r, g.clone());
-        } else if accelerate && !xs.is_empty() {
+        } else if accelerate && !xs.is_empty() && r > SAFEGUARD * best.0 {
             // the accelerated iterate did not lower the residual: plain steps from the best
+            if std::env::var_os("RFX_TRACE").is_some() {
+                eprintln!("projection: step {steps}: residual {r:.2e} above the best {:.2e}: plain steps", best.0);
+            }
             accelerate = false;
             xs.clear();
             gs.clear();
@@ -500,7 +516,7 @@ fn projection(
             continue;
         }
         change = r;
-        if change <= 1e-12 {
+        if change <= CERTIFY_BELOW {
             let u = comp.apply(&g);
             let (gap, w, residuals) = certify(&u, heights, load, &g);
             last_certificate = residuals.max();
