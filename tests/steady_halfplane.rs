@@ -102,7 +102,8 @@ fn pk(fft: &Fft, sym: &[C64], h: &[f64], load: f64, start: &[f64], tol: f64) -> 
     let mut f = start.to_vec();
     let mut t = vec![0.0; N];
     let (mut g_old, mut delta) = (1.0, 0.0);
-    let range = h.iter().copied().fold(f64::MIN, f64::max) - h.iter().copied().fold(f64::MAX, f64::min);
+    let range =
+        h.iter().copied().fold(f64::MIN, f64::max) - h.iter().copied().fold(f64::MAX, f64::min);
     for _ in 0..200_000 {
         let u = fft.apply(&f, sym);
         let support: Vec<bool> = f.iter().map(|v| *v > 0.0).collect();
@@ -116,7 +117,11 @@ fn pk(fft: &Fft, sym: &[C64], h: &[f64], load: f64, start: &[f64], tol: f64) -> 
             return f;
         }
         for i in 0..N {
-            t[i] = if support[i] { g[i] + delta * gg / g_old * t[i] } else { 0.0 };
+            t[i] = if support[i] {
+                g[i] + delta * gg / g_old * t[i]
+            } else {
+                0.0
+            };
         }
         g_old = gg;
         let mut r = fft.apply(&t, sym);
@@ -171,11 +176,20 @@ fn half_plane(z: &[f64], p0: f64, v: f64) -> (f64, f64) {
     let zmax = z.iter().copied().fold(f64::MIN, f64::max);
     let heights: Vec<f64> = z.iter().map(|z| z - zmax).collect();
     let load = p0 * L;
-    let mut f = pk(&fft, &sym_s, &heights, load, &vec![load / N as f64; N], 1e-10);
+    let mut f = pk(
+        &fft,
+        &sym_s,
+        &heights,
+        load,
+        &vec![load / N as f64; N],
+        1e-10,
+    );
     for _ in 0..2000 {
         let u = fft.apply(&f, &sym);
         let us = fft.apply(&f, &sym_s);
-        let hp: Vec<f64> = (0..N).map(|i| us[i] - gamma * (u[i] - heights[i])).collect();
+        let hp: Vec<f64> = (0..N)
+            .map(|i| us[i] - gamma * (u[i] - heights[i]))
+            .collect();
         let next = pk(&fft, &sym_s, &hp, load, &f, 1e-11);
         let change: f64 = next.iter().zip(&f).map(|(a, b)| (a - b).abs()).sum::<f64>() / load;
         f = next;

@@ -261,7 +261,7 @@ impl Numerics {
             "elements_per_wavelength",
             self.elements_per_wavelength,
             2,
-            1024,
+            1 << 20,
         )?;
         int_range("steps_per_wavelength", self.steps_per_wavelength, 4, 4096)?;
         real_range("tolerance", self.tolerance, 1e-6, 0.5)?;

@@ -143,8 +143,15 @@ pub fn solve(
     let t = problem.temperature;
     let omega = |k: usize| -2.0 * std::f64::consts::PI * k as f64 / l * v;
     let gstar = |k: usize| problem.material.complex_shear_modulus(omega(k), t);
+    let trace = std::env::var_os("RFX_TRACE").is_some();
     let comp = FaceCompliance::viscoelastic(&mesh, material.bulk_modulus, &gstar)
         .ok_or_else(|| SolverError::Invalid("degenerate element row".into()))?;
+    if trace {
+        eprintln!(
+            "steady: {nx} nodes x {ny} rows condensed in {:.3} s",
+            start.elapsed().as_secs_f64()
+        );
+    }
     let tol = num.newton_tolerance();
     let not_converged =
         |reason: String| SolverError::face_failure(cancel, Phase::Sliding, 1, 0.0, reason);
@@ -198,14 +205,16 @@ pub fn solve(
             } else {
                 heights.clone()
             };
+            let t_contact = std::time::Instant::now();
             let c = steady_contact(&comp, &shifted, load, current.as_deref(), tol, cancel)
                 .map_err(&not_converged)?;
+            let t_contact = t_contact.elapsed().as_secs_f64();
             iterations += c.iterations;
             projection_steps += c.projection_steps;
-            if std::env::var_os("RFX_TRACE").is_some() {
+            if trace {
                 eprintln!(
                     "steady: offset {o} round {rounds}: {:?}, {} iterations, {} steps, residual \
-                     {:.1e}, {} in contact",
+                     {:.1e}, {} in contact, {t_contact:.3} s",
                     c.method,
                     c.iterations,
                     c.projection_steps,
@@ -266,6 +275,7 @@ pub fn solve(
         let fine = law.map(|law| {
             contact_integral(&xs, l, &active, &contact.gap, &local, |p| law.area(p).0) / l
         });
+        let t_fields = std::time::Instant::now();
         let (density, strain) = modal_row_dissipation(&comp, &geos, &fs, fxs.as_deref(), &factors);
         let rows = if check {
             comp.modal_rows(&fs, fxs.as_deref(), fs.len())
@@ -275,6 +285,12 @@ pub fn solve(
             Vec::new()
         };
         let bulk: f64 = row_power(&mesh, &density);
+        if trace {
+            eprintln!(
+                "steady: offset {o}: fields in {:.3} s",
+                t_fields.elapsed().as_secs_f64()
+            );
+        }
         let mu = (fx_road + fx_law) / load;
         observer(&Progress {
             phase: Phase::Sliding,

@@ -61,6 +61,10 @@ pub const MAX_NODES: usize = super::problem::MAX_FACE_NODES;
 /// step's gaps `gamma` times the problem's, a floor of `1e-11 gamma` certifies to about 1e-10.
 const INNER_FLOOR: f64 = 1e-11;
 
+/// Loosest inner tolerance of the first projection steps (far from the fixed point, a rough
+/// projection moves as far as an exact one).
+const INNER_CAP: f64 = 1e-7;
+
 /// An accelerated iterate is dropped (plain steps from the best) when its fixed-point residual
 /// exceeds the best one by this factor (below it: the inner solves' noise).
 const SAFEGUARD: f64 = 2.0;
@@ -242,19 +246,101 @@ fn symmetric_start(
     cancel: &AtomicBool,
 ) -> Result<Vec<f64>, String> {
     let n = heights.len();
-    let symmetric = |f: &[f64]| comp.apply_symmetric(f);
-    let inverse = |f: &[f64]| comp.apply_symmetric_inverse(f);
+    let symbol: Vec<f64> = (0..=n / 2).map(|k| comp.mode(k)).collect();
+    nested_symmetric(&symbol, heights, load, tol.min(1e-6), cancel)
+}
+
+/// Faces larger than this start their symmetric contact from the solution on a coarser face.
+const NESTED_ABOVE: usize = 8192;
+
+/// The symmetric contact `min 1/2 F.S F - F.h` over `F >= 0, sum F = load` of the circulant
+/// with the real mode symbol `symbol[k]` (`k = 0 ..= n/2`), by nested iteration: on a face
+/// above [`NESTED_ABOVE`] nodes it is first solved on a face of a quarter of the nodes (the
+/// same operator's low modes, the heights sampled, recursively), whose forces, interpolated,
+/// start the preconditioned Polonsky-Keer iteration on the whole face. The contact set and the
+/// long-wavelength load distribution come from the coarse face, where they cost a sixteenth.
+fn nested_symmetric(
+    symbol: &[f64],
+    heights: &[f64],
+    load: f64,
+    tol: f64,
+    cancel: &AtomicBool,
+) -> Result<Vec<f64>, String> {
+    let n = heights.len();
+    let start = if n > NESTED_ABOVE {
+        let nc = n / 4;
+        // a coarse node stands for n / nc fine ones: its DFT of forces matches the fine one
+        // on the shared modes, and its displacement is the inverse transform of size nc
+        let ratio = nc as f64 / n as f64;
+        let coarse_symbol: Vec<f64> = (0..=nc / 2).map(|k| symbol[k] * ratio).collect();
+        let at = |v: &[f64], x: f64| {
+            let i = x.floor() as usize % v.len();
+            let f = x - x.floor();
+            v[i] * (1.0 - f) + v[(i + 1) % v.len()] * f
+        };
+        let hc: Vec<f64> = (0..nc).map(|i| at(heights, i as f64 / ratio)).collect();
+        let fc = nested_symmetric(&coarse_symbol, &hc, load, tol, cancel)?;
+        let mut f: Vec<f64> = (0..n).map(|i| at(&fc, i as f64 * ratio)).collect();
+        let s: f64 = f.iter().sum();
+        if s > 0.0 {
+            f.iter_mut().for_each(|v| *v *= load / s);
+        }
+        Some(f)
+    } else {
+        None
+    };
+    let op = Circulant::new(symbol, n);
+    let symmetric = |f: &[f64]| op.apply(f, false);
+    let inverse = |f: &[f64]| op.apply(f, true);
     Ok(polonsky_keer_preconditioned(
         &symmetric,
         &inverse,
         heights,
         load,
-        None,
-        tol.min(1e-6),
+        start.as_deref(),
+        tol,
         50 * n.max(20),
         cancel,
     )?
     .force)
+}
+
+/// A real circulant of `n` nodes with the real mode symbol `symbol[k]`, applied by FFT, and its
+/// inverse.
+struct Circulant {
+    symbol: Vec<f64>,
+    r2c: std::sync::Arc<dyn realfft::RealToComplex<f64>>,
+    c2r: std::sync::Arc<dyn realfft::ComplexToReal<f64>>,
+}
+
+impl Circulant {
+    fn new(symbol: &[f64], n: usize) -> Circulant {
+        let mut planner = realfft::RealFftPlanner::<f64>::new();
+        Circulant {
+            symbol: symbol.to_vec(),
+            r2c: planner.plan_fft_forward(n),
+            c2r: planner.plan_fft_inverse(n),
+        }
+    }
+
+    fn apply(&self, f: &[f64], inverse: bool) -> Vec<f64> {
+        let n = f.len();
+        let mut input = f.to_vec();
+        let mut spec = self.r2c.make_output_vec();
+        // lengths match by construction
+        let _ = self.r2c.process(&mut input, &mut spec);
+        for (s, c) in spec.iter_mut().zip(&self.symbol) {
+            *s *= if inverse { 1.0 / c } else { *c };
+        }
+        spec[0].im = 0.0;
+        if n.is_multiple_of(2) {
+            let last = spec.len() - 1;
+            spec[last].im = 0.0;
+        }
+        let mut out = self.c2r.make_output_vec();
+        let _ = self.c2r.process(&mut spec, &mut out);
+        out.iter().map(|v| v / n as f64).collect()
+    }
 }
 
 enum PivotFail {
@@ -492,6 +578,9 @@ fn projection(
     let mut accelerate = true;
     let mut steps = 0;
     let mut last_certificate = f64::INFINITY;
+    let mut floor = INNER_FLOOR;
+    // the inner tolerance after a failed certificate
+    let mut tight = f64::INFINITY;
     while steps < max_steps {
         if cancel.load(Ordering::Relaxed) {
             return Err("cancelled".into());
@@ -499,24 +588,10 @@ fn projection(
         steps += 1;
         // the inner solve a hundred times finer than the last step, down to the level the
         // certificate needs (the problem's gaps are the inner ones over gamma)
-        let inner_tol = (0.01 * change).clamp(INNER_FLOOR * gamma, tol.clamp(1e-10, 1e-6));
+        let inner_tol = (0.01 * change).min(tight).clamp(floor * gamma, INNER_CAP);
         let g = map(&x, inner_tol, &mut inner)?;
         let r = change_of(&g, &x);
-        if r < best.0 {
-            best = (r, g.clone());
-        } else if accelerate && !xs.is_empty() && r > SAFEGUARD * best.0 {
-            // the accelerated iterate did not lower the residual: plain steps from the best
-            if std::env::var_os("RFX_TRACE").is_some() {
-                eprintln!("projection: step {steps}: residual {r:.2e} above the best {:.2e}: plain steps", best.0);
-            }
-            accelerate = false;
-            xs.clear();
-            gs.clear();
-            x = best.1.clone();
-            continue;
-        }
-        change = r;
-        if change <= CERTIFY_BELOW {
+        if r <= CERTIFY_BELOW {
             let u = comp.apply(&g);
             let (gap, w, residuals) = certify(&u, heights, load, &g);
             last_certificate = residuals.max();
@@ -532,7 +607,32 @@ fn projection(
                     warnings: Vec::new(),
                 });
             }
+            // a fixed point of the inner tolerance, not yet of the problem: tighten the inner
+            // solves and go on with plain steps from here
+            if inner_tol <= 1e-15 {
+                break;
+            }
+            tight = 0.1 * inner_tol;
+            floor = floor.min(tight / gamma);
+            change = r;
+            accelerate = false;
+            xs.clear();
+            gs.clear();
+            best = (r, g.clone());
+            x = g;
+            continue;
         }
+        if r < best.0 {
+            best = (r, g.clone());
+        } else if accelerate && !xs.is_empty() && r > SAFEGUARD * best.0 {
+            // the accelerated iterate did not lower the residual: plain steps from the best
+            accelerate = false;
+            xs.clear();
+            gs.clear();
+            x = best.1.clone();
+            continue;
+        }
+        change = r;
         xs.push(x.clone());
         gs.push(g.clone());
         if xs.len() > ANDERSON_DEPTH + 1 {
