@@ -55,10 +55,11 @@ fn main() {
     };
     match solve(&p, &mut |_| {}, &AtomicBool::new(false)) {
         Ok(r) => println!(
-            "mu_hys {:.4e} mu_energy {:.4e} A {:.4} periods {} restarts {} steps {} newton {} cutbacks {} lu {} {:.2} s",
+            "mu_hys {:.15e} mu_energy {:.15e} A {:.15e} perr {:.6e} periods {} restarts {} steps {} newton {} cutbacks {} lu {} {:.2} s",
             r.mu_hys,
             r.mu_energy,
             r.contact_area_ratio,
+            r.periodic_error,
             r.period_mu.len(),
             r.stats.wave_restarts,
             r.stats.steps,

@@ -75,3 +75,41 @@ impl Solver<'_> {
         }
     }
 }
+
+/// The state before a travelling-wave start ([`Solver::wave_snapshot`]): branch history,
+/// solution, committed active set, time and sliding distance.
+pub(super) struct WaveSnapshot {
+    hist: Vec<f64>,
+    x: Vec<f64>,
+    active: Option<Vec<bool>>,
+    time: f64,
+    s: f64,
+}
+
+impl Solver<'_> {
+    /// The state to go back to if the first step after a travelling-wave start fails.
+    pub(super) fn wave_snapshot(&self) -> WaveSnapshot {
+        WaveSnapshot {
+            hist: self.hist.clone(),
+            x: self.x.clone(),
+            active: self.committed_active.clone(),
+            time: self.time,
+            s: self.s,
+        }
+    }
+
+    /// Back to the time-integrated state `snap` (the travelling-wave start failed): the
+    /// frictional state follows the solution, and the factorisation is dropped.
+    pub(super) fn restore(&mut self, snap: WaveSnapshot) {
+        self.hist = snap.hist;
+        self.x = snap.x;
+        self.committed_active = snap.active;
+        self.time = snap.time;
+        self.s = snap.s;
+        let nb = 2 * self.mesh.nx;
+        if let Some(fr) = &mut self.fric {
+            fr.committed.copy_from_slice(&self.x[..nb]);
+        }
+        self.lu_active = None;
+    }
+}

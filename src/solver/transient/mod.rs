@@ -38,13 +38,15 @@
 //! to 8 times when an element inverted: a NaN residual entry counts as an infinite residual) and
 //! cut-back (halving the step, up to `max_cutbacks` times) when Newton fails.
 //!
-//! Files: this one holds the solver state and its set-up and the time loop with the
-//! homogenisation over periods ([`solve`]); [`newton`] the Newton step with backtracking and
-//! cut-backs (assembly, linear solves, the sliding predictor, the frictional commit);
-//! [`history`] the travelling-wave start of the branch history; [`observe`] the observables of a
-//! converged state (forces, contact area, dissipation, interface, the deformed mesh).
+//! Files: this one holds the solver state and its set-up and the time loop ([`solve`]: the
+//! compression, hold and sliding phases); [`homogenise`] the period means and the periodic
+//! test; [`newton`] the Newton step with backtracking and cut-backs (assembly, linear solves,
+//! the sliding predictor, the frictional commit); [`history`] the travelling-wave start of the
+//! branch history and the state to fall back to; [`observe`] the observables of a converged
+//! state (forces, contact area, dissipation, interface, the deformed mesh).
 
 mod history;
+mod homogenise;
 mod newton;
 mod observe;
 
@@ -67,6 +69,8 @@ use crate::solver::problem::{
     block_mesh, next_run, quantiles, sliding_step,
 };
 use crate::solver::road::Road;
+
+use homogenise::{PeriodMeans, PeriodicTest};
 
 /// Newton iterations after which a (sub)step whose residual has grown to
 /// [`DIVERGENCE_FACTOR`] times the smallest one it reached is abandoned (cut back) instead of
@@ -412,8 +416,7 @@ pub(crate) fn solve(
     let mut mu_hys = 0.0;
     let mut mu_energy = 0.0;
     let mut mu_energy_friction = 0.0;
-    let mut period_mu = Vec::new();
-    let mut period_energy = Vec::new();
+    let mut periods = PeriodicTest::default();
     let mut periodic_error = 0.0;
     let mut diss_density = vec![0.0; sv.mesh.elements()];
     // 3. sliding over whole periods
@@ -422,15 +425,7 @@ pub(crate) fn solve(
         // where the travelling wave of the current pattern is far from equilibrium (partial
         // contact of a compound much stiffer at the sliding frequency than relaxed) the first
         // step may fail; then the run goes on from the time-integrated history instead
-        let mut wave_start = viscous.then(|| {
-            (
-                sv.hist.clone(),
-                sv.x.clone(),
-                sv.committed_active.clone(),
-                sv.time,
-                sv.s,
-            )
-        });
+        let mut wave_start = viscous.then(|| sv.wave_snapshot());
         let mut wave_ok = true;
         if viscous {
             sv.travelling_wave_history(v);
@@ -442,10 +437,7 @@ pub(crate) fn solve(
         let mut step = 0usize;
         let mut last = o;
         for period in 0..max_periods {
-            let (mut ifx, mut ifz, mut ia, mut iw) = (0.0, 0.0, 0.0, 0.0);
-            let (mut ifa, mut wf) = (0.0, 0.0);
-            let mut period_pressures = Vec::new();
-            let mut ie = vec![0.0; diss_prev.len()];
+            let mut means = PeriodMeans::new(sv.mesh.elements());
             for k in 1..=per_period {
                 if cancel.load(Ordering::Relaxed) {
                     return Err(SolverError::Cancelled);
@@ -456,19 +448,10 @@ pub(crate) fn solve(
                 match sv.advance(Phase::Sliding, step, dt_slide, s1, fz_target, fz_target) {
                     Ok(_) => {}
                     Err(SolverError::NotConverged { .. }) if wave_start.is_some() => {
-                        if let Some((h, x, a, t, sd)) = wave_start.take() {
-                            sv.hist = h;
-                            sv.x = x;
-                            sv.committed_active = a;
-                            sv.time = t;
-                            sv.s = sd;
-                        }
-                        let nb = 2 * sv.mesh.nx;
-                        if let Some(fr) = &mut sv.fric {
-                            fr.committed.copy_from_slice(&sv.x[..nb]);
+                        if let Some(snapshot) = wave_start.take() {
+                            sv.restore(snapshot);
                         }
                         wave_ok = false;
-                        sv.lu_active = None;
                         sv.stats.wave_fallbacks += 1;
                         sv.advance(Phase::Sliding, step, dt_slide, s1, fz_target, fz_target)?;
                     }
@@ -478,49 +461,26 @@ pub(crate) fn solve(
                 done_steps += 1;
                 let o = record(&sv, Phase::Sliding, step, done_steps, &mut timeseries);
                 let (d_now, diss_now) = sv.dissipation();
-                let h = 0.5 * dt_slide;
-                ifx += h * (last.fx + o.fx);
-                ifz += h * (last.fz + o.fz);
-                ia += h * (last.area + o.area);
-                ifa += h * (last.fine_area + o.fine_area);
-                iw += h * (d_prev + d_now);
-                wf += sv.fric.as_ref().map_or(0.0, |f| f.step_work);
-                period_pressures.extend_from_slice(&o.pressures);
-                for ((a, p), q) in ie.iter_mut().zip(&diss_prev).zip(&diss_now) {
-                    *a += h * (p + q);
-                }
+                let work = sv.fric.as_ref().map_or(0.0, |f| f.step_work);
+                means.add_step(
+                    dt_slide, &last, &o, d_prev, d_now, &diss_prev, &diss_now, work,
+                );
                 last = o;
                 d_prev = d_now;
                 diss_prev = diss_now;
             }
             let tp = dt_slide * per_period as f64;
-            mu_hys = ifx / ifz;
-            mu_energy = (iw + wf) / (ifz * v);
-            mu_energy_friction = wf / (ifz * v);
-            area = (ia / tp).clamp(0.0, 1.0);
-            fine_area = (ifa / tp).clamp(0.0, 1.0);
-            visited = period_pressures;
-            for (e, d) in ie.iter().enumerate() {
-                diss_density[e] = d / (tp * sv.geo[e / sv.mesh.nx].vol);
-            }
-            period_mu.push(mu_hys);
-            period_energy.push(mu_energy);
-            let scale = mu_hys.abs().max(mu_energy.abs()).max(1e-12);
-            let k = period_mu.len();
-            if k >= 3 {
-                // geometric (Aitken) estimate of the remaining change of a period sequence
-                let remaining = |q: &[f64]| {
-                    let d1 = (q[k - 1] - q[k - 2]).abs();
-                    let d0 = (q[k - 2] - q[k - 3]).abs();
-                    if d1 <= 1e-14 * scale {
-                        0.0
-                    } else if d1 < d0 {
-                        d1 / (1.0 - d1 / d0) / scale
-                    } else {
-                        f64::INFINITY
-                    }
-                };
-                periodic_error = remaining(&period_mu).max(remaining(&period_energy));
+            let nx = sv.mesh.nx;
+            let means = means.finish_period(tp, v, |e| sv.geo[e / nx].vol);
+            mu_hys = means.mu_hys;
+            mu_energy = means.mu_energy;
+            mu_energy_friction = means.mu_energy_friction;
+            area = means.area;
+            fine_area = means.fine_area;
+            visited = means.pressures;
+            diss_density = means.diss_density;
+            if let Some(e) = periods.push(mu_hys, mu_energy) {
+                periodic_error = e;
                 if periodic_error <= tol {
                     break;
                 }
@@ -528,29 +488,14 @@ pub(crate) fn solve(
             // re-start the branches from the travelling wave of the current pattern while the
             // period means still move (the contact zone of the first sliding periods differs
             // from the hold's, and the long branches would keep the old pattern's mean)
-            let moving = k == 1
-                || (period_mu[k - 1] - period_mu[k - 2]).abs() > 10.0 * tol * scale
-                || (period_energy[k - 1] - period_energy[k - 2]).abs() > 10.0 * tol * scale;
-            if moving && wave_ok && period + 1 < max_periods {
-                wave_start = Some((
-                    sv.hist.clone(),
-                    sv.x.clone(),
-                    sv.committed_active.clone(),
-                    sv.time,
-                    sv.s,
-                ));
+            if periods.moving(10.0 * tol) && wave_ok && period + 1 < max_periods {
+                wave_start = Some(sv.wave_snapshot());
                 sv.travelling_wave_history(v);
                 sv.stats.wave_restarts += 1;
                 (d_prev, diss_prev) = sv.dissipation();
             }
         }
-        if !periodic_error.is_finite() && period_mu.len() >= 2 {
-            let k = period_mu.len();
-            let scale = mu_hys.abs().max(mu_energy.abs()).max(1e-12);
-            periodic_error = ((period_mu[k - 1] - period_mu[k - 2]).abs())
-                .max((period_energy[k - 1] - period_energy[k - 2]).abs())
-                / scale;
-        }
+        periodic_error = periods.final_error(periodic_error);
     }
     let iface = sv.interface();
     let pressure = iface.iter().map(|q| (q.0, q.1)).collect();
@@ -572,7 +517,7 @@ pub(crate) fn solve(
         contact_area_ratio: area,
         fine_contact_area_ratio: problem.local_law.as_ref().map(|_| fine_area),
         local_pressure_quantiles: quantiles(visited),
-        period_mu,
+        period_mu: periods.mu,
         periodic_error,
         hold_time,
         block_height: sv.mesh.ys[sv.mesh.ny],
