@@ -93,7 +93,8 @@ fn check(name: &str, p: &MicroProblem) -> Option<rfx::solver::MicroResult> {
         Ok(r) => {
             let s = &r.stats;
             println!(
-                "| {name} | ok | {:.4e} | {:.4e} | {:.4} | {} | {} | {} | {} | {} | {} | {:.2} |",
+                "| {name} | {} | {:.4e} | {:.4e} | {:.4} | {} | {} | {} | {} | {} | {} | {:.2} | {:?} {:?} |",
+                r.diagnostics.status.as_str(),
                 r.mu_hys,
                 r.mu_energy,
                 r.contact_area_ratio,
@@ -103,7 +104,9 @@ fn check(name: &str, p: &MicroProblem) -> Option<rfx::solver::MicroResult> {
                 s.cutbacks,
                 s.wave_fallbacks,
                 s.factorisations,
-                start.elapsed().as_secs_f64()
+                start.elapsed().as_secs_f64(),
+                r.diagnostics.energy_gap,
+                r.diagnostics.periodic_error
             );
             assert!(
                 r.mu_hys.is_finite() && r.mu_energy.is_finite(),

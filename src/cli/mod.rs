@@ -1,6 +1,7 @@
 //! The headless command line (CONTRACT.md). Exit status: 0 success, 2 bad input (one line on
 //! stderr naming the file, key or line), 1 solver failure (with the reason).
 
+use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 
@@ -115,7 +116,8 @@ pub fn main() -> i32 {
     match dispatch(cli.command) {
         Ok(()) => 0,
         Err(e) => {
-            eprintln!("rfx: {e}");
+            // (a closed stderr is no reason to panic: the exit status still tells)
+            let _ = writeln!(std::io::stderr(), "rfx: {e}");
             e.code()
         }
     }
@@ -182,6 +184,23 @@ fn run(scene: &Path, out: &Path, quiet: bool, shard: Option<&str>) -> Result<(),
     crate::sweep::write_run(&scene, &outcome, out)
         .map_err(|e| CliError::Solver(format!("{}: cannot write results: {e}", out.display())))?;
     report.done(out);
+    // every result is written; a result that did not converge still fails the run (CONTRACT.md)
+    let failed: Vec<&crate::sweep::VelocityResult> = outcome
+        .results
+        .iter()
+        .filter(|r| r.diagnostics.status == crate::results::Status::NotConverged)
+        .collect();
+    if let Some(first) = failed.first() {
+        let reason = first.diagnostics.warnings.join(" | ");
+        return Err(CliError::Solver(format!(
+            "{} of {} result(s) not converged (written to {} with their diagnostics); v = {:e} \
+             m/s: {reason}",
+            failed.len(),
+            outcome.results.len(),
+            out.display(),
+            first.velocity
+        )));
+    }
     Ok(())
 }
 
@@ -224,8 +243,14 @@ fn surface(
     }
     let text =
         serde_json::to_string_pretty(&report).map_err(|e| CliError::Solver(e.to_string()))?;
-    println!("{text}");
-    Ok(())
+    // a reader that closed the pipe early (`rfx surface FILE | head -1`) ends rfx quietly
+    let mut out = std::io::stdout().lock();
+    match writeln!(out, "{text}").and_then(|()| out.flush()) {
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => {
+            Err(CliError::Solver(format!("cannot write to stdout: {e}")))
+        }
+        _ => Ok(()),
+    }
 }
 
 fn theory(scene: &Path, out: &Path) -> Result<(), CliError> {

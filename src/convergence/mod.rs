@@ -8,6 +8,7 @@
 //! the error against wall seconds (log-log), the estimate and, where the scene has an exact
 //! answer (PHYSICS.md section 7), the true error.
 
+use std::io::Write;
 use std::path::Path;
 use std::sync::atomic::AtomicBool;
 use std::time::Instant;
@@ -289,9 +290,14 @@ pub fn run_and_write(
 ) -> Result<(), ConvergenceError> {
     let mut on_level = |l: &Level| {
         if !quiet {
-            eprintln!(
+            let _ = writeln!(
+                std::io::stderr(),
                 "rfx: level {} (x{:.2} resolution): mu_hys = {:.6}, A/A0 = {:.5}, {:.2} s",
-                l.level, l.refinement, l.mu_hys, l.contact_area_ratio, l.wall_seconds
+                l.level,
+                l.refinement,
+                l.mu_hys,
+                l.contact_area_ratio,
+                l.wall_seconds
             );
         }
     };
@@ -347,7 +353,9 @@ pub fn run_and_write(
             staging.write("convergence.png", &png).map_err(io)?;
         }
         // every error exactly zero (a converged elastic full-contact scene): nothing to draw
-        Err(e) if !quiet => eprintln!("rfx: no convergence.png: {e}"),
+        Err(e) if !quiet => {
+            let _ = writeln!(std::io::stderr(), "rfx: no convergence.png: {e}");
+        }
         Err(_) => {}
     }
     staging

@@ -29,14 +29,17 @@
 //!    table `mu(p)`, `a(p)` becomes the local law ([`LocalLaw`]) of the next coarser scale, whose
 //!    table points then run with it (frictional), and so on.
 //!    The table is adaptive: a few log-spaced points (about one per factor 3 in `p`, 3 to 5),
-//!    then the log-log interpolation error of each interval is estimated from the quadratic
-//!    through neighbouring points (deviation from the chord at the interval's log-midpoint);
-//!    intervals above [`TABLE_TOLERANCE`] (in `mu` or `a`) get their midpoint computed, up to
-//!    [`MAX_TABLE_POINTS`]; a half of a split interval is split again only if its estimate is at
-//!    most half its parent's (a smooth curve gives a quarter; on a rough window the runs' values
-//!    scatter by several per cent between neighbouring pressures, as the contact configuration
-//!    changes, and an estimate that does not fall with the interval is that scatter). The points of a round run in parallel (rayon). The true
-//!    interpolation error at every computed midpoint is kept (`table_check_error`).
+//!    then every interval is checked: one run at its log-midpoint, whose relative difference
+//!    from the log-log interpolation of the points around it (in `mu` or `a`) is the interval's
+//!    checked error. An interval whose check fails `numerics.table_tolerance` is split at that
+//!    point and its halves are checked in the next round, the worst first, until every check
+//!    meets the tolerance or the table's run budget [`MAX_TABLE_POINTS`] is spent (on a rough
+//!    window solved by time stepping the runs' values may scatter by several per cent between
+//!    neighbouring pressures, as the contact configuration changes, and the budget ends the
+//!    chase). Each interval of the final table stands with the check at its own or its
+//!    parent's midpoint (an upper bound for a smooth curve); the largest is the table's error
+//!    (`table_check_error`, and the point's `diagnostics.table_error`, with a warning where it
+//!    is above the tolerance). The points of a round run in parallel (rayon).
 //! 3. The coarsest scale runs at `p0` with the law: its `mu_hys = int F_x dt / int F_z dt`
 //!    holds the hysteresis of all scales, its `mu_energy` the bulk plus frictional
 //!    dissipation, and its fine contact area `(1/L) int a(p(x)) dx` is `A/A0` at the finest
@@ -54,6 +57,7 @@
 //! small-strain default) keep the quality preset: they have no time step, and 64 elements per
 //! shortest wavelength cost them a few milliseconds.
 
+mod budget;
 mod table;
 mod window;
 
@@ -68,7 +72,7 @@ use crate::scene::Scene;
 use crate::solver::{self, LocalLaw, MicroProblem, Progress, Sample, SolverError};
 
 use table::Table;
-pub use table::{MAX_TABLE_POINTS, TABLE_TOLERANCE, TablePoint};
+pub use table::{MAX_TABLE_POINTS, TablePoint};
 pub use window::{
     MAX_WAVELENGTHS_PER_WINDOW, ROUGH_ELEMENTS_PER_WAVELENGTH, ROUGH_NEWTON_TOLERANCE,
     ROUGH_STEPS_PER_WAVELENGTH, ScaleWindow, WAVELENGTHS_PER_FINE_WINDOW, rough_numerics,
@@ -266,9 +270,17 @@ impl<'a> Chain<'a> {
         let mut tables: Vec<Option<Table>> = vec![None; n];
         for index in (1..n).rev() {
             let range = ranges[index].unwrap_or([p0, p0]);
-            let table =
-                self.build_table(index, velocity, range, law.clone(), on_progress, cancel)?;
-            law = Some(Arc::new(table.law()?));
+            let tolerance = self.scene.numerics.table_tolerance();
+            let table = self.build_table(
+                index,
+                velocity,
+                range,
+                law.clone(),
+                tolerance,
+                on_progress,
+                cancel,
+            )?;
+            law = Some(Arc::new(table.law(self.number(index))?));
             tables[index] = Some(table);
         }
         // 3. the coarsest scale
@@ -313,7 +325,7 @@ impl<'a> Chain<'a> {
             scales,
             timeseries: r.timeseries.clone(),
             pressure_field: r.pressure.clone(),
-            diagnostics: r.diagnostics.clone(),
+            diagnostics: self.point_diagnostics(velocity, &r, &tables),
             fields: Some(Box::new(r)),
         })
     }
@@ -387,7 +399,7 @@ impl<'a> Chain<'a> {
             scales: vec![scale],
             timeseries: r.timeseries.clone(),
             pressure_field: r.pressure.clone(),
-            diagnostics: r.diagnostics.clone(),
+            diagnostics: self.point_diagnostics(velocity, &r, &[None]),
             fields: Some(Box::new(r)),
         })
     }

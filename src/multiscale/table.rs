@@ -12,11 +12,10 @@ use crate::solver::{self, LocalLaw, MicroResult, Progress};
 
 use super::{Chain, ChainError, ScaleResult, ScaleWindow, context};
 
-/// Target relative log-log interpolation error of a finer scale's table.
-pub const TABLE_TOLERANCE: f64 = 0.02;
-
-/// Most points of one table.
-pub const MAX_TABLE_POINTS: usize = 9;
+/// Most FE runs (points) of one table: the run budget of its refinement. The initial points
+/// (3 to 5) and one check per initial interval take at most 9; the rest go to the intervals
+/// whose check failed, the worst first.
+pub const MAX_TABLE_POINTS: usize = 17;
 
 /// One point of a finer scale's table `mu(p)`, `a(p)`.
 #[derive(Debug, Clone, Serialize)]
@@ -35,6 +34,10 @@ pub struct TablePoint {
     pub newton_iterations: usize,
     pub cutbacks: usize,
     pub wall_seconds: f64,
+    /// The run's own error budget (merged into the velocity point's, see
+    /// `multiscale::budget`).
+    #[serde(skip)]
+    pub diagnostics: crate::results::Diagnostics,
     /// The run's full result (fields for the views); only the table point nearest the scale's
     /// representative pressure keeps it in the velocity's result (see [`ScaleResult::fields`]).
     #[serde(skip)]
@@ -78,18 +81,22 @@ impl Chain<'_> {
             newton_iterations: r.stats.newton_iterations,
             cutbacks: r.stats.cutbacks,
             wall_seconds: r.stats.wall_seconds,
+            diagnostics: r.diagnostics.clone(),
         }
         .with_fields(r))
     }
 
-    /// The adaptive table of window `index` over the local pressures `range` (see the module
-    /// doc).
+    /// The adaptive table of window `index` over the local pressures `range`, refined until
+    /// its checked interpolation error meets `tolerance` or [`MAX_TABLE_POINTS`] are spent
+    /// (see the module doc).
+    #[allow(clippy::too_many_arguments)]
     pub(super) fn build_table(
         &self,
         index: usize,
         velocity: f64,
         range: [f64; 2],
         law: Option<Arc<LocalLaw>>,
+        tolerance: f64,
         on_progress: &(dyn Fn(usize, &Progress) + Sync),
         cancel: &AtomicBool,
     ) -> Result<Table, ChainError> {
@@ -105,75 +112,141 @@ impl Chain<'_> {
                 .collect()
         };
         let mut points = run(&first)?;
-        let mut check_error = 0.0f64;
-        // (midpoint pressure, estimate of the interval it split) of the last round
-        let mut parents: Vec<(f64, f64)> = Vec::new();
-        while points.len() < MAX_TABLE_POINTS {
-            let flagged: Vec<(usize, f64)> = flagged_intervals(&points)
-                .into_iter()
-                .filter(|&(i, e)| {
-                    // a half of a split interval is split again only where the split reduced
-                    // the estimate at least by half (a smooth curve: by 4); otherwise the
-                    // table has reached the scatter of the runs' values (the window's contact
-                    // configurations change with the pressure) and more points would chase it
-                    let parent = parents
-                        .iter()
-                        .find(|(m, _)| *m == points[i].pressure || *m == points[i + 1].pressure);
-                    parent.is_none_or(|(_, ep)| e <= 0.5 * ep)
-                })
-                .collect();
-            if flagged.is_empty() {
+        // intervals to check (pressures of their ends, the checked error of their parent)
+        let mut open: Vec<Interval> = points
+            .windows(2)
+            .map(|w| Interval {
+                lo: w[0].pressure,
+                hi: w[1].pressure,
+                parent: None,
+            })
+            .collect();
+        // intervals done, with the checked error that stands for them
+        let mut done: Vec<(f64, f64, f64)> = Vec::new();
+        let mut spent = false;
+        while !open.is_empty() {
+            let room = MAX_TABLE_POINTS.saturating_sub(points.len());
+            if room == 0 {
+                spent = true;
                 break;
             }
-            let room = MAX_TABLE_POINTS - points.len();
-            let mids: Vec<f64> = flagged
-                .iter()
-                .take(room)
-                .map(|&(i, _)| (points[i].pressure * points[i + 1].pressure).sqrt())
-                .collect();
-            parents = flagged
-                .iter()
-                .take(room)
-                .zip(&mids)
-                .map(|(&(_, e), &m)| (m, e))
-                .collect();
+            // the worst parents first where the budget does not reach every open interval
+            open.sort_by(|a, b| {
+                b.parent
+                    .unwrap_or(f64::INFINITY)
+                    .total_cmp(&a.parent.unwrap_or(f64::INFINITY))
+            });
+            let rest = open.split_off(room.min(open.len()));
+            let mids: Vec<f64> = open.iter().map(|i| (i.lo * i.hi).sqrt()).collect();
             let new = run(&mids)?;
-            for q in &new {
+            let mut next = Vec::new();
+            for (iv, q) in open.iter().zip(&new) {
                 let (m, a) = interpolate(&points, q.pressure);
-                check_error = check_error
-                    .max(rel(m, q.mu_hys, &points, |t| t.mu_hys))
-                    .max(rel(a, q.fine_contact_area_ratio, &points, |t| {
-                        t.fine_contact_area_ratio
-                    }));
+                let e = rel(m, q.mu_hys, &points, |t| t.mu_hys).max(rel(
+                    a,
+                    q.fine_contact_area_ratio,
+                    &points,
+                    |t| t.fine_contact_area_ratio,
+                ));
+                if e <= tolerance {
+                    done.push((iv.lo, q.pressure, e));
+                    done.push((q.pressure, iv.hi, e));
+                } else {
+                    next.push(Interval {
+                        lo: iv.lo,
+                        hi: q.pressure,
+                        parent: Some(e),
+                    });
+                    next.push(Interval {
+                        lo: q.pressure,
+                        hi: iv.hi,
+                        parent: Some(e),
+                    });
+                }
             }
             points.extend(new);
             points.sort_by(|a, b| a.pressure.total_cmp(&b.pressure));
+            next.extend(rest);
+            open = next;
         }
+        // what the budget left unchecked keeps its parent's error (unknown without a parent:
+        // infinite)
+        for iv in &open {
+            done.push((iv.lo, iv.hi, iv.parent.unwrap_or(f64::INFINITY)));
+        }
+        let error = done.iter().map(|d| d.2).fold(0.0, f64::max);
         Ok(Table {
             points,
-            check_error,
+            error,
+            tolerance,
+            spent,
         })
     }
 }
+
+/// An interval of a table to check at its log-midpoint.
+struct Interval {
+    lo: f64,
+    hi: f64,
+    /// The checked error of the interval it was split from (`None` for an initial one).
+    parent: Option<f64>,
+}
+
 /// A finer scale's computed table.
 #[derive(Debug, Clone)]
 pub(super) struct Table {
     /// Sorted by pressure.
     points: Vec<TablePoint>,
-    check_error: f64,
+    /// Largest checked interpolation error over the table's intervals (each interval stands
+    /// with the error checked at its own or its parent's midpoint).
+    pub(super) error: f64,
+    /// `numerics.table_tolerance` the table was refined for.
+    pub(super) tolerance: f64,
+    /// The refinement spent [`MAX_TABLE_POINTS`] with intervals still above the tolerance.
+    pub(super) spent: bool,
 }
 
 impl Table {
-    pub(super) fn law(&self) -> Result<LocalLaw, ChainError> {
+    pub(super) fn law(&self, number: usize) -> Result<LocalLaw, ChainError> {
+        // a table value is handed on as computed: a negative friction (a passive block cannot
+        // push the road) or an area outside [0, 1] is an error of the run, named here; values
+        // within round-off of zero (`|mu| <= limits::MU_FLOOR`) are zero
+        for t in &self.points {
+            if t.mu_hys < -crate::solver::limits::MU_FLOOR || !t.mu_hys.is_finite() {
+                return Err(ChainError::Solver(format!(
+                    "scale {number} at p = {:.4e} Pa: mu_hys = {:.4e} is negative: the run is \
+                     not resolved (status {}{}); refine its mesh and time step",
+                    t.pressure,
+                    t.mu_hys,
+                    t.diagnostics.status.as_str(),
+                    t.diagnostics
+                        .warnings
+                        .first()
+                        .map_or(String::new(), |w| format!(": {w}"))
+                )));
+            }
+            if !(0.0..=1.0).contains(&t.fine_contact_area_ratio) {
+                return Err(ChainError::Solver(format!(
+                    "scale {number} at p = {:.4e} Pa: A/A0 = {:.6e} outside [0, 1]",
+                    t.pressure, t.fine_contact_area_ratio
+                )));
+            }
+        }
         LocalLaw::new(
             self.points.iter().map(|p| p.pressure).collect(),
+            // (only round-off is left below zero here, see above)
             self.points.iter().map(|p| p.mu_hys.max(0.0)).collect(),
             self.points
                 .iter()
-                .map(|p| p.fine_contact_area_ratio.clamp(0.0, 1.0))
+                .map(|p| p.fine_contact_area_ratio)
                 .collect(),
         )
-        .map_err(ChainError::Solver)
+        .map_err(|e| ChainError::Solver(format!("scale {number}: {e}")))
+    }
+
+    /// The table's points, sorted by pressure.
+    pub(super) fn points(&self) -> &[TablePoint] {
+        &self.points
     }
 
     /// The scale's values interpolated at the nominal pressure `p`.
@@ -201,8 +274,8 @@ impl Table {
             pressure: p,
             mu_hys: at(&|t| t.mu_hys),
             mu_energy: at(&|t| t.mu_energy),
-            contact_area_ratio: at(&|t| t.contact_area_ratio).clamp(0.0, 1.0),
-            fine_contact_area_ratio: at(&|t| t.fine_contact_area_ratio).clamp(0.0, 1.0),
+            contact_area_ratio: at(&|t| t.contact_area_ratio),
+            fine_contact_area_ratio: at(&|t| t.fine_contact_area_ratio),
             table: self
                 .points
                 .iter()
@@ -211,7 +284,7 @@ impl Table {
                     ..t.clone()
                 })
                 .collect(),
-            table_check_error: self.check_error,
+            table_check_error: self.error,
             visited_pressures: [lo, hi],
             newton_iterations: self.points.iter().map(|t| t.newton_iterations).sum(),
             cutbacks: self.points.iter().map(|t| t.cutbacks).sum(),
@@ -262,61 +335,4 @@ fn interpolate(points: &[TablePoint], p: f64) -> (f64, f64) {
 fn rel(interp: f64, actual: f64, points: &[TablePoint], f: impl Fn(&TablePoint) -> f64) -> f64 {
     let floor = 1e-3 * points.iter().map(|t| f(t).abs()).fold(0.0, f64::max);
     (interp - actual).abs() / actual.abs().max(floor).max(1e-300)
-}
-
-/// Intervals `[i, i+1]` whose estimated log-log interpolation error exceeds
-/// [`TABLE_TOLERANCE`] in `mu` or `a`: the quadratic (in `ln p`) through three neighbouring
-/// points against the chord, at the interval's log-midpoint; the larger of the estimates from
-/// the triples on either side. Sorted by decreasing estimate, with the estimate.
-fn flagged_intervals(points: &[TablePoint]) -> Vec<(usize, f64)> {
-    let n = points.len();
-    if n < 3 {
-        return Vec::new();
-    }
-    let x: Vec<f64> = points.iter().map(|t| t.pressure.ln()).collect();
-    let est = |ys: &[f64], i: usize, j: usize| -> f64 {
-        // triple j..j+3, interval i..i+1 inside it
-        let positive = ys[j..j + 3].iter().all(|y| *y > 0.0);
-        let floor = 1e-3 * ys.iter().map(|y| y.abs()).fold(0.0, f64::max);
-        let y: Vec<f64> = if positive {
-            ys[j..j + 3].iter().map(|v| v.ln()).collect()
-        } else {
-            ys[j..j + 3].to_vec()
-        };
-        let xs = &x[j..j + 3];
-        let xm = 0.5 * (x[i] + x[i + 1]);
-        let lag = |k: usize| {
-            let mut w = 1.0;
-            for m in 0..3 {
-                if m != k {
-                    w *= (xm - xs[m]) / (xs[k] - xs[m]);
-                }
-            }
-            w
-        };
-        let quad: f64 = (0..3).map(|k| lag(k) * y[k]).sum();
-        let (yi, yj) = (y[i - j], y[i + 1 - j]);
-        let chord = 0.5 * (yi + yj);
-        if positive {
-            (quad - chord).abs()
-        } else {
-            (quad - chord).abs() / chord.abs().max(floor).max(1e-300)
-        }
-    };
-    let mu: Vec<f64> = points.iter().map(|t| t.mu_hys).collect();
-    let a: Vec<f64> = points.iter().map(|t| t.fine_contact_area_ratio).collect();
-    let mut out: Vec<(usize, f64)> = Vec::new();
-    for i in 0..n - 1 {
-        let mut e = 0.0f64;
-        for j in [i.wrapping_sub(1), i] {
-            if j <= n - 3 {
-                e = e.max(est(&mu, i, j)).max(est(&a, i, j));
-            }
-        }
-        if e > TABLE_TOLERANCE {
-            out.push((i, e));
-        }
-    }
-    out.sort_by(|a, b| b.1.total_cmp(&a.1));
-    out
 }

@@ -63,15 +63,25 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
 
 /// CSV text from a header and rows of numbers (empty cells for `None`).
 pub fn csv_text(header: &[&str], rows: impl IntoIterator<Item = Vec<Option<f64>>>) -> String {
+    csv_cells(
+        header,
+        rows.into_iter()
+            .map(|r| r.iter().map(|c| number_cell(*c)).collect()),
+    )
+}
+
+/// One CSV cell of a number: `{:e}`, empty for `None`.
+pub fn number_cell(v: Option<f64>) -> String {
+    v.map(|v| format!("{v:e}")).unwrap_or_default()
+}
+
+/// CSV text from a header and rows of cells (quoted where a cell needs it).
+pub fn csv_cells(header: &[&str], rows: impl IntoIterator<Item = Vec<String>>) -> String {
     let mut w = csv::Writer::from_writer(Vec::new());
     // Writing into a Vec cannot fail.
     let _ = w.write_record(header);
     for r in rows {
-        let cells: Vec<String> = r
-            .iter()
-            .map(|c| c.map(|v| format!("{v:e}")).unwrap_or_default())
-            .collect();
-        let _ = w.write_record(&cells);
+        let _ = w.write_record(&r);
     }
     String::from_utf8(w.into_inner().unwrap_or_default()).unwrap_or_default()
 }

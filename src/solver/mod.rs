@@ -18,7 +18,11 @@
 //!   problem) and [`steady`] (sliding: the periodic steady state directly, per Fourier mode with
 //!   the complex modulus).
 //!
-//! Entry point: [`solve`] on a [`MicroProblem`], which hands it to the solver that applies.
+//! * [`limits`]: the thresholds of a run's diagnostics (periodic error, energy gap, the
+//!   small-strain model's limits).
+//!
+//! Entry point: [`solve`] on a [`MicroProblem`], which hands it to the solver that applies;
+//! every result carries its [`crate::results::Diagnostics`] (at least the energy gap).
 
 pub mod condensed;
 pub mod constitutive;
@@ -27,6 +31,7 @@ pub mod dual;
 pub mod element;
 pub mod face_compliance;
 pub mod law;
+pub mod limits;
 mod linsolve;
 pub mod mesh;
 pub mod numerics;
@@ -58,11 +63,16 @@ pub fn solve(
     observer: &mut dyn FnMut(&Progress),
     cancel: &AtomicBool,
 ) -> Result<MicroResult, SolverError> {
-    if condensed::applies(problem) {
+    let mut r = if condensed::applies(problem) {
         condensed::solve(problem, observer, cancel)
     } else if steady::applies(problem) {
         steady::solve(problem, observer, cancel)
     } else {
         transient::solve(problem, observer, cancel)
+    }?;
+    // every solver's energy gap, where it did not state one itself
+    if r.diagnostics.energy_gap.is_none() {
+        r.diagnostics.energy_gap = limits::energy_gap(r.mu_hys, r.mu_energy);
     }
+    Ok(r)
 }

@@ -131,6 +131,14 @@ pub struct Numerics {
     /// `elastic_solver` is accepted.
     #[serde(skip_serializing_if = "Option::is_none", alias = "elastic_solver")]
     pub small_strain_solver: Option<ElasticSolver>,
+    /// Target of the checked interpolation error of each finer scale's table `mu(p)`, `a(p)`
+    /// (relative, log-log interpolation; CONTRACT.md). A table is refined, one FE run at each
+    /// checked interval's log-midpoint, until every interval's check meets it or the table's run
+    /// budget (`multiscale::MAX_TABLE_POINTS` points) is spent; then the result gets a warning
+    /// with the figure.
+    /// Default 0.02.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub table_tolerance: Option<f64>,
 }
 
 impl Numerics {
@@ -210,6 +218,11 @@ impl Numerics {
         self.max_cutbacks.unwrap_or(6)
     }
 
+    /// Target interpolation error of a finer scale's table.
+    pub fn table_tolerance(&self) -> f64 {
+        self.table_tolerance.unwrap_or(0.02)
+    }
+
     /// Solver of an elastic small-strain frictionless scene.
     pub fn small_strain_solver(&self) -> ElasticSolver {
         self.small_strain_solver.unwrap_or_default()
@@ -253,6 +266,7 @@ impl Numerics {
         real_range("newton_tolerance", self.newton_tolerance, 1e-14, 1e-2)?;
         int_range("max_newton_iterations", self.max_newton_iterations, 2, 1000)?;
         int_range("max_cutbacks", self.max_cutbacks, 0, 30)?;
+        real_range("table_tolerance", self.table_tolerance, 1e-4, 0.5)?;
         Ok(())
     }
 }

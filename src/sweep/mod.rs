@@ -8,7 +8,9 @@ mod output;
 mod progress;
 mod shard;
 
-pub use output::{merge_dirs, theory_points, write_run, write_theory};
+pub use output::{
+    DIAGNOSTICS_COLUMNS, MU_V_COLUMNS, merge_dirs, theory_points, write_run, write_theory,
+};
 pub use progress::StderrProgress;
 pub use shard::Shard;
 

@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use serde_json::{Value, json};
 
 use super::{RunOutcome, VelocityResult};
-use crate::results::{Staging, csv_text};
+use crate::results::{Staging, csv_cells, csv_text, number_cell};
 use crate::scene::{Scene, SurfaceSpec};
 use crate::theory::{Sinusoid, TheoryPoint, theory_for_profile};
 
@@ -24,12 +24,55 @@ pub const MU_V_COLUMNS: [&str; 9] = [
     "wall_seconds",
 ];
 
+/// The diagnostics columns of `mu_v.csv` after [`MU_V_COLUMNS`]: the fields of a result's
+/// `diagnostics` object (`whole_band` as its two values, `warnings` joined by `" | "`; an empty
+/// cell for `null`).
+pub const DIAGNOSTICS_COLUMNS: [&str; 10] = [
+    "status",
+    "energy_gap",
+    "periodic_error",
+    "table_error",
+    "discretisation_error",
+    "coupling_error",
+    "whole_band_mu_hys",
+    "whole_band_contact_area_ratio",
+    "contact_residual",
+    "warnings",
+];
+
+/// `mu_v.csv` from the `summary.json` result objects (so that `rfx merge` writes the same).
 fn mu_v_csv(results: &[Value]) -> String {
-    csv_text(
-        &MU_V_COLUMNS,
-        results
-            .iter()
-            .map(|r| MU_V_COLUMNS.iter().map(|k| r[*k].as_f64()).collect()),
+    let header: Vec<&str> = MU_V_COLUMNS
+        .iter()
+        .chain(DIAGNOSTICS_COLUMNS.iter())
+        .copied()
+        .collect();
+    csv_cells(
+        &header,
+        results.iter().map(|r| {
+            let d = &r["diagnostics"];
+            let num = |v: &Value| number_cell(v.as_f64());
+            let mut row: Vec<String> = MU_V_COLUMNS.iter().map(|k| num(&r[*k])).collect();
+            row.push(d["status"].as_str().unwrap_or_default().to_string());
+            for k in [
+                "energy_gap",
+                "periodic_error",
+                "table_error",
+                "discretisation_error",
+                "coupling_error",
+            ] {
+                row.push(num(&d[k]));
+            }
+            row.push(num(&d["whole_band"]["mu_hys"]));
+            row.push(num(&d["whole_band"]["contact_area_ratio"]));
+            row.push(num(&d["contact_residual"]));
+            let warnings: Vec<&str> = d["warnings"]
+                .as_array()
+                .map(|a| a.iter().filter_map(|w| w.as_str()).collect())
+                .unwrap_or_default();
+            row.push(warnings.join(" | "));
+            row
+        }),
     )
 }
 

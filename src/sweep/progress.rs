@@ -1,5 +1,6 @@
 //! Progress lines on stderr for `rfx run`.
 
+use std::io::Write;
 use std::path::Path;
 use std::sync::Mutex;
 use std::time::Instant;
@@ -33,7 +34,7 @@ impl StderrProgress {
         match e {
             SweepEvent::Started { points } => {
                 last.2 = *points;
-                eprintln!("rfx: {points} velocity point(s)");
+                let _ = writeln!(std::io::stderr(), "rfx: {points} velocity point(s)");
             }
             SweepEvent::Progress {
                 velocity,
@@ -43,9 +44,10 @@ impl StderrProgress {
             } => {
                 if t - last.0 >= 1.0 {
                     last.0 = t;
-                    eprintln!(
-                        "rfx: [{t:7.1} s] v = {velocity:.3e} m/s, scale {}: {} {:.0} %",
-                        scale + 1,
+                    // `scale` is already the PHYSICS.md number (1 = finest)
+                    let _ = writeln!(
+                        std::io::stderr(),
+                        "rfx: [{t:7.1} s] v = {velocity:.3e} m/s, scale {scale}: {} {:.0} %",
                         progress.phase,
                         100.0 * progress.fraction
                     );
@@ -53,8 +55,13 @@ impl StderrProgress {
             }
             SweepEvent::PointDone(r) => {
                 last.1 += 1;
-                eprintln!(
-                    "rfx: [{t:7.1} s] point {}/{} v = {:.3e} m/s: mu_hys = {:.4}, mu_adh = {:.4}, mu_total = {:.4}, A/A0 = {:.4} ({:.1} s)",
+                let status = match r.diagnostics.status {
+                    crate::results::Status::Ok => String::new(),
+                    s => format!(", {}: {}", s.as_str(), r.diagnostics.warnings.join(" | ")),
+                };
+                let _ = writeln!(
+                    std::io::stderr(),
+                    "rfx: [{t:7.1} s] point {}/{} v = {:.3e} m/s: mu_hys = {:.4}, mu_adh = {:.4}, mu_total = {:.4}, A/A0 = {:.4} ({:.1} s){status}",
                     last.1,
                     last.2,
                     r.velocity,
@@ -70,7 +77,8 @@ impl StderrProgress {
 
     pub fn done(&self, out: &Path) {
         if !self.quiet {
-            eprintln!(
+            let _ = writeln!(
+                std::io::stderr(),
                 "rfx: done in {:.1} s, results in {}",
                 self.start.elapsed().as_secs_f64(),
                 out.display()

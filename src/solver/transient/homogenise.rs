@@ -22,8 +22,11 @@ use super::Obs;
 pub(super) struct PeriodMeans {
     fx: f64,
     fz: f64,
+    /// Sum over the steps of the mean `A/A0` of the step (the period's steps are equal, so
+    /// the time mean is this over the step count: a period in full contact gives exactly 1).
     area: f64,
     fine_area: f64,
+    steps: usize,
     /// Bulk dissipation `int D dt` (J/m).
     diss: f64,
     /// Frictional work of a local law (J/m).
@@ -58,6 +61,7 @@ impl PeriodMeans {
             fz: 0.0,
             area: 0.0,
             fine_area: 0.0,
+            steps: 0,
             diss: 0.0,
             friction_work: 0.0,
             pressures: Vec::new(),
@@ -65,7 +69,8 @@ impl PeriodMeans {
         }
     }
 
-    /// One converged step of length `dt` from the state `last` to `now`: trapezoidal terms of the
+    /// One converged step of length `dt` (the same for every step of a period) from the state
+    /// `last` to `now`: trapezoidal terms of the
     /// forces, areas and dissipation rates (`d_*` total, `diss_*` per element, W/m), and the
     /// local law's work `friction_work` (J/m) over the step.
     #[allow(clippy::too_many_arguments)]
@@ -83,8 +88,9 @@ impl PeriodMeans {
         let h = 0.5 * dt;
         self.fx += h * (last.fx + now.fx);
         self.fz += h * (last.fz + now.fz);
-        self.area += h * (last.area + now.area);
-        self.fine_area += h * (last.fine_area + now.fine_area);
+        self.area += 0.5 * (last.area + now.area);
+        self.fine_area += 0.5 * (last.fine_area + now.fine_area);
+        self.steps += 1;
         self.diss += h * (d_last + d_now);
         self.friction_work += friction_work;
         self.pressures.extend_from_slice(&now.pressures);
@@ -111,8 +117,8 @@ impl PeriodMeans {
             mu_hys: self.fx / self.fz,
             mu_energy: (self.diss + self.friction_work) / (self.fz * v),
             mu_energy_friction: self.friction_work / (self.fz * v),
-            area: (self.area / period).clamp(0.0, 1.0),
-            fine_area: (self.fine_area / period).clamp(0.0, 1.0),
+            area: self.area / self.steps as f64,
+            fine_area: self.fine_area / self.steps as f64,
             pressures: self.pressures,
             diss_density,
         }

@@ -62,6 +62,7 @@ use crate::solver::element::{
     Geo, element_dissipation, mean_dilatation, residual, residual_tangent, residual_tangent_mixed,
 };
 use crate::solver::law::LocalLaw;
+use crate::solver::limits;
 use crate::solver::linsolve::LinearSolver;
 use crate::solver::mesh::BlockMesh;
 use crate::solver::problem::{
@@ -497,6 +498,24 @@ pub(crate) fn solve(
         }
         periodic_error = periods.final_error(periodic_error);
     }
+    let mut diagnostics = limits::time_stepped(
+        mu_hys,
+        mu_energy,
+        slides,
+        periodic_error,
+        periods.mu.len(),
+        num.periodic_tolerance(),
+    );
+    for (name, a) in [
+        ("A/A0", Some(area)),
+        ("fine A/A0", problem.local_law.as_ref().map(|_| fine_area)),
+    ] {
+        if let Some(a) = a
+            && !(0.0..=1.0).contains(&a)
+        {
+            diagnostics.not_converged(format!("{name} = {a:.6e} outside [0, 1]"));
+        }
+    }
     let iface = sv.interface();
     let pressure = iface.iter().map(|q| (q.0, q.1)).collect();
     let gap = iface.iter().map(|q| q.2).collect();
@@ -526,6 +545,6 @@ pub(crate) fn solve(
         gap,
         mesh,
         stats,
-        diagnostics: crate::results::Diagnostics::default(),
+        diagnostics,
     })
 }

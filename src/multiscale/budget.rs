@@ -1,0 +1,124 @@
+//! The error budget of one velocity point through the chain (CONTRACT.md `diagnostics`): every
+//! FE run's own diagnostics, the finer scales' table errors and the small-strain model's limits
+//! per scale, merged into the point's.
+//!
+//! * Each run's diagnostics (time-stepped: periodic error, energy gap and their status; see
+//!   `solver::limits`) are merged with their warnings prefixed by the scale and, for a table
+//!   point, its pressure; `periodic_error` is the worst over the runs. (The elastic pressure
+//!   estimates of the top-down pass are not results and are not merged.)
+//! * `table_error`: the largest checked interpolation error of the finer scales' tables
+//!   (`None` for one scale); above `numerics.table_tolerance` a warning that says why the
+//!   refinement stopped (the run budget).
+//! * `energy_gap`: the point's own, `mu_energy / mu_hys - 1` of the coarsest scale (whose
+//!   `mu_energy` holds the finer scales' dissipation as the local law's work).
+//! * The small-strain model's limits (`solver::limits::small_strain_limits`) per scale: the
+//!   window's rms slope and the largest spread `p_98 - p_2` of the local contact pressures of
+//!   the scale's runs over `|G*|` at the band's shortest wavelength.
+
+use crate::results::Diagnostics;
+use crate::solver::{self, MicroResult, limits};
+
+use super::{Chain, table::Table};
+
+impl Chain<'_> {
+    /// The diagnostics of a velocity point: the coarsest run `coarsest` and the finer scales'
+    /// `tables` (index as the windows, `None` on the coarsest), at velocity `velocity`.
+    pub(super) fn point_diagnostics(
+        &self,
+        velocity: f64,
+        coarsest: &MicroResult,
+        tables: &[Option<Table>],
+    ) -> Diagnostics {
+        let n = self.windows.len();
+        let mut d = Diagnostics::default();
+        let prefix = |number: usize| {
+            if n > 1 {
+                format!("scale {number}: ")
+            } else {
+                String::new()
+            }
+        };
+        merge_prefixed(&mut d, &coarsest.diagnostics, &prefix(self.number(0)));
+        self.scale_limits(
+            &mut d,
+            0,
+            velocity,
+            limits::pressure_spread(coarsest),
+            &prefix(self.number(0)),
+        );
+        let mut table_error: Option<f64> = None;
+        for (index, table) in tables.iter().enumerate() {
+            let Some(t) = table else { continue };
+            let number = self.number(index);
+            for p in t.points() {
+                merge_prefixed(
+                    &mut d,
+                    &p.diagnostics,
+                    &format!("scale {number} at p = {:.3e} Pa: ", p.pressure),
+                );
+            }
+            let local = t
+                .points()
+                .iter()
+                .map(|p| p.local_pressure_quantiles[3] - p.local_pressure_quantiles[1])
+                .fold(0.0, f64::max);
+            self.scale_limits(&mut d, index, velocity, local, &prefix(number));
+            table_error = Some(table_error.unwrap_or(0.0).max(t.error));
+            if t.error > t.tolerance {
+                let why = if t.spent {
+                    format!(
+                        "the run budget of {} points was spent",
+                        super::MAX_TABLE_POINTS
+                    )
+                } else {
+                    "an interval was left unchecked".to_string()
+                };
+                d.warn(format!(
+                    "scale {number}: table interpolation error {:.2} % above \
+                     numerics.table_tolerance = {:.2} % ({} points; {why})",
+                    100.0 * t.error,
+                    100.0 * t.tolerance,
+                    t.points().len()
+                ));
+            }
+        }
+        d.table_error = table_error;
+        d.energy_gap = limits::energy_gap(coarsest.mu_hys, coarsest.mu_energy);
+        d
+    }
+
+    /// The small-strain limits of window `index` whose runs' local pressures spread over
+    /// `local` (Pa).
+    fn scale_limits(
+        &self,
+        d: &mut Diagnostics,
+        index: usize,
+        velocity: f64,
+        local: f64,
+        prefix: &str,
+    ) {
+        let w = &self.windows[index];
+        let m = &self.scene.material;
+        let omega = 2.0 * std::f64::consts::PI * velocity / w.shortest_wavelength;
+        let g = m
+            .complex_shear_modulus(omega, self.scene.conditions.temperature)
+            .norm();
+        for msg in solver::limits::small_strain_limits(
+            w.numerics.model,
+            limits::rms_slope(&w.profile),
+            local,
+            g,
+        ) {
+            d.warn(format!("{prefix}{msg}"));
+        }
+    }
+}
+
+/// Merges `part` into `d` with every warning prefixed.
+fn merge_prefixed(d: &mut Diagnostics, part: &Diagnostics, prefix: &str) {
+    let mut p = part.clone();
+    for w in &mut p.warnings {
+        *w = format!("{prefix}{w}");
+    }
+    d.merge(&p);
+}

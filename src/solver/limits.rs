@@ -1,0 +1,197 @@
+//! Where a run's model or its own convergence stops being trustworthy: the thresholds behind
+//! the `warning` and `not_converged` statuses of `results::Diagnostics` that a single run
+//! decides (CONTRACT.md `diagnostics`).
+//!
+//! # Convergence of a time-stepped run
+//!
+//! Two checks of the time-stepped solver's result, neither of which the solver's own stopping
+//! test guarantees:
+//!
+//! * the periodic error (the Aitken estimate of the remaining change of the period means, see
+//!   `transient::homogenise`): above `numerics.periodic_tolerance` the run stopped at its
+//!   `sliding_periods` cap before it was periodic: a warning; above [`PERIODIC_ERROR_LIMIT`]
+//!   `not_converged` (also after a single period, which has no estimate; after two periods the
+//!   estimate is the last change, with a warning);
+//! * the energy gap `mu_energy / mu_hys - 1`: in periodic steady state the road's work equals
+//!   the dissipation (PHYSICS.md section 4), so the gap measures what the time and mesh
+//!   discretisation of the run miss (the two converge from different sides). On the references
+//!   the resolved runs meet it to 0.3 % (full contact) and 1 to 2.5 % (rough windows at the
+//!   rough defaults, README "Time step of finite-strain rough windows"); above
+//!   [`ENERGY_GAP_WARNING`] a warning, above [`ENERGY_GAP_LIMIT`] `not_converged` (a run whose
+//!   two measures of the same friction differ by more than that has no trustworthy value);
+//!   neither where the two differ by less than [`MU_FLOOR`] in absolute terms;
+//! * `mu_hys < -MU_FLOOR`: a passive block cannot push the road forward: `not_converged`.
+//!
+//! # The small-strain model on steep or heavily loaded windows
+//!
+//! Two measures of a window's strain: its rms slope, and the spread of its local contact
+//! pressures over the shear modulus, `(p_98 - p_2) / |G*|` (the 98 % and 2 % quantiles over the
+//! scale's runs; `|G*|` at the sliding frequency of the band's shortest wavelength). The spread,
+//! not the pressure itself: a uniform pressure compresses the nearly incompressible block
+//! without shearing it (full contact at 50 `p*` is linear to round-off).
+//!
+//! Measured (`cargo run --release --no-default-features --example strain_limits`): a standard
+//! linear solid at `k v tau = 0.63` over a sinusoid at `p0 = p*`, finite strain against its own
+//! linear limit (the finite-strain run at slope 0.02 scaled, so that the mesh and time-step
+//! errors cancel): `mu_hys` -0.2 % at rms slope 0.21 (pressure spread 0.62 `|G*|`), -0.8 % at
+//! 0.32 (0.94), -2.0 % at 0.42 (1.25), -7.6 % at 0.64 (1.87); at `p0 = 0.3 p*` within 1 % up
+//! to rms slope 0.64 (spread 0.99). On rough windows the pressure spread overstates it: the default
+//! scene's micro band (rms slope 0.39, spread 2.0 to 2.5 `|G*|`) differs from the finite-strain
+//! model by 2 to 3 % (README, "The finite-strain model on the same scene"). Above
+//! [`RMS_SLOPE_LIMIT`] (about 5 % expected) or [`LOCAL_STRAIN_LIMIT`] (beyond the default
+//! scene's spread) the small-strain model gets a warning naming the figure and the remedy
+//! (`numerics.model = "finite_strain"`).
+
+use crate::results::{Diagnostics, Status};
+use crate::surface::Profile;
+
+use super::{MicroResult, Model};
+
+/// Periodic error above which a time-stepped run is `not_converged` (relative).
+pub const PERIODIC_ERROR_LIMIT: f64 = 1.0e-2;
+
+/// `|mu_energy / mu_hys - 1|` above which a time-stepped run gets a warning.
+pub const ENERGY_GAP_WARNING: f64 = 0.05;
+
+/// `|mu_energy / mu_hys - 1|` above which a time-stepped run is `not_converged`.
+pub const ENERGY_GAP_LIMIT: f64 = 0.2;
+
+/// Absolute difference of friction coefficients below which the energy check and the sign of
+/// `mu_hys` are not judged: a nearly elastic or nearly flat run whose friction is zero to
+/// within round-off (`+-1e-13`) has an energy gap of any size.
+pub const MU_FLOOR: f64 = 1.0e-9;
+
+/// RMS slope of a window above which the small-strain model gets a warning.
+pub const RMS_SLOPE_LIMIT: f64 = 0.5;
+
+/// Spread of the local contact pressures `(p_98 - p_2) / |G*|` (at the sliding frequency of
+/// the window's shortest wavelength) above which the small-strain model gets a warning.
+pub const LOCAL_STRAIN_LIMIT: f64 = 3.0;
+
+/// The rms slope of a periodic window (central differences, periodic).
+pub fn rms_slope(profile: &Profile) -> f64 {
+    let n = profile.z.len();
+    if n < 2 {
+        return 0.0;
+    }
+    let s: f64 = (0..n)
+        .map(|i| {
+            let d = (profile.z[(i + 1) % n] - profile.z[(i + n - 1) % n]) / (2.0 * profile.dx);
+            d * d
+        })
+        .sum();
+    (s / n as f64).sqrt()
+}
+
+/// The convergence checks of a time-stepped run (see the module doc): the run's diagnostics
+/// with `periodic_error`, `energy_gap` and the status. `slides`: the run had a sliding phase;
+/// `periods`: sliding periods run; `tolerance`: `numerics.periodic_tolerance`.
+pub fn time_stepped(
+    mu_hys: f64,
+    mu_energy: f64,
+    slides: bool,
+    periodic_error: f64,
+    periods: usize,
+    tolerance: f64,
+) -> Diagnostics {
+    let mut d = Diagnostics {
+        energy_gap: energy_gap(mu_hys, mu_energy),
+        periodic_error: slides.then_some(periodic_error),
+        ..Diagnostics::default()
+    };
+    if !slides {
+        return d;
+    }
+    if !periodic_error.is_finite() {
+        d.not_converged(format!(
+            "the sliding phase ended after {periods} period(s) without an estimate of its \
+             periodic error (two periods at least): raise numerics.sliding_periods"
+        ));
+    } else if periodic_error > PERIODIC_ERROR_LIMIT {
+        d.not_converged(format!(
+            "periodic error {periodic_error:.2e} after {periods} sliding periods, above the \
+             limit {PERIODIC_ERROR_LIMIT:.0e}: not periodic yet, raise numerics.sliding_periods"
+        ));
+    } else if periodic_error > tolerance {
+        d.warn(format!(
+            "periodic error {periodic_error:.2e} after {periods} sliding periods, above \
+             numerics.periodic_tolerance = {tolerance:.0e}"
+        ));
+    } else if periods < 3 {
+        d.warn(format!(
+            "periodic error {periodic_error:.2e} is the last change of {periods} sliding \
+             periods (three give the geometric estimate): raise numerics.sliding_periods"
+        ));
+    }
+    let resolved = (mu_energy - mu_hys).abs() <= MU_FLOOR;
+    match d.energy_gap {
+        Some(g) if !resolved && (!g.is_finite() || g.abs() > ENERGY_GAP_LIMIT) => {
+            d.not_converged(format!(
+                "energy gap mu_energy / mu_hys - 1 = {g:+.3e} (mu_hys {mu_hys:.4e}, mu_energy \
+                 {mu_energy:.4e}), beyond +-{ENERGY_GAP_LIMIT}: the mesh or the time step does \
+                 not resolve this run; raise numerics.elements_per_wavelength and \
+                 numerics.steps_per_wavelength"
+            ))
+        }
+        Some(g) if !resolved && g.abs() > ENERGY_GAP_WARNING => d.warn(format!(
+            "energy gap mu_energy / mu_hys - 1 = {g:+.3e}, beyond +-{ENERGY_GAP_WARNING}: the \
+             run's mesh or time-step error is of that order"
+        )),
+        _ => {}
+    }
+    if mu_hys < -MU_FLOOR && d.status != Status::NotConverged {
+        d.not_converged(format!(
+            "mu_hys = {mu_hys:.4e} < 0 on a passive block: the run is not resolved"
+        ));
+    }
+    d
+}
+
+/// `mu_energy / mu_hys - 1`; `None` where both are zero (an elastic frictionless scene, zero
+/// by construction).
+pub fn energy_gap(mu_hys: f64, mu_energy: f64) -> Option<f64> {
+    if mu_hys == 0.0 && mu_energy == 0.0 {
+        None
+    } else {
+        Some(mu_energy / mu_hys - 1.0)
+    }
+}
+
+/// The small-strain model's limits met by a window (see the module doc): warnings naming the
+/// figures, empty for the finite-strain model or within the limits. `rms_slope` of the window;
+/// `spread` the local contact pressures' `p_98 - p_2` (Pa) over the scale's runs;
+/// `shear_modulus` `|G*|` at the window's shortest wavelength's sliding frequency (Pa).
+pub fn small_strain_limits(
+    model: Model,
+    rms_slope: f64,
+    spread: f64,
+    shear_modulus: f64,
+) -> Vec<String> {
+    let mut out = Vec::new();
+    if model != Model::SmallStrain {
+        return out;
+    }
+    if rms_slope > RMS_SLOPE_LIMIT {
+        out.push(format!(
+            "small-strain model on a window of rms slope {rms_slope:.2} (limit \
+             {RMS_SLOPE_LIMIT}): the finite-strain model may differ by 5 % or more; use \
+             numerics.model = \"finite_strain\" to know"
+        ));
+    }
+    let strain = spread / shear_modulus;
+    if strain > LOCAL_STRAIN_LIMIT {
+        out.push(format!(
+            "small-strain model at local contact pressures spread over {strain:.2} |G*| \
+             (p_98 - p_2, limit {LOCAL_STRAIN_LIMIT}): large local strains, the finite-strain \
+             model may differ by several per cent; use numerics.model = \"finite_strain\" to \
+             know"
+        ));
+    }
+    out
+}
+
+/// The spread `p_98 - p_2` of a run's local contact pressures (Pa).
+pub fn pressure_spread(result: &MicroResult) -> f64 {
+    let q = result.local_pressure_quantiles;
+    q[3] - q[1]
+}
