@@ -20,6 +20,17 @@ fn main() {
         let sl: Vec<f64> = (0..n).map(|i| (z[(i + 1) % n] - z[i]) / dx).collect();
         let rms = (sl.iter().map(|v| v * v).sum::<f64>() / n as f64).sqrt();
         let mx = sl.iter().fold(0.0f64, |a, b| a.max(b.abs()));
+        let imx = (0..n)
+            .max_by(|&a, &b| sl[a].abs().total_cmp(&sl[b].abs()))
+            .unwrap_or(0);
+        eprintln!(
+            "max slope at x = {:.4e} m (sample {imx} of {n}); z[0] {:.3e}, z[n-1] {:.3e}; scene profile ends {:.3e} {:.3e}",
+            imx as f64 * dx,
+            z[0],
+            z[n - 1],
+            scene.profile.z[0],
+            scene.profile.z[scene.profile.z.len() - 1]
+        );
         let rq = (z.iter().map(|v| v * v).sum::<f64>() / n as f64).sqrt();
         eprintln!(
             "window {} m, {} pts, rq {:.3e} m, rms slope {:.3}, max slope {:.3}",

@@ -2,7 +2,8 @@
 //! refined together, with a Richardson error estimate.
 //!
 //! The levels refine the scene's own numerics by [`LEVEL_FACTORS`] (surface elements per
-//! wavelength and time steps per wavelength together); [`richardson`] estimates the error of
+//! wavelength and time steps per wavelength together, and the grading of the element heights
+//! toward uniform, see [`refined`]); [`richardson`] estimates the error of
 //! each level from the last three, for `mu_hys` and for `A/A0` (the quantity of an elastic
 //! scene, whose `mu_hys` is zero). The study runs the scene's first velocity. [`figure`] draws
 //! the error against wall seconds (log-log), the estimate and, where the scene has an exact
@@ -49,6 +50,10 @@ pub struct Richardson {
     pub extrapolated: f64,
     /// Relative error estimate per level.
     pub estimates: Vec<f64>,
+    /// Without an observed order: the finest level's estimate (the last difference), the
+    /// floor below which the sequence gives no information; every coarser level's estimate is
+    /// its distance to the finest plus this floor.
+    pub floor: Option<f64>,
 }
 
 /// Richardson extrapolation of `values[l]` computed at spacings `h[l]` (decreasing).
@@ -56,8 +61,12 @@ pub struct Richardson {
 /// From the last three levels, the order `p` solves
 /// `(m1 - m2) / (m2 - m3) = (h1^p - h2^p) / (h2^p - h3^p)` (bisection; for a constant ratio
 /// `r` this is `r^p`), and `m* = m3 + (m3 - m2) h3^p / (h2^p - h3^p)`. Without an asymptotic
-/// range (differences not shrinking monotonically), no order is claimed and the estimate falls
-/// back to the distance to the finest value, the finest level's to the last difference.
+/// range (differences not shrinking monotonically), no order is claimed: the finest level's
+/// estimate is the last difference (the stated floor, [`Richardson::floor`]), and a coarser
+/// level's is its distance to the finest plus that floor (`|m_i - m*| <= |m_i - m_n| +
+/// |m_n - m*|`: the distance alone says nothing of the finest level's own error, and where the
+/// sequence jumps about its limit, as an elastic contact edge does node by node, it can be
+/// three times below the true error).
 pub fn richardson(h: &[f64], values: &[f64]) -> Richardson {
     let n = values.len();
     let last = values.last().copied().unwrap_or(f64::NAN);
@@ -65,6 +74,7 @@ pub fn richardson(h: &[f64], values: &[f64]) -> Richardson {
     let fallback = |d_last: f64| Richardson {
         observed_order: None,
         extrapolated: last,
+        floor: Some(rel(d_last, last)),
         estimates: values
             .iter()
             .enumerate()
@@ -72,7 +82,7 @@ pub fn richardson(h: &[f64], values: &[f64]) -> Richardson {
                 if i + 1 == n {
                     rel(d_last, last)
                 } else {
-                    rel(v - last, last)
+                    rel(v - last, last) + rel(d_last, last)
                 }
             })
             .collect(),
@@ -90,6 +100,7 @@ pub fn richardson(h: &[f64], values: &[f64]) -> Richardson {
         return Richardson {
             observed_order: None,
             extrapolated: m3,
+            floor: None,
             estimates: vec![0.0; n],
         };
     }
@@ -109,6 +120,7 @@ pub fn richardson(h: &[f64], values: &[f64]) -> Richardson {
     Richardson {
         observed_order: Some(p),
         extrapolated: ext,
+        floor: None,
         estimates: values.iter().map(|v| rel(v - ext, ext)).collect(),
     }
 }
@@ -123,9 +135,19 @@ pub const LEVEL_FACTORS: [f64; 5] = [
     2.0,
 ];
 
-/// The scene's numerics refined by `factor` (mesh and steps together).
+/// The scene's numerics refined by `factor`: surface elements and time steps per wavelength
+/// times `factor`, and the grading of the element heights toward 1, `r -> 1 + (r - 1) / factor`.
+///
+/// The grading too: the element height at depth `y` is about `h + (r - 1) y`, so with `r`
+/// fixed the rows in the bulk do not shrink when the surface elements do, and the sequence
+/// converges to the solution of that graded mesh, not of the continuum. On the full-contact
+/// viscoelastic sinusoid (`examples/steady_limit.rs`, steady solver, 64 to 512 elements per
+/// wavelength) `mu_hys` settles at +0.094 % from the exact value at `r = 1.15`, +0.012 % at
+/// 1.05 and +0.001 % at 1.02 (about `4 (r - 1)^2`), and converges to it with order 2 on a
+/// uniform mesh; refining `r - 1` with `h` keeps every row's height proportional to `h`.
 pub fn refined(n: &Numerics, factor: f64) -> Numerics {
     let mut r = n.clone();
+    r.grading = Some(1.0 + (n.grading() - 1.0) / factor);
     r.elements_per_wavelength = Some(
         ((n.elements_per_wavelength() as f64) * factor)
             .round()
@@ -148,9 +170,13 @@ pub struct Study {
     pub extrapolated_mu_hys: f64,
     /// The exact mu where the scene has one (a sinusoid in full contact).
     pub exact_mu_hys: Option<f64>,
+    /// Without an observed order of `mu_hys`: the estimate's floor ([`Richardson::floor`]).
+    pub error_floor: Option<f64>,
     /// Observed order and extrapolated value of the `A/A0` sequence.
     pub area_observed_order: Option<f64>,
     pub extrapolated_area: f64,
+    /// Without an observed order of `A/A0`: the estimate's floor.
+    pub area_error_floor: Option<f64>,
     /// The exact `A/A0` where the scene has one (Westergaard's elastic sinusoid, or 1 in full
     /// contact).
     pub exact_area: Option<f64>,
@@ -227,9 +253,11 @@ pub fn study_levels(
         levels,
         observed_order: rich.observed_order,
         extrapolated_mu_hys: rich.extrapolated,
+        error_floor: rich.floor,
         exact_mu_hys: exact,
         area_observed_order: rich_area.observed_order,
         extrapolated_area: rich_area.extrapolated,
+        area_error_floor: rich_area.floor,
         exact_area,
     })
 }

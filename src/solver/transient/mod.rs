@@ -122,6 +122,9 @@ struct Solver<'a> {
     base: MatStep,
     e_ref: f64,
     y0: f64,
+    /// Abscissa of the profile's first sample (m): positions in messages are in the profile's
+    /// coordinates.
+    x0: f64,
     fref: f64,
     /// Largest element internal nodal force of the last assembly (N/m).
     fint_max: f64,
@@ -268,6 +271,7 @@ impl<'a> Solver<'a> {
             base,
             e_ref,
             y0,
+            x0: problem.profile.x0,
             fref: problem.pressure * h,
             fint_max: 0.0,
             floor,

@@ -556,13 +556,14 @@ impl Solver<'_> {
                     successes = 0;
                     self.stats.cutbacks += 1;
                     if level > self.max_cut + if first { 6 } else { 0 } {
+                        let context = self.failure_context(s_start);
                         return Err(SolverError::NotConverged {
                             phase,
                             step,
                             time: t0 + dt * b,
                             distance: sb,
                             cutbacks: self.stats.cutbacks,
-                            reason,
+                            reason: format!("{reason}{context}"),
                         });
                     }
                     frac = f / 2.0;

@@ -1,6 +1,7 @@
 //! Observables of a converged state of the time-stepped solver: forces and contact area
 //! ([`Solver::observe`]), the bulk dissipation rate, the interface pressure and gap, the
-//! deformed mesh drawn.
+//! deformed mesh drawn, and what a failed step says about where the block could not follow
+//! the road ([`Solver::failure_context`]).
 
 use super::*;
 
@@ -109,4 +110,81 @@ impl Solver<'_> {
             now,
         )
     }
+
+    /// Where the last converged state (road shift `s`) strains the block most at its contact
+    /// face, for the message of a failed step: the contact node on the steepest road and the
+    /// most stretched or squeezed bottom element edge. Where the road under a contact node is
+    /// steeper than [`STEEP_SLOPE`] or an edge is stretched beyond [`FACE_STRETCH`] (or squeezed
+    /// below its inverse), the block cannot follow the road there with this mesh: an asperity
+    /// indents it, and the message names the position (m, in the profile's abscissa), the
+    /// slope and the remedies. Empty otherwise.
+    pub(super) fn failure_context(&self, s: f64) -> String {
+        let nx = self.mesh.nx;
+        let h = self.mesh.h();
+        let l = self.mesh.length;
+        let mut steepest: Option<(f64, f64)> = None; // (slope, road abscissa)
+        for i in 0..nx {
+            let (px, t) = self.contact_terms(&self.x, i, s);
+            if !t.active {
+                continue;
+            }
+            let xr = (px - s).rem_euclid(l);
+            let slope = self.road.eval(xr).1;
+            if steepest.is_none_or(|(m, _)| slope.abs() > m.abs()) {
+                steepest = Some((slope, xr));
+            }
+        }
+        let mut stretch: Option<(f64, f64)> = None; // (ratio, x of the edge's middle)
+        for i in 0..nx {
+            let (a, b) = (
+                self.node_pos(&self.x, i),
+                self.node_pos(&self.x, (i + 1) % nx),
+            );
+            let bx = if i + 1 == nx { b.0 + l } else { b.0 };
+            let len = ((bx - a.0).powi(2) + (b.1 - a.1).powi(2)).sqrt() / h;
+            let off = len.max(1.0 / len.max(1e-12));
+            if stretch.is_none_or(|(m, _)| off > m.max(1.0 / m)) {
+                stretch = Some((len, (0.5 * (a.0 + bx) - s).rem_euclid(l)));
+            }
+        }
+        let x0 = self.x0;
+        let mut out = String::new();
+        if let Some((slope, xr)) = steepest
+            && slope.abs() > STEEP_SLOPE
+        {
+            out.push_str(&format!(
+                "; the block cannot follow the road at x = {:.6} m (road slope {slope:+.2} under a \
+                 contact node, steeper than {STEEP_SLOPE})",
+                x0 + xr
+            ));
+        }
+        if let Some((len, xm)) = stretch
+            && !(1.0 / FACE_STRETCH..=FACE_STRETCH).contains(&len)
+        {
+            out.push_str(&format!(
+                "; the contact face is {} {:.1} times at x = {:.6} m (an asperity indents the \
+                 block)",
+                if len > 1.0 { "stretched" } else { "squeezed" },
+                len.max(1.0 / len),
+                x0 + xm
+            ));
+        }
+        if !out.is_empty() {
+            out.push_str(
+                ": smooth the band (a longer scales.shortest_wavelength or another cut-off), check \
+                 the profile there for an artefact (a plateau or a spike of the laser), or use \
+                 numerics.model = \"small_strain\" (linearised contact)",
+            );
+        }
+        out
+    }
 }
+
+/// Road slope under a contact node beyond which a failed step is reported as the block not
+/// following the road (56 degrees: on a flank this steep the contact force is mostly
+/// horizontal and wedges the block).
+pub(super) const STEEP_SLOPE: f64 = 1.5;
+
+/// Stretch of a bottom element edge (current over reference length) beyond which a failed step
+/// is reported as an asperity indenting the block.
+pub(super) const FACE_STRETCH: f64 = 2.0;
