@@ -1,6 +1,6 @@
 //! The two-scale chain on a measured road: CAPTIF station 0 (chip seal), filled SBR, dry and
-//! wet, default numerics. Needs `../shared/surfaces/captif_station_0.dat` (skips with a message
-//! when it is missing).
+//! wet, default numerics. Needs `../shared/surfaces/captif_station_0.dat` (without it: fails when
+//! `CI` is set, skips with a message otherwise).
 
 use std::path::Path;
 use std::sync::atomic::AtomicBool;
@@ -45,9 +45,9 @@ wet = {wet}
 #[test]
 fn captif_two_scales_dry_and_wet() {
     if !Path::new(PROFILE).exists() {
-        println!(
-            "skipping: {PROFILE} is missing (the shared data folder is not next to the crate)"
-        );
+        common::input_missing(&format!(
+            "{PROFILE} is missing (the shared data folder is not next to the crate)"
+        ));
         return;
     }
     let dry = scene(false);
@@ -96,9 +96,9 @@ fn captif_two_scales_dry_and_wet() {
 #[test]
 fn captif_three_scales_resolve_the_micro_texture() {
     if !Path::new(PROFILE).exists() {
-        println!(
-            "skipping: {PROFILE} is missing (the shared data folder is not next to the crate)"
-        );
+        common::input_missing(&format!(
+            "{PROFILE} is missing (the shared data folder is not next to the crate)"
+        ));
         return;
     }
     let three = Scene::load(Path::new("assets/scenes/captif_three_scale.toml")).unwrap();

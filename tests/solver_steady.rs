@@ -301,13 +301,29 @@ fn oversized_contact_set_is_a_clean_error() {
     }
 }
 
+/// The steady pivoting still gives up on a few solvable problems (issue 14, item 4; the seed
+/// below meets one, kept in `tests/solver_steady.regressions`): that error alone is tolerated
+/// while this is `true`. Set it to `false` with the fix.
+const KNOWN_PIVOTING_GIVE_UP: bool = true;
+
+/// Seed of the random scenes: the same cases every run (CI included); a failing case found
+/// with another seed is kept in `tests/solver_steady.regressions` and replayed first.
+const PROPTEST_SEED: u64 = 0x5eed_0014;
+
 proptest::proptest! {
-    #![proptest_config(proptest::prelude::ProptestConfig { cases: 64, ..proptest::prelude::ProptestConfig::default() })]
+    #![proptest_config(proptest::prelude::ProptestConfig {
+        cases: 64,
+        rng_seed: proptest::test_runner::RngSeed::Fixed(PROPTEST_SEED),
+        failure_persistence: Some(Box::new(
+            proptest::test_runner::FileFailurePersistence::WithSource("regressions"),
+        )),
+        ..proptest::prelude::ProptestConfig::default()
+    })]
 
     /// Random small-strain sinusoid scenes (slopes up to 0.5, from nearly no contact to 20 times
     /// the full-contact pressure, six decades of velocity and of relaxation time, stiffness ratios
     /// to 1000, `K/G` 100 to 1e5, 16 to 64 elements per wavelength): the steady solver returns
-    /// finite, physical numbers or a clean solver error, and its friction from the road's work
+    /// finite, physical numbers (`mu_hys >= 0`: a passive block; a solver error fails), and its friction from the road's work
     /// meets the bulk dissipation (the energy balance of the steady state) within 10 % wherever
     /// the dissipation is not negligible. (1000 cases pass this bound; with a 2 % bound a contact
     /// a few elements wide, `A/A0` = 0.06, failed at 6.3 %; resolved contacts agree to 1e-4.)
@@ -352,6 +368,7 @@ proptest::proptest! {
             Ok(r) => {
                 proptest::prop_assert!(r.stats.steady_state);
                 proptest::prop_assert!(r.mu_hys.is_finite() && r.mu_energy.is_finite());
+                proptest::prop_assert!(r.mu_hys >= 0.0, "mu_hys {} < 0", r.mu_hys);
                 proptest::prop_assert!(r.mu_energy >= 0.0);
                 proptest::prop_assert!((0.0..=1.0).contains(&r.contact_area_ratio));
                 // the natural scale: the full-contact value at a loss tangent of 1
@@ -363,10 +380,14 @@ proptest::proptest! {
                     proptest::prop_assert!(gap.abs() < 0.1, "mu_hys {} mu_energy {} A {}", r.mu_hys, r.mu_energy, r.contact_area_ratio);
                 }
             }
-            Err(e) => proptest::prop_assert!(
-                matches!(e, rfx::solver::SolverError::NotConverged { .. }),
-                "unexpected error {e}"
-            ),
+            // the one known failure, until the steady contact never gives up (issue 14, item
+            // 4): the pivoting's iteration cap; any other error fails
+            Err(rfx::solver::SolverError::NotConverged { reason, .. })
+                if KNOWN_PIVOTING_GIVE_UP && reason.contains("pivoting iterations without a consistent contact set") =>
+            {
+                println!("known failure (issue 14 item 4): {reason}");
+            }
+            Err(e) => proptest::prop_assert!(false, "solver error {e}"),
         }
     }
 }

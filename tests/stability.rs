@@ -15,7 +15,8 @@ use std::sync::atomic::AtomicBool;
 
 use proptest::prelude::*;
 use rfx::material::{Branch, Material, Wlf};
-use rfx::solver::{MicroProblem, Model, Numerics, SolverError, solve};
+use rfx::results::Status;
+use rfx::solver::{MicroProblem, Model, Numerics, SolverError, limits, solve};
 use rfx::surface::Profile;
 
 const LAMBDA: f64 = 1.0e-3;
@@ -84,74 +85,98 @@ fn problem(m: Material, h0: f64, p0: f64, v: f64, numerics: Numerics) -> MicroPr
     }
 }
 
-/// Runs one case, prints its row and checks the outcome: finite, `0 <= A/A0 <= 1`,
-/// `mu_hys >= 0`, `mu_energy > 0` (every case is viscoelastic and slides, so it dissipates).
-/// Returns the result for the cases that compare rows.
-fn check(name: &str, p: &MicroProblem) -> Option<rfx::solver::MicroResult> {
+/// Runs one case, prints its row and checks the outcome: the solver returns a result (no row
+/// expects a solver error), finite, `0 <= A/A0 <= 1`, `mu_energy > 0` (every case is
+/// viscoelastic and slides, so it dissipates), with the status `expected`; a result that is not
+/// `not_converged` has `mu_hys >= 0` and an energy gap and periodic error within the limits of
+/// `rfx::solver::limits`. Returns the result for the cases that compare rows.
+fn check(name: &str, p: &MicroProblem, expected: Status) -> rfx::solver::MicroResult {
     let start = std::time::Instant::now();
-    match solve(p, &mut |_| {}, &AtomicBool::new(false)) {
-        Ok(r) => {
-            let s = &r.stats;
-            println!(
-                "| {name} | {} | {:.4e} | {:.4e} | {:.4} | {} | {} | {} | {} | {} | {} | {:.2} | {:?} {:?} |",
-                r.diagnostics.status.as_str(),
-                r.mu_hys,
-                r.mu_energy,
-                r.contact_area_ratio,
-                r.period_mu.len(),
-                s.steps,
-                s.newton_iterations,
-                s.cutbacks,
-                s.wave_fallbacks,
-                s.factorisations,
-                start.elapsed().as_secs_f64(),
-                r.diagnostics.energy_gap,
-                r.diagnostics.periodic_error
-            );
-            assert!(
-                r.mu_hys.is_finite() && r.mu_energy.is_finite(),
-                "{name}: NaN"
-            );
-            assert!(r.mu_hys >= -ROUND_OFF, "{name}: mu_hys = {} < 0", r.mu_hys);
-            assert!(
-                r.mu_energy > 0.0,
-                "{name}: mu_energy = {} <= 0",
-                r.mu_energy
-            );
-            assert!(
-                (0.0..=1.0).contains(&r.contact_area_ratio),
-                "{name}: A/A0 = {}",
-                r.contact_area_ratio
-            );
-            for smp in &r.timeseries {
-                assert!(
-                    smp.fx.is_finite() && smp.fz.is_finite() && smp.area.is_finite(),
-                    "{name}: non-finite sample {smp:?}"
-                );
-            }
-            assert!(
-                r.pressure
-                    .iter()
-                    .all(|(x, p)| x.is_finite() && p.is_finite())
-            );
-            Some(r)
-        }
-        Err(e) => {
-            println!(
-                "| {name} | failed cleanly: {e} | | | | | | | | | | {:.2} |",
-                start.elapsed().as_secs_f64()
-            );
-            assert!(
-                matches!(
-                    e,
-                    SolverError::NotConverged { .. }
-                        | SolverError::Invalid(_)
-                        | SolverError::Linear(_)
-                ),
-                "{name}: unexpected error {e}"
-            );
-            None
-        }
+    let r = match solve(p, &mut |_| {}, &AtomicBool::new(false)) {
+        Ok(r) => r,
+        Err(e) => panic!("{name}: solver error {e}"),
+    };
+    let s = &r.stats;
+    let d = &r.diagnostics;
+    println!(
+        "| {name} | {} | {:.4e} | {:.4e} | {} | {} | {:.4} | {} | {} | {} | {} | {} | {} | {:.2} |",
+        d.status.as_str(),
+        r.mu_hys,
+        r.mu_energy,
+        d.energy_gap.map_or("".into(), |g| format!("{g:+.2e}")),
+        d.periodic_error.map_or("".into(), |g| format!("{g:.1e}")),
+        r.contact_area_ratio,
+        r.period_mu.len(),
+        s.steps,
+        s.newton_iterations,
+        s.cutbacks,
+        s.wave_fallbacks,
+        s.factorisations,
+        start.elapsed().as_secs_f64()
+    );
+    assert!(
+        r.mu_hys.is_finite() && r.mu_energy.is_finite(),
+        "{name}: NaN"
+    );
+    assert!(
+        r.mu_energy > 0.0,
+        "{name}: mu_energy = {} <= 0",
+        r.mu_energy
+    );
+    assert!(
+        (0.0..=1.0).contains(&r.contact_area_ratio),
+        "{name}: A/A0 = {}",
+        r.contact_area_ratio
+    );
+    for smp in &r.timeseries {
+        assert!(
+            smp.fx.is_finite() && smp.fz.is_finite() && smp.area.is_finite(),
+            "{name}: non-finite sample {smp:?}"
+        );
+    }
+    assert!(
+        r.pressure
+            .iter()
+            .all(|(x, p)| x.is_finite() && p.is_finite())
+    );
+    assert_honest(name, &r);
+    assert_eq!(
+        d.status, expected,
+        "{name}: status {:?}, warnings {:?}",
+        d.status, d.warnings
+    );
+    r
+}
+
+/// A result that is not `not_converged` is physical and meets the documented limits: its
+/// diagnostics do not pass a failed run as a result.
+fn assert_honest(name: &str, r: &rfx::solver::MicroResult) {
+    let d = &r.diagnostics;
+    if d.status == Status::NotConverged {
+        assert!(
+            !d.warnings.is_empty(),
+            "{name}: not_converged without a reason"
+        );
+        return;
+    }
+    assert!(
+        r.mu_hys >= -limits::MU_FLOOR,
+        "{name}: mu_hys = {} < 0",
+        r.mu_hys
+    );
+    if (r.mu_energy - r.mu_hys).abs() > limits::MU_FLOOR && !r.stats.steady_state {
+        let gap = d.energy_gap.expect("an energy gap");
+        assert!(
+            gap.abs() <= limits::ENERGY_GAP_LIMIT,
+            "{name}: energy gap {gap} passed as {:?}",
+            d.status
+        );
+        let pe = d.periodic_error.expect("a periodic error");
+        assert!(
+            pe <= limits::PERIODIC_ERROR_LIMIT,
+            "{name}: periodic error {pe} passed as {:?}",
+            d.status
+        );
     }
 }
 
@@ -162,13 +187,17 @@ fn bulk_to_shear_ratio_1e5() {
     let h0 = 1.0e-5;
     let p0 = 1.5 * p_star(&m, h0);
     let mut mu = Vec::new();
-    for model in [Model::SmallStrain, Model::FiniteStrain] {
+    // finite strain: energy gap 6 % at 16 elements and steps per wavelength (a warning)
+    for (model, status) in [
+        (Model::SmallStrain, Status::Ok),
+        (Model::FiniteStrain, Status::Warning),
+    ] {
         let n = Numerics { model, ..small() };
-        let r = check(
+        mu.push(check(
             &format!("K/G = 1e5 (glassy), 1e6 (relaxed), {model:?}"),
             &problem(m.clone(), h0, p0, 0.2, n),
-        );
-        mu.push(r.expect("solved: the case is a gentle slope (k h0 = 0.063)"));
+            status,
+        ));
     }
     // at k h0 = 0.063 the two models are the same physics to O((k h0)^2)
     let (a, b) = (&mu[0], &mu[1]);
@@ -186,10 +215,13 @@ fn wide_relaxation_spectrum() {
     let m = spectrum(1.0e-12, 1.0e6, 1000.0);
     let h0 = 1.0e-5;
     let p0 = 2.0 * p_star(&m, h0);
+    // mu_hys 1e-7 against mu_energy 1e-3 (energy gaps of 1e3): the time-stepped runs do not
+    // resolve this spectrum, and say so
     for v in [1.0e-6, 1.0e-2, 1.0e1] {
         check(
             &format!("spectrum 1e-12..1e6 s, ratio 1000, v = {v:.0e} m/s"),
             &problem(m.clone(), h0, p0, v, small()),
+            Status::NotConverged,
         );
     }
 }
@@ -199,10 +231,12 @@ fn velocity_extremes() {
     let m = sls();
     let h0 = 1.0e-5;
     let p0 = 2.0 * p_star(&m, h0);
-    for v in [1.0e-8, 1.0e2] {
+    // at 100 m/s the energy gap is 19 %: a warning
+    for (v, status) in [(1.0e-8, Status::Ok), (1.0e2, Status::Warning)] {
         check(
             &format!("SLS, v = {v:.0e} m/s"),
             &problem(m.clone(), h0, p0, v, small()),
+            status,
         );
     }
 }
@@ -212,16 +246,19 @@ fn pressure_extremes() {
     let m = sls();
     let h0 = 1.0e-5;
     let ps = p_star(&m, h0);
-    for (ratio, model) in [
-        (1.0e-4, Model::SmallStrain),
-        (1.0e-4, Model::FiniteStrain),
-        (50.0, Model::SmallStrain),
-        (50.0, Model::FiniteStrain),
+    // at 1e-4 p* the contact is a tenth of an element wide: the time-stepped finite-strain
+    // run gives mu_hys 3e-9 against mu_energy 4e-6 (not_converged); the steady state resolves it
+    for (ratio, model, status) in [
+        (1.0e-4, Model::SmallStrain, Status::Ok),
+        (1.0e-4, Model::FiniteStrain, Status::NotConverged),
+        (50.0, Model::SmallStrain, Status::Ok),
+        (50.0, Model::FiniteStrain, Status::Ok),
     ] {
         let n = Numerics { model, ..small() };
         check(
             &format!("SLS, p0 = {ratio:.0e} p*, {model:?}"),
             &problem(m.clone(), h0, ratio * ps, 0.16, n),
+            status,
         );
     }
 }
@@ -237,14 +274,16 @@ fn steep_slopes() {
             elements_per_wavelength: Some(epw),
             ..small()
         };
+        // energy gaps of 17 to 26 % and periodic errors above 1 % after the 4 periods
         let r = check(
             &format!(
                 "SLS, slope k h0 = {slope}, p0 = 0.3 p*, finite strain, {epw} elements / 16 steps per wavelength"
             ),
             &problem(m.clone(), h0, p0, 0.16, n),
+            Status::NotConverged,
         );
         if slope > 1.0 {
-            steep.push(r.expect("slope 1.3 solved"));
+            steep.push(r);
         }
     }
     // mesh convergence at slope 1.3: the dissipation agrees between 16 and 32 elements per
@@ -271,9 +310,12 @@ fn coarse_and_fine_meshes() {
             sliding_periods: Some(3),
             ..Numerics::default()
         };
+        // 4/4: mu_hys 3e-5 against mu_energy 1e-2; 128/16: periodic error 0.19 after the 3
+        // periods allowed
         check(
             &format!("SLS, p0 = 0.4 p*, {epw} elements / {spw} steps per wavelength"),
             &problem(m.clone(), h0, p0, 0.16, n),
+            Status::NotConverged,
         );
     }
 }
@@ -287,9 +329,11 @@ fn long_hold() {
         hold_time: Some(1.0e8),
         ..small()
     };
+    // mu_hys 1e-6 against mu_energy 1.4e-3
     check(
         "spectrum 1e-6..1e4 s, hold 1e8 s, p0 = 0.5 p*",
         &problem(m, h0, p0, 1.0e-3, n),
+        Status::NotConverged,
     );
 }
 
@@ -351,13 +395,26 @@ fn random_problem(
     problem(m, h0, p0, 10f64.powf(log_v), n)
 }
 
+/// Seed of the random scenes: the same cases every run (CI included); a failing case found
+/// with another seed is kept in `tests/stability.regressions` and replayed first.
+const PROPTEST_SEED: u64 = 0x5eed_0014;
+
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 12, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig {
+        cases: 12,
+        rng_seed: proptest::test_runner::RngSeed::Fixed(PROPTEST_SEED),
+        failure_persistence: Some(Box::new(
+            proptest::test_runner::FileFailurePersistence::WithSource("regressions"),
+        )),
+        ..ProptestConfig::default()
+    })]
 
     /// Random valid scenes (`K/G_eq` from 100 to 1e5, slopes up to 0.4; see `docs/stability.md`
-/// for the steep quasi-static full-contact cases outside it): no panic, no NaN, `0 <= A/A0 <= 1`,
-/// `mu_hys >= 0` (to within 1 % of its natural scale), or a clean
-    /// `SolverError`.
+    /// for the steep quasi-static full-contact cases outside it), coarse (8 elements and steps
+    /// per wavelength, 3 periods): the solver returns a result (a solver error fails), finite,
+    /// `0 <= A/A0 <= 1`, `mu_energy >= 0`, and one that is not `not_converged` has
+    /// `mu_hys >= 0`, an energy gap and a periodic error within `rfx::solver::limits`: the
+    /// diagnostics never pass an unresolved run as a result.
     #[test]
     fn random_scenes_are_physical(
         slope in 0.01f64..0.4,
@@ -372,25 +429,18 @@ proptest! {
         // rubber: the nominal pressure compresses the volume by less than 5 % (beyond it the
         // small-strain model compresses the block through itself)
         prop_assume!(p.pressure < 0.05 * p.material.bulk_modulus);
-        match solve(&p, &mut |_| {}, &AtomicBool::new(false)) {
-            Ok(r) => {
-                // the natural scale of mu: (k h0)^2 |E*(k v)| / (4 p0), the exact full-contact
-                // value at a loss tangent of 1; at 8 elements per wavelength the homogenised
-                // F_x may come out below zero by its discretisation error where the true mu is
-                // far smaller (nearly elastic cases), never by 1 % of this scale
-                let k = 2.0 * PI / LAMBDA;
-                let h0 = slope / k;
-                let es = p.material.plane_strain_modulus(k * p.velocity, 20.0).norm();
-                let scale = (k * h0).powi(2) * es / (4.0 * p.pressure);
-                prop_assert!(r.mu_hys.is_finite() && r.mu_hys >= -0.01 * scale, "scale {scale:e}: mu_hys {} mu_energy {} periods {:?} A {}", r.mu_hys, r.mu_energy, r.period_mu, r.contact_area_ratio);
-                prop_assert!(r.mu_energy.is_finite() && r.mu_energy >= 0.0);
-                prop_assert!((0.0..=1.0).contains(&r.contact_area_ratio));
-            }
-            Err(e) => prop_assert!(
-                matches!(e, SolverError::NotConverged { .. } | SolverError::Linear(_)),
-                "unexpected error {e}"
-            ),
-        }
+        let r = solve(&p, &mut |_| {}, &AtomicBool::new(false));
+        prop_assert!(r.is_ok(), "solver error {:?}", r.err().map(|e| e.to_string()));
+        let r = r.unwrap_or_else(|_| unreachable!());
+        println!(
+            "random scene: {} mu_hys {:.4e} mu_energy {:.4e} A {:.4} gap {:?}",
+            r.diagnostics.status.as_str(), r.mu_hys, r.mu_energy, r.contact_area_ratio,
+            r.diagnostics.energy_gap
+        );
+        prop_assert!(r.mu_hys.is_finite() && r.mu_energy.is_finite());
+        prop_assert!(r.mu_energy >= 0.0);
+        prop_assert!((0.0..=1.0).contains(&r.contact_area_ratio));
+        assert_honest("random scene", &r);
     }
 }
 

@@ -1,4 +1,7 @@
-//! CAPTIF stationary laser profiler files from ../shared/surfaces (skipped when missing).
+//! CAPTIF stationary laser profiler files from ../shared/surfaces (when missing: failed if `CI`
+//! is set, skipped with a message otherwise).
+
+mod common;
 
 use std::path::{Path, PathBuf};
 
@@ -19,10 +22,10 @@ fn station(name: &str) -> Option<PathBuf> {
     if p.exists() {
         Some(p)
     } else {
-        println!(
-            "skipping: {} not found (CAPTIF data lives outside the repo)",
+        common::input_missing(&format!(
+            "{} not found (CAPTIF data lives outside the repo)",
             p.display()
-        );
+        ));
         None
     }
 }

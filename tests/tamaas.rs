@@ -1,6 +1,7 @@
 //! The FE elastic contact area of the 1024-point rough line against the `tamaas`
-//! boundary-element package (issue 3): within 3 % at one partial-contact load. Skipped (with a
-//! message, not failed) when `python3` with `tamaas` is not importable; `.ci/run` installs it.
+//! boundary-element package (issue 3): within 3 % at one partial-contact load. When `python3`
+//! with `tamaas` is not importable: failed if `CI` is set (`.ci/run` installs tamaas and sets
+//! it), skipped with a message otherwise.
 //! No timing assertion: `examples/bench_tamaas.rs` measures the times for the README.
 
 mod common;
@@ -24,7 +25,7 @@ fn contact_area_matches_tamaas() {
     let tm = match tamaas_areas(&profile, e, nu, &[p0], 1) {
         Ok(t) => t,
         Err(TamaasError::NotInstalled(why)) => {
-            println!("skipped: tamaas not installed ({why})");
+            common::input_missing(&format!("tamaas not installed ({why})"));
             return;
         }
         Err(TamaasError::Failed(why)) => panic!("tamaas failed: {why}"),

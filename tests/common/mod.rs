@@ -2,6 +2,17 @@
 
 pub mod tamaas;
 
+/// A test whose input is missing (shared road data, an external reference package): with the
+/// environment variable `CI` set (`.ci/run` sets it) this fails the test, since CI must have
+/// every input; otherwise it prints that the test skips. The caller returns after it.
+#[allow(dead_code)]
+pub fn input_missing(what: &str) {
+    if std::env::var_os("CI").is_some() {
+        panic!("{what} (CI is set: every test input must be there)");
+    }
+    println!("skipping: {what}");
+}
+
 /// Prints one line per scale of a chain point: window, `mu`, `A/A0`, runs, the local pressures
 /// visited and the table `(p, mu)` of a finer scale.
 #[allow(dead_code)]

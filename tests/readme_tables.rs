@@ -1,0 +1,143 @@
+//! The README's headline tables, locked: the default scene (the multiscale speed table,
+//! "Speed of the default two-scale scene") and the three compounds on CAPTIF station 0 (the
+//! CAPTIF presets table). Each point's `mu_hys` must stay within [`MU_TOLERANCE`] and its
+//! `A/A0` within [`AREA_TOLERANCE`] of the printed value, and carry no `not_converged`: a change
+//! of the numbers is a change of the README. (The printed values have 4 to 5 digits; the
+//! tolerances leave room for floating-point differences between machines, not for a change of
+//! method.) The CAPTIF table needs `../shared/surfaces/captif_station_0.dat` (without it: fails
+//! when `CI` is set, skips with a message otherwise).
+
+use std::path::Path;
+use std::sync::atomic::AtomicBool;
+
+mod common;
+
+use rfx::results::Status;
+use rfx::scene::Scene;
+use rfx::sweep::{RunOutcome, run_scene};
+
+/// Relative tolerance on `mu_hys` against the README's printed value.
+const MU_TOLERANCE: f64 = 2e-3;
+
+/// Relative tolerance on `A/A0` against the README's printed value (printed to 3 or 4 digits).
+const AREA_TOLERANCE: f64 = 3e-3;
+
+fn run(scene: &Scene) -> RunOutcome {
+    run_scene(scene, None, &|_| {}, &AtomicBool::new(false)).expect("the scene runs")
+}
+
+/// Checks one row: `(v, mu_hys, A/A0)` as printed.
+fn check(what: &str, outcome: &RunOutcome, rows: &[(f64, f64, f64)]) {
+    assert_eq!(outcome.results.len(), rows.len(), "{what}: points");
+    for (r, &(v, mu, area)) in outcome.results.iter().zip(rows) {
+        assert!(
+            (r.velocity / v - 1.0).abs() < 1e-12,
+            "{what}: velocity order"
+        );
+        println!(
+            "{what}, v = {v:.0e}: mu_hys {:.4e} (README {mu:.4e}), A/A0 {:.4} (README {area}), {}",
+            r.mu_hys,
+            r.contact_area_ratio,
+            r.diagnostics.status.as_str()
+        );
+        assert!(
+            (r.mu_hys / mu - 1.0).abs() < MU_TOLERANCE,
+            "{what}, v = {v:e}: mu_hys {} against the README's {mu}",
+            r.mu_hys
+        );
+        assert!(
+            (r.contact_area_ratio / area - 1.0).abs() < AREA_TOLERANCE,
+            "{what}, v = {v:e}: A/A0 {} against the README's {area}",
+            r.contact_area_ratio
+        );
+        assert_ne!(
+            r.diagnostics.status,
+            Status::NotConverged,
+            "{what}, v = {v:e}: {:?}",
+            r.diagnostics.warnings
+        );
+    }
+}
+
+/// README, "Speed of the default two-scale scene" (`bench_multiscale`).
+#[test]
+fn default_scene_table() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/scenes/default.toml");
+    let scene = Scene::load(&path).expect("the default scene loads");
+    let out = run(&scene);
+    check(
+        "default scene",
+        &out,
+        &[
+            (1e-4, 1.0152e-2, 0.1036),
+            (1e-3, 2.7593e-2, 0.0991),
+            (1e-2, 7.0058e-2, 0.0883),
+            (1e-1, 1.5094e-1, 0.0670),
+            (1e0, 2.4467e-1, 0.0388),
+        ],
+    );
+    // its tables meet numerics.table_tolerance (2 %): every point is `ok`
+    for r in &out.results {
+        let e = r
+            .diagnostics
+            .table_error
+            .expect("two scales: a table error");
+        assert!(e <= 0.02, "v = {}: table error {e}", r.velocity);
+        assert_eq!(
+            r.diagnostics.status,
+            Status::Ok,
+            "{:?}",
+            r.diagnostics.warnings
+        );
+    }
+}
+
+/// README, "Three compounds on CAPTIF station 0" (`captif_presets`: the FE columns).
+#[test]
+fn captif_presets_table() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    if !root
+        .join("../shared/surfaces/captif_station_0.dat")
+        .exists()
+    {
+        common::input_missing("../shared/surfaces/captif_station_0.dat is missing");
+        return;
+    }
+    let path = root.join("assets/scenes/captif_two_scale.toml");
+    let text = std::fs::read_to_string(&path).expect("the CAPTIF scene");
+    let table: [(&str, [(f64, f64, f64); 4]); 3] = [
+        (
+            "soft_tread",
+            [
+                (1e-4, 8.576e-5, 0.977),
+                (1e-3, 2.720e-4, 0.975),
+                (1e-2, 8.548e-4, 0.971),
+                (1e-1, 2.689e-3, 0.968),
+            ],
+        ),
+        (
+            "filled_sbr",
+            [
+                (1e-4, 6.606e-4, 0.769),
+                (1e-3, 1.842e-3, 0.759),
+                (1e-2, 4.955e-3, 0.735),
+                (1e-1, 1.231e-2, 0.670),
+            ],
+        ),
+        (
+            "high_tg_tread",
+            [
+                (1e-4, 8.546e-3, 0.555),
+                (1e-3, 1.716e-2, 0.449),
+                (1e-2, 2.842e-2, 0.274),
+                (1e-1, 3.389e-2, 0.155),
+            ],
+        ),
+    ];
+    for (preset, rows) in table {
+        // as `examples/captif_presets.rs` does
+        let t = text.replace("preset = \"filled_sbr\"", &format!("preset = \"{preset}\""));
+        let scene = Scene::from_toml(&t, &path).expect("the CAPTIF scene loads");
+        check(preset, &run(&scene), &rows);
+    }
+}
