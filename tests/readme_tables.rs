@@ -26,8 +26,11 @@ fn run(scene: &Scene) -> RunOutcome {
     run_scene(scene, None, &|_| {}, &AtomicBool::new(false)).expect("the scene runs")
 }
 
-/// Checks one row: `(v, mu_hys, A/A0)` as printed.
-fn check(what: &str, outcome: &RunOutcome, rows: &[(f64, f64, f64)]) {
+/// `(v, mu_hys, A/A0)` as printed.
+type Row = (f64, f64, f64);
+
+/// Checks the rows of a table.
+fn check(what: &str, outcome: &RunOutcome, rows: &[Row]) {
     assert_eq!(outcome.results.len(), rows.len(), "{what}: points");
     for (r, &(v, mu, area)) in outcome.results.iter().zip(rows) {
         assert!(
@@ -105,7 +108,7 @@ fn captif_presets_table() {
     }
     let path = root.join("assets/scenes/captif_two_scale.toml");
     let text = std::fs::read_to_string(&path).expect("the CAPTIF scene");
-    let table: [(&str, [(f64, f64, f64); 4]); 3] = [
+    let table: [(&str, [Row; 4]); 3] = [
         (
             "soft_tread",
             [

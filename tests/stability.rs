@@ -21,10 +21,6 @@ use rfx::surface::Profile;
 
 const LAMBDA: f64 = 1.0e-3;
 
-/// `mu_hys` is a ratio of sums of nodal forces: where the true value is zero to within double
-/// precision (a nearly elastic, nearly flat case) it comes out as `+-1e-13`.
-const ROUND_OFF: f64 = 1.0e-12;
-
 fn material(g_eq: f64, k: f64, branches: Vec<(f64, f64)>) -> Material {
     Material {
         name: "stability".into(),
