@@ -145,3 +145,126 @@ fn malformed_scenes_exit_2_naming_the_key() {
     ]);
     assert_bad_input(&o, &["/no/such/scene.toml"]);
 }
+
+/// A reader that closes the pipe early (`rfx surface FILE | head -1`) ends rfx quietly: exit 0,
+/// no panic.
+#[test]
+fn closed_stdout_ends_quietly() {
+    let profile = Path::new(env!("CARGO_MANIFEST_DIR")).join("sample_surfaces/fine_asphalt.csv");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_rfx"))
+        .arg("surface")
+        .arg(&profile)
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("start rfx");
+    // close the read end before rfx writes its report
+    drop(child.stdout.take());
+    let out = child.wait_with_output().expect("rfx ends");
+    let err = stderr(&out);
+    assert!(!err.contains("panicked"), "no panic: {err}");
+    assert_eq!(out.status.code(), Some(0), "stderr: {err}");
+}
+
+/// Progress lines name the scale as the chain numbers it (1 = finest, the scene's count at
+/// most): a two-scale scene's coarsest scale is "scale 2" (it was printed as "scale 3").
+#[test]
+fn progress_names_the_scene_scale() {
+    let p = rfx::solver::Progress {
+        phase: rfx::solver::Phase::Sliding,
+        step: 3,
+        fraction: 0.25,
+        time: 0.0,
+        sliding_distance: 0.0,
+        mu: 0.0,
+        area: 0.0,
+        run: 1,
+        pressure: 1.0,
+        finished: false,
+    };
+    let line = rfx::sweep::progress_line(1.0, 1e-2, 2, &p);
+    assert!(line.contains("scale 2: sliding 25 %"), "{line}");
+}
+
+/// A time-stepped run that does not converge (an SLS sinusoid at 4 elements and 4 steps per
+/// wavelength, 2 sliding periods: `mu_hys` 1.5e-5 against `mu_energy` 6.9e-3) is written with its
+/// diagnostics, and `rfx run` exits 1 after writing every result.
+#[test]
+fn not_converged_run_is_written_and_exits_1() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = write(
+        dir.path(),
+        "coarse.toml",
+        b"[surface]\nkind = \"sinusoid\"\namplitude = 1.0e-5\nwavelength = 1.0e-3\n\
+          [material]\nshear_modulus = 1.0e6\nbulk_modulus = 2.0e9\n\
+          branches = [ { shear_modulus = 9.0e6, relaxation_time = 1.0e-3 } ]\n\
+          [conditions]\npressure = 2.0e4\nvelocities = [0.16]\ntemperature = 20.0\nwet = true\n\
+          [numerics]\nelements_per_wavelength = 4\nsteps_per_wavelength = 4\nsliding_periods = 2\n",
+    );
+    let out = dir.path().join("out");
+    let o = rfx(&[
+        "run",
+        scene.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "stderr: {err}");
+    assert!(err.contains("not converged"), "{err}");
+    assert!(!err.contains("panicked"), "{err}");
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let d = &summary["results"][0]["diagnostics"];
+    assert_eq!(d["status"], "not_converged", "{d}");
+    assert!(d["energy_gap"].as_f64().unwrap() > 1.0, "{d}");
+    assert!(d["periodic_error"].as_f64().is_some(), "{d}");
+    assert!(
+        d["table_error"].is_null() && d["whole_band"].is_null(),
+        "{d}"
+    );
+    assert!(d["coupling_error"].is_null() && d["discretisation_error"].is_null());
+    assert!(!d["warnings"].as_array().unwrap().is_empty());
+    let csv = std::fs::read_to_string(out.join("mu_v.csv")).unwrap();
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    for col in rfx::sweep::MU_V_COLUMNS
+        .iter()
+        .chain(rfx::sweep::DIAGNOSTICS_COLUMNS.iter())
+    {
+        assert!(header.contains(col), "mu_v.csv lacks {col}: {header:?}");
+    }
+    let row = lines.next().unwrap();
+    assert!(row.contains(",not_converged,"), "{row}");
+    // rfx merge keeps the diagnostics
+    let merged = dir.path().join("merged");
+    let m = rfx(&[
+        "merge",
+        out.to_str().unwrap(),
+        "--out",
+        merged.to_str().unwrap(),
+    ]);
+    assert!(m.status.success(), "merge: {}", stderr(&m));
+    let merged_csv = std::fs::read_to_string(merged.join("mu_v.csv")).unwrap();
+    // the same cells (numbers to the last digits of a JSON round trip)
+    let cells = |text: &str| -> Vec<Vec<String>> {
+        csv::Reader::from_reader(text.as_bytes())
+            .records()
+            .map(|r| r.unwrap().iter().map(String::from).collect())
+            .collect()
+    };
+    let (a, b) = (cells(&csv), cells(&merged_csv));
+    assert_eq!(a.len(), b.len());
+    for (x, y) in a[0].iter().zip(&b[0]) {
+        match (x.parse::<f64>(), y.parse::<f64>()) {
+            (Ok(u), Ok(v)) => assert!((u - v).abs() <= 1e-14 * u.abs(), "{u} against {v}"),
+            _ => assert_eq!(x, y),
+        }
+    }
+    let ms: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(merged.join("summary.json")).unwrap())
+            .unwrap();
+    let md = &ms["results"][0]["diagnostics"];
+    assert_eq!(md["status"], d["status"]);
+    assert_eq!(md["warnings"], d["warnings"]);
+}

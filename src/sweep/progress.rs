@@ -6,6 +6,17 @@ use std::sync::Mutex;
 use std::time::Instant;
 
 use super::SweepEvent;
+use crate::solver::Progress;
+
+/// The progress line of one FE run: `scale` is the PHYSICS.md number the chain reports (1 =
+/// finest), printed as it is (the scene's own numbering).
+pub fn progress_line(t: f64, velocity: f64, scale: usize, p: &Progress) -> String {
+    format!(
+        "rfx: [{t:7.1} s] v = {velocity:.3e} m/s, scale {scale}: {} {:.0} %",
+        p.phase,
+        100.0 * p.fraction
+    )
+}
 
 /// Prints a line per finished point, and at most one progress line per second.
 pub struct StderrProgress {
@@ -44,12 +55,10 @@ impl StderrProgress {
             } => {
                 if t - last.0 >= 1.0 {
                     last.0 = t;
-                    // `scale` is already the PHYSICS.md number (1 = finest)
                     let _ = writeln!(
                         std::io::stderr(),
-                        "rfx: [{t:7.1} s] v = {velocity:.3e} m/s, scale {scale}: {} {:.0} %",
-                        progress.phase,
-                        100.0 * progress.fraction
+                        "{}",
+                        progress_line(t, *velocity, *scale, progress)
                     );
                 }
             }
