@@ -8,7 +8,9 @@
 //!   estimates of the top-down pass are not results and are not merged.)
 //! * `table_error`: the largest checked interpolation error of the finer scales' tables
 //!   (`None` for one scale); above `numerics.table_tolerance` a warning that says why the
-//!   refinement stopped (the run budget).
+//!   refinement stopped (the run budget). A table run that failed (the solver's error, with the
+//!   scale, pressure and reason) leaves a hole in its table and makes the point
+//!   `not_converged`: the sweep goes on and writes it with the others.
 //! * `energy_gap`: the point's own, `mu_energy / mu_hys - 1` of the coarsest scale (whose
 //!   `mu_energy` holds the finer scales' dissipation as the local law's work).
 //! * The small-strain model's limits (`solver::limits::small_strain_limits`) per scale: the
@@ -63,6 +65,12 @@ impl Chain<'_> {
                 .map(|p| p.local_pressure_quantiles[3] - p.local_pressure_quantiles[1])
                 .fold(0.0, f64::max);
             self.scale_limits(&mut d, index, velocity, local, &prefix(number));
+            for (_, reason) in &t.failures {
+                d.not_converged(format!(
+                    "{reason} (the table goes on without this point; the coarser scale's law \
+                     interpolates or extrapolates across it)"
+                ));
+            }
             table_error = Some(table_error.unwrap_or(0.0).max(t.error));
             if t.error > t.tolerance {
                 let why = if t.spent {

@@ -106,23 +106,61 @@ impl Chain<'_> {
         let first: Vec<f64> = (0..n0)
             .map(|i| lo * ratio.powf(i as f64 / (n0 - 1) as f64))
             .collect();
-        let run = |ps: &[f64]| -> Result<Vec<TablePoint>, ChainError> {
-            ps.par_iter()
+        // the runs of one round; a run that fails is kept as (pressure, reason): the table goes
+        // on without it, and the point's diagnostics say so (`not_converged`)
+        let mut failures: Vec<(f64, String)> = Vec::new();
+        let mut run = |ps: &[f64]| -> Result<Vec<Option<TablePoint>>, ChainError> {
+            let out: Vec<Result<TablePoint, ChainError>> = ps
+                .par_iter()
                 .map(|&p| self.table_point(index, p, velocity, &law, on_progress, cancel))
-                .collect()
+                .collect();
+            let mut kept = Vec::with_capacity(out.len());
+            for (r, &p) in out.into_iter().zip(ps) {
+                match r {
+                    Ok(t) => kept.push(Some(t)),
+                    Err(ChainError::Cancelled) => return Err(ChainError::Cancelled),
+                    Err(ChainError::Solver(reason)) => {
+                        failures.push((p, reason));
+                        kept.push(None);
+                    }
+                }
+            }
+            Ok(kept)
         };
-        let mut points = run(&first)?;
-        // intervals to check (pressures of their ends, the checked error of their parent)
-        let mut open: Vec<Interval> = points
-            .windows(2)
-            .map(|w| Interval {
-                lo: w[0].pressure,
-                hi: w[1].pressure,
-                parent: None,
-            })
-            .collect();
-        // intervals done, with the checked error that stands for them
+        let initial = run(&first)?;
+        // intervals done, with the checked error that stands for them (infinite: unknown)
         let mut done: Vec<(f64, f64, f64)> = Vec::new();
+        // intervals to check (pressures of their ends, the checked error of their parent);
+        // one that spans a failed initial point is not checked (its midpoint is that point)
+        let mut open: Vec<Interval> = Vec::new();
+        for (k, w) in initial.windows(2).enumerate() {
+            match (&w[0], &w[1]) {
+                (Some(a), Some(b)) => open.push(Interval {
+                    lo: a.pressure,
+                    hi: b.pressure,
+                    parent: None,
+                }),
+                _ => {
+                    // the solved neighbours around a failed point bound an unknown interval
+                    let lo = initial[..=k].iter().rev().flatten().next();
+                    let hi = initial[k + 1..].iter().flatten().next();
+                    if let (Some(a), Some(b)) = (lo, hi)
+                        && !done.iter().any(|d| d.0 == a.pressure)
+                    {
+                        done.push((a.pressure, b.pressure, f64::INFINITY));
+                    }
+                }
+            }
+        }
+        let mut points: Vec<TablePoint> = initial.into_iter().flatten().collect();
+        if points.len() < 2 {
+            let reasons: Vec<String> = failures.iter().map(|f| f.1.clone()).collect();
+            return Err(ChainError::Solver(format!(
+                "scale {}: fewer than two table points solved: {}",
+                self.number(index),
+                reasons.join(" | ")
+            )));
+        }
         let mut spent = false;
         while !open.is_empty() {
             let room = MAX_TABLE_POINTS.saturating_sub(points.len());
@@ -141,6 +179,10 @@ impl Chain<'_> {
             let new = run(&mids)?;
             let mut next = Vec::new();
             for (iv, q) in open.iter().zip(&new) {
+                let Some(q) = q else {
+                    done.push((iv.lo, iv.hi, iv.parent.unwrap_or(f64::INFINITY)));
+                    continue;
+                };
                 let (m, a) = interpolate(&points, q.pressure);
                 let e = rel(m, q.mu_hys, &points, |t| t.mu_hys).max(rel(
                     a,
@@ -164,7 +206,7 @@ impl Chain<'_> {
                     });
                 }
             }
-            points.extend(new);
+            points.extend(new.into_iter().flatten());
             points.sort_by(|a, b| a.pressure.total_cmp(&b.pressure));
             next.extend(rest);
             open = next;
@@ -174,8 +216,14 @@ impl Chain<'_> {
         for iv in &open {
             done.push((iv.lo, iv.hi, iv.parent.unwrap_or(f64::INFINITY)));
         }
-        let error = done.iter().map(|d| d.2).fold(0.0, f64::max);
+        // (an interval of unknown error, next to a failed run, is reported by the failure)
+        let error = done
+            .iter()
+            .map(|d| d.2)
+            .filter(|e| e.is_finite())
+            .fold(0.0, f64::max);
         Ok(Table {
+            failures,
             points,
             error,
             tolerance,
@@ -204,6 +252,8 @@ pub(super) struct Table {
     pub(super) tolerance: f64,
     /// The refinement spent [`MAX_TABLE_POINTS`] with intervals still above the tolerance.
     pub(super) spent: bool,
+    /// FE runs that failed (pressure, the solver's reason): the table has no point there.
+    pub(super) failures: Vec<(f64, String)>,
 }
 
 impl Table {
