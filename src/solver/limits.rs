@@ -195,3 +195,40 @@ pub fn pressure_spread(result: &MicroResult) -> f64 {
     let q = result.local_pressure_quantiles;
     q[3] - q[1]
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn thresholds_of_a_time_stepped_run() {
+        let status = |mu: f64, mue: f64, pe: f64, periods: usize| {
+            time_stepped(mu, mue, true, pe, periods, 1e-3).status
+        };
+        assert_eq!(status(0.1, 0.1003, 1e-4, 5), Status::Ok);
+        assert_eq!(status(0.1, 0.106, 1e-4, 5), Status::Warning);
+        assert_eq!(status(0.1, 0.121, 1e-4, 5), Status::NotConverged);
+        assert_eq!(status(0.1, 0.1, 5e-3, 20), Status::Warning);
+        assert_eq!(status(0.1, 0.1, 2e-2, 20), Status::NotConverged);
+        assert_eq!(status(0.1, 0.1, 1e-4, 2), Status::Warning);
+        assert_eq!(status(0.1, 0.1, f64::INFINITY, 1), Status::NotConverged);
+        assert_eq!(status(-1e-3, 1e-3, 1e-4, 5), Status::NotConverged);
+        // zero to round-off: no judgement of the gap or the sign
+        assert_eq!(status(-1e-13, 1e-12, 1e-4, 5), Status::Ok);
+        // elastic frictionless: nothing slides, nothing to judge
+        let d = time_stepped(0.0, 0.0, false, 0.0, 0, 1e-3);
+        assert_eq!(
+            (d.status, d.energy_gap, d.periodic_error),
+            (Status::Ok, None, None)
+        );
+    }
+
+    #[test]
+    fn small_strain_limits_name_their_figures() {
+        assert!(small_strain_limits(Model::FiniteStrain, 2.0, 10.0, 1.0).is_empty());
+        assert!(small_strain_limits(Model::SmallStrain, 0.4, 2.0, 1.0).is_empty());
+        let w = small_strain_limits(Model::SmallStrain, 0.6, 4.0, 1.0);
+        assert_eq!(w.len(), 2);
+        assert!(w[0].contains("0.60") && w[1].contains("4.00"), "{w:?}");
+    }
+}
