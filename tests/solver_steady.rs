@@ -331,16 +331,28 @@ fn face_past_the_node_limit_is_a_clean_error() {
     }
 }
 
+/// Seed of the random scenes: the same cases every run (CI included); a failing case found
+/// with another seed is kept in `tests/solver_steady.regressions` and replayed first.
+const PROPTEST_SEED: u64 = 0x5eed_0014;
+
 proptest::proptest! {
-    #![proptest_config(proptest::prelude::ProptestConfig { cases: 64, ..proptest::prelude::ProptestConfig::default() })]
+    #![proptest_config(proptest::prelude::ProptestConfig {
+        cases: 64,
+        rng_seed: proptest::test_runner::RngSeed::Fixed(PROPTEST_SEED),
+        failure_persistence: Some(Box::new(
+            proptest::test_runner::FileFailurePersistence::WithSource("regressions"),
+        )),
+        ..proptest::prelude::ProptestConfig::default()
+    })]
 
     /// Random small-strain sinusoid scenes (slopes up to 0.5, from nearly no contact to 20 times
     /// the full-contact pressure, six decades of velocity and of relaxation time, stiffness ratios
     /// to 1000, `K/G` 100 to 1e5, 16 to 64 elements per wavelength): the steady solver returns
-    /// finite, physical numbers or a clean solver error, and its friction from the road's work
-    /// meets the bulk dissipation (the energy balance of the steady state) within 10 % wherever
-    /// the dissipation is not negligible. (1000 cases pass this bound; with a 2 % bound a contact
-    /// a few elements wide, `A/A0` = 0.06, failed at 6.3 %; resolved contacts agree to 1e-4.)
+    /// finite, physical numbers (`mu_hys >= 0`: a passive block; a solver error fails: the
+    /// steady contact never gives up, the pivoting hands a stalled case to the projection
+    /// method), every contact certified to 1e-9, and its friction from the road's work meets
+    /// the time-domain dissipation within 10 % wherever the contact spans eight elements (a
+    /// narrower contact does not resolve the rubber's response and says so in a warning).
     #[test]
     fn random_steady_scenes_balance_energy(
         slope in 0.01f64..0.5,
@@ -404,10 +416,7 @@ proptest::proptest! {
                     }
                 }
             }
-            Err(e) => proptest::prop_assert!(
-                matches!(e, rfx::solver::SolverError::NotConverged { .. }),
-                "unexpected error {e}"
-            ),
+            Err(e) => proptest::prop_assert!(false, "solver error {e}"),
         }
     }
 }

@@ -18,9 +18,12 @@
 //!   problem) and [`steady`] (sliding: the periodic steady state directly, per Fourier mode with
 //!   the complex modulus).
 //!
-//! * [`resolution`]: the face solvers' mesh chosen from `numerics.tolerance`.
+//! * [`resolution`]: the face solvers' mesh chosen from `numerics.tolerance`;
+//! * [`limits`]: the thresholds of a run's diagnostics (periodic error, energy gap, the
+//!   small-strain model's limits).
 //!
-//! Entry point: [`solve`] on a [`MicroProblem`], which hands it to the solver that applies.
+//! Entry point: [`solve`] on a [`MicroProblem`], which hands it to the solver that applies;
+//! every result carries its [`crate::results::Diagnostics`] (at least the energy gap).
 
 pub mod condensed;
 pub mod constitutive;
@@ -29,6 +32,7 @@ pub mod dual;
 pub mod element;
 pub mod face_compliance;
 pub mod law;
+pub mod limits;
 mod linsolve;
 pub mod mesh;
 pub mod numerics;
@@ -71,7 +75,7 @@ pub fn solve(
     } else {
         None
     };
-    if let Some(face_solve) = face {
+    let mut r = if let Some(face_solve) = face {
         if resolution::applies(problem) {
             resolution::solve_to_tolerance(problem, observer, cancel, face_solve)
         } else {
@@ -79,5 +83,10 @@ pub fn solve(
         }
     } else {
         transient::solve(problem, observer, cancel)
+    }?;
+    // every solver's energy gap, where it did not state one itself
+    if r.diagnostics.energy_gap.is_none() {
+        r.diagnostics.energy_gap = limits::energy_gap(r.mu_hys, r.mu_energy);
     }
+    Ok(r)
 }

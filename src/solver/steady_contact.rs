@@ -29,10 +29,12 @@
 //! rate gives. Warm starts: the caller passes the last offset's or velocity's forces.
 //!
 //! **Small sets: block principal pivoting** (Judice and Pires 1994, with Murty's single-pivot
-//! rule as the safeguard that makes it finite), a dense LU of the contact set per iteration,
-//! where it is faster (contact sets up to [`MAX_DENSE`] nodes); a pivoting run that exceeds
-//! its iteration budget or fails its certificate hands over to the projection method, and the
-//! result says so in its warnings. A full contact is solved by Fourier division.
+//! rule as the safeguard), a dense LU of the contact set per iteration, where it is faster
+//! (contact sets up to [`MAX_DENSE`] nodes); a pivoting run that exceeds its iteration budget
+//! or fails its certificate hands over to a certain method, and the result says so in its
+//! warnings: on a face of at most [`MAX_DENSE`] nodes a dense primal-dual interior-point method
+//! (globally convergent for this strictly monotone problem), otherwise the projection method.
+//! A full contact is solved by Fourier division.
 //!
 //! **Certificate.** Every solution is checked against the nonsymmetric problem itself
 //! ([`ContactResiduals`]: penetration, tension, complementarity and load, each relative) and
@@ -106,6 +108,8 @@ pub enum ContactMethod {
     Pivoting,
     /// The matrix-free projection method.
     Projection,
+    /// The dense interior-point method (the pivoting's fallback on small faces).
+    InteriorPoint,
 }
 
 /// The converged steady contact on the face.
@@ -226,6 +230,15 @@ pub fn steady_contact(
         match pivoting(comp, heights, load, &first, tol, cancel) {
             Ok(c) => return Ok(c),
             Err(PivotFail::Cancelled) => return Err("cancelled".into()),
+            Err(PivotFail::Stalled(why)) if n <= MAX_DENSE => {
+                // the certain method of a small face: a path-following interior point
+                let mut c = interior_point(comp, heights, load, cancel)?;
+                c.warnings.push(format!(
+                    "steady contact: block principal pivoting stopped ({why}); solved by the \
+                     interior-point method instead"
+                ));
+                return Ok(c);
+            }
             Err(PivotFail::Stalled(why)) => warnings.push(format!(
                 "steady contact: block principal pivoting stopped ({why}); solved by the \
                  projection method instead"
@@ -464,6 +477,121 @@ fn pivoting(
     )))
 }
 
+/// The steady contact of a small face by a primal-dual path-following interior-point method
+/// (Kojima, Mizuno and Yoshise 1989 for monotone complementarity; the problem's operator is
+/// strictly monotone, so the central path leads to its unique solution from any interior
+/// start): unknowns `F > 0`, gaps `s > 0` and the approach `w`, Newton steps on
+/// `s = C F + w - h`, `sum F = load`, `F_i s_i = sigma mu` with a dense LU of the condensed
+/// `(n + 1)` system, steps kept inside by the fraction-to-boundary rule. Once `mu` is small
+/// the contact set (`F_i > s_i`) is solved exactly and certified.
+fn interior_point(
+    comp: &FaceCompliance,
+    heights: &[f64],
+    load: f64,
+    cancel: &AtomicBool,
+) -> Result<SteadyContact, String> {
+    let n = heights.len();
+    let mut e0 = vec![0.0; n];
+    e0[0] = 1.0;
+    let col = comp.apply(&e0);
+    let cm = |r: usize, c: usize| col[(r + n - c) % n];
+    let range = height_range(heights);
+    // an interior start: uniform forces, the plate high enough for positive gaps
+    let mut f = vec![load / n as f64; n];
+    let u = comp.apply(&f);
+    let mut w = (0..n)
+        .map(|i| heights[i] - u[i])
+        .fold(f64::NEG_INFINITY, f64::max)
+        + range;
+    let mut s: Vec<f64> = (0..n).map(|i| u[i] + w - heights[i]).collect();
+    let scale_f = load / n as f64;
+    for it in 1..=200 {
+        if cancel.load(Ordering::Relaxed) {
+            return Err("cancelled".into());
+        }
+        let u = comp.apply(&f);
+        let mu = f.iter().zip(&s).map(|(a, b)| a * b).sum::<f64>() / n as f64;
+        if mu <= 1e-14 * scale_f * range {
+            break;
+        }
+        let sigma = 0.1;
+        // residuals: r_p = C F + w - h - s, r_l = sum F - load
+        let rp: Vec<f64> = (0..n).map(|i| u[i] + w - heights[i] - s[i]).collect();
+        let rl = f.iter().sum::<f64>() - load;
+        // (S + F C) dF + F dw = sigma mu - F s - F r_p ; 1 . dF = -r_l
+        let a = Mat::<f64>::from_fn(n + 1, n + 1, |r, c| match (r < n, c < n) {
+            (true, true) => f[r] * cm(r, c) + if r == c { s[r] } else { 0.0 },
+            (true, false) => f[r],
+            (false, true) => 1.0,
+            (false, false) => 0.0,
+        });
+        let mut b = Mat::<f64>::from_fn(n + 1, 1, |r, _| {
+            if r < n {
+                sigma * mu - f[r] * s[r] - f[r] * rp[r]
+            } else {
+                -rl
+            }
+        });
+        a.partial_piv_lu().solve_in_place(&mut b);
+        let df: Vec<f64> = (0..n).map(|i| b[(i, 0)]).collect();
+        let dw = b[(n, 0)];
+        let cdf = comp.apply(&df);
+        let ds: Vec<f64> = (0..n).map(|i| cdf[i] + dw + rp[i]).collect();
+        if !(df.iter().chain(&ds).all(|v| v.is_finite()) && dw.is_finite()) {
+            return Err(format!(
+                "interior point: singular Newton system at iteration {it}"
+            ));
+        }
+        let mut alpha: f64 = 1.0;
+        for i in 0..n {
+            if df[i] < 0.0 {
+                alpha = alpha.min(-0.99 * f[i] / df[i]);
+            }
+            if ds[i] < 0.0 {
+                alpha = alpha.min(-0.99 * s[i] / ds[i]);
+            }
+        }
+        for i in 0..n {
+            f[i] += alpha * df[i];
+            s[i] += alpha * ds[i];
+        }
+        w += alpha * dw;
+    }
+    // the contact set of the central path's end, solved exactly
+    let active: Vec<bool> = (0..n).map(|i| f[i] > s[i]).collect();
+    let idx: Vec<usize> = (0..n).filter(|i| active[*i]).collect();
+    let m = idx.len();
+    let a = Mat::<f64>::from_fn(m + 1, m + 1, |r, c| match (r < m, c < m) {
+        (true, true) => cm(idx[r], idx[c]),
+        (false, false) => 0.0,
+        _ => 1.0,
+    });
+    let mut b = Mat::<f64>::from_fn(m + 1, 1, |r, _| if r < m { heights[idx[r]] } else { load });
+    a.partial_piv_lu().solve_in_place(&mut b);
+    let mut force = vec![0.0; n];
+    for (r, i) in idx.iter().enumerate() {
+        force[*i] = b[(r, 0)];
+    }
+    let u = comp.apply(&force);
+    let (gap, approach, residuals) = certify(&u, heights, load, &force);
+    if residuals.max() > CERTIFICATE {
+        return Err(format!(
+            "interior point: the contact set of {m} nodes solves to a residual of {:.1e}",
+            residuals.max()
+        ));
+    }
+    Ok(SteadyContact {
+        force,
+        gap,
+        approach,
+        iterations: 0,
+        projection_steps: 0,
+        method: ContactMethod::InteriorPoint,
+        residuals,
+        warnings: Vec::new(),
+    })
+}
+
 /// Nonnegative forces of total `load`: negatives dropped, the rest rescaled.
 fn feasible(f: &mut [f64], load: f64) {
     f.iter_mut().for_each(|v| *v = v.max(0.0));
@@ -615,7 +743,6 @@ fn projection(
             tight = 0.1 * inner_tol;
             floor = floor.min(tight / gamma);
             change = r;
-            accelerate = false;
             xs.clear();
             gs.clear();
             best = (r, g.clone());
