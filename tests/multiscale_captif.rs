@@ -77,8 +77,9 @@ fn captif_two_scales_dry_and_wet() {
         assert!(adh_dry > 0.0);
         // the energy check with the frictional work of the micro table
         assert!((r.mu_energy / r.mu_hys - 1.0).abs() < 0.08);
-        // A/A0 at the finest resolution is the product through the scales
-        assert!(r.contact_area_ratio < r.scales[0].contact_area_ratio);
+        // A/A0 at the finest resolution is the product through the scales (the micro band of
+        // this window, end-matched, is in full contact at these pressures: a = 1)
+        assert!(r.contact_area_ratio <= r.scales[0].contact_area_ratio * (1.0 + 1e-12));
         rows.push((r.mu_hys, r.contact_area_ratio));
     }
     assert!(

@@ -4,7 +4,8 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use rfx::surface::{
-    FileFormat, LengthUnit, LoadOptions, PlateMode, Units, load_profile, load_profile_with_report,
+    FileFormat, LengthUnit, LoadOptions, Periodic, PlateMode, Units, load_profile,
+    load_profile_with_report,
     psd, read_profile, surface_report, write_psd_csv,
 };
 
@@ -15,9 +16,11 @@ fn write(dir: &Path, name: &str, content: &[u8]) -> PathBuf {
     p
 }
 
+/// The heights as read: taken as periodic (no end matching), no mean removed.
 fn raw() -> LoadOptions {
     LoadOptions {
-        detrend: false,
+        detrend: Some(false),
+        periodic: Periodic::Yes,
         ..LoadOptions::default()
     }
 }
@@ -47,16 +50,22 @@ fn plain_csv_in_metres_loads_without_options() {
         rep.plates.is_none(),
         "no plate cut on plain files by default"
     );
-    // Default options detrend: mean and slope are gone.
-    let q = load_profile(&p, &LoadOptions::default()).unwrap();
-    let n = q.points() as f64;
-    let mean = q.z.iter().sum::<f64>() / n;
-    let first: f64 =
-        q.z.iter()
-            .enumerate()
-            .map(|(i, v)| (i as f64 - 0.5 * (n - 1.0)) * v)
-            .sum();
-    assert!(mean.abs() < 1e-20 && first.abs() < 1e-17);
+    // Default options: 100 samples of sin(0.3 i) end 29.7 rad into the sine, far from joining
+    // (end mismatch many steps): end-matched (the line through the ends removed) and the mean
+    // removed.
+    let (q, rep) = load_profile_with_report(&p, &LoadOptions::default()).unwrap();
+    assert!(!rep.periodic && rep.end_mismatch > 3.0, "{rep:?}");
+    let n = q.points();
+    let mean = q.z.iter().sum::<f64>() / n as f64;
+    assert!(mean.abs() < 1e-20, "mean {mean}");
+    assert!((q.z[0] - q.z[n - 1]).abs() < 1e-20, "ends level");
+    let raw_z = |i: usize| 1e-6 * (i as f64 * 0.3).sin();
+    let b = (raw_z(n - 1) - raw_z(0)) / (n - 1) as f64;
+    assert!((rep.removed_trend[1] - b / 1e-4).abs() < 1e-12 * b.abs().max(1e-9));
+    for i in [0, 7, 50, 99] {
+        let want = raw_z(i) - b * (i as f64 - 49.5) - rep.removed_trend[0];
+        assert!((q.z[i] - want).abs() < 1e-18, "z[{i}] {} want {want}", q.z[i]);
+    }
 }
 
 #[test]
@@ -391,7 +400,16 @@ fn load_options_deserialize_from_toml() {
     )
     .unwrap();
     assert_eq!(o.units, Some(Units::both(LengthUnit::Mm)));
-    assert!(o.invert && o.plates == PlateMode::Keep && o.detrend);
+    assert!(o.invert && o.plates == PlateMode::Keep && o.detrend.is_none());
+    assert_eq!(o.periodic, Periodic::Auto);
+    let q: LoadOptions = toml::from_str("periodic = true\ndetrend = false").unwrap();
+    assert_eq!((q.periodic, q.detrend), (Periodic::Yes, Some(false)));
+    let q: LoadOptions = toml::from_str("periodic = \"auto\"").unwrap();
+    assert_eq!(q.periodic, Periodic::Auto);
+    let q: LoadOptions = toml::from_str("periodic = false").unwrap();
+    assert_eq!(q.periodic, Periodic::No);
+    let e = toml::from_str::<LoadOptions>("periodic = \"sometimes\"").unwrap_err();
+    assert!(e.to_string().contains("auto"), "{e}");
     assert_eq!(o.window, Some([0.1, 0.2]));
     let o: LoadOptions = toml::from_str("units = [\"mm\", \"um\"]").unwrap();
     assert_eq!(o.units.unwrap().z, LengthUnit::Um);

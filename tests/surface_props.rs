@@ -34,7 +34,7 @@ proptest! {
     fn random_tables_never_panic(
         rows in proptest::collection::vec(
             (proptest::collection::vec(token(), 1..4), sep()), 0..40),
-        detrend in any::<bool>(),
+        detrend in proptest::option::of(any::<bool>()),
         invert in any::<bool>(),
     ) {
         let text: String = rows

@@ -14,7 +14,8 @@ fuzz_target!(|data: &[u8]| {
     let stress = LoadOptions {
         plates: PlateMode::Cut,
         spike_slope: Some(1.0),
-        detrend: false,
+        detrend: Some(false),
+        periodic: rfx::surface::Periodic::No,
         invert: true,
         max_gap: Some(1e-3),
         ..LoadOptions::default()

@@ -61,6 +61,12 @@ enum Command {
         /// Negate heights.
         #[arg(long)]
         invert: bool,
+        /// Whether the record joins periodically: auto (decided from its ends), true or false.
+        #[arg(long, value_name = "auto|true|false")]
+        periodic: Option<String>,
+        /// Remove the mean (default: for a non-periodic record only): true or false.
+        #[arg(long, value_name = "true|false")]
+        detrend: Option<bool>,
     },
     /// Analytic and semi-analytic curves (Persson, exact sinusoid) for the scene.
     Theory {
@@ -139,13 +145,19 @@ fn dispatch(cmd: Option<Command>) -> Result<(), CliError> {
             psd,
             units,
             invert,
+            periodic,
+            detrend,
         }) => surface(
             &profile,
             &cutoffs,
             shortest_wavelength,
             psd.as_deref(),
-            units,
-            invert,
+            LoadFlags {
+                units,
+                invert,
+                periodic,
+                detrend,
+            },
         ),
         Some(Command::Theory { scene, out }) => theory(&scene, &out),
         Some(Command::Convergence { scene, out, quiet }) => convergence(&scene, &out, quiet),
@@ -185,22 +197,39 @@ fn run(scene: &Path, out: &Path, quiet: bool, shard: Option<&str>) -> Result<(),
     Ok(())
 }
 
+/// The loader flags of `rfx surface`.
+struct LoadFlags {
+    units: Option<String>,
+    invert: bool,
+    periodic: Option<String>,
+    detrend: Option<bool>,
+}
+
 fn surface(
     path: &Path,
     cutoffs: &[f64],
     shortest: Option<f64>,
     psd: Option<&Path>,
-    units: Option<String>,
-    invert: bool,
+    flags: LoadFlags,
 ) -> Result<(), CliError> {
-    use crate::surface::{LengthUnit, LoadOptions, Units};
-    let units = match units {
+    use crate::surface::{LengthUnit, LoadOptions, Periodic, Units};
+    let units = match flags.units {
         Some(u) => Some(Units::both(LengthUnit::parse(&u).ok_or_else(|| {
             CliError::Input(format!(
                 "--units: unknown unit \"{u}\": use m, mm, um, nm or in"
             ))
         })?)),
         None => None,
+    };
+    let periodic = match flags.periodic.as_deref() {
+        None | Some("auto") => Periodic::Auto,
+        Some("true") => Periodic::Yes,
+        Some("false") => Periodic::No,
+        Some(other) => {
+            return Err(CliError::Input(format!(
+                "--periodic: \"{other}\": use auto, true or false"
+            )));
+        }
     };
     for (i, c) in cutoffs.iter().enumerate() {
         if !(c.is_finite() && *c > 0.0) {
@@ -212,18 +241,21 @@ fn surface(
     }
     let opts = LoadOptions {
         units,
-        invert,
+        invert: flags.invert,
+        periodic,
+        detrend: flags.detrend,
         ..Default::default()
     };
-    let profile = crate::surface::load_profile(path, &opts).map_err(input)?;
+    let (profile, load) = crate::surface::load_profile_with_report(path, &opts).map_err(input)?;
     let report = crate::surface::surface_report(&profile, cutoffs, shortest).map_err(input)?;
     if let Some(psd_path) = psd {
         let spectrum = crate::surface::psd(&profile);
         crate::surface::write_psd_csv(&spectrum, psd_path)
             .map_err(|e| CliError::Input(format!("{}: cannot write: {e}", psd_path.display())))?;
     }
-    let text =
-        serde_json::to_string_pretty(&report).map_err(|e| CliError::Solver(e.to_string()))?;
+    let mut json = serde_json::to_value(&report).map_err(|e| CliError::Solver(e.to_string()))?;
+    json["load"] = serde_json::to_value(&load).map_err(|e| CliError::Solver(e.to_string()))?;
+    let text = serde_json::to_string_pretty(&json).map_err(|e| CliError::Solver(e.to_string()))?;
     println!("{text}");
     Ok(())
 }

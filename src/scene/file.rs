@@ -53,6 +53,15 @@ pub struct SurfaceFile {
     /// Negate heights (for files that give depth).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub invert: Option<bool>,
+    /// Remove the mean (and a non-periodic record's tilt): default on for a non-periodic record,
+    /// off for a periodic one ([`crate::surface::LoadOptions::detrend`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub detrend: Option<bool>,
+    /// `"auto"` (default), `true` or `false`: whether the record's heights join periodically
+    /// ([`crate::surface::LoadOptions::periodic`]). A periodic record is used as it is, a
+    /// non-periodic one end-matched.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub periodic: Option<crate::surface::Periodic>,
     // self_affine
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub hurst: Option<f64>,
@@ -82,6 +91,8 @@ impl SurfaceFile {
             window: None,
             units: None,
             invert: None,
+            detrend: None,
+            periodic: None,
             hurst: None,
             rms: None,
             length: None,

@@ -26,6 +26,9 @@ pub enum SurfaceSpec {
         window: Option<[f64; 2]>,
         units: Option<crate::surface::Units>,
         invert: bool,
+        /// `None`: by periodicity (see [`crate::surface::LoadOptions::detrend`]).
+        detrend: Option<bool>,
+        periodic: crate::surface::Periodic,
     },
     SelfAffine {
         hurst: f64,
@@ -163,6 +166,8 @@ fn validate_surface(cx: &Ctx, raw: &SceneFile) -> Result<SurfaceSpec, SceneError
                 ("surface.window", s.window.is_some()),
                 ("surface.units", s.units.is_some()),
                 ("surface.invert", s.invert.is_some()),
+                ("surface.detrend", s.detrend.is_some()),
+                ("surface.periodic", s.periodic.is_some()),
                 ("surface.hurst", s.hurst.is_some()),
                 ("surface.rms", s.rms.is_some()),
                 ("surface.length", s.length.is_some()),
@@ -292,6 +297,8 @@ fn validate_surface(cx: &Ctx, raw: &SceneFile) -> Result<SurfaceSpec, SceneError
                 window,
                 units: s.units,
                 invert: s.invert.unwrap_or(false),
+                detrend: s.detrend,
+                periodic: s.periodic.unwrap_or_default(),
             })
         }
         SurfaceKind::SelfAffine => {
@@ -303,6 +310,8 @@ fn validate_surface(cx: &Ctx, raw: &SceneFile) -> Result<SurfaceSpec, SceneError
                 ("surface.window", s.window.is_some()),
                 ("surface.units", s.units.is_some()),
                 ("surface.invert", s.invert.is_some()),
+                ("surface.detrend", s.detrend.is_some()),
+                ("surface.periodic", s.periodic.is_some()),
             ] {
                 cx.absent(key, &present.then_some(()), k)?;
             }
@@ -541,11 +550,15 @@ fn build_profile(cx: &Ctx, s: &SurfaceSpec) -> Result<Profile, SceneError> {
             window,
             units,
             invert,
+            detrend,
+            periodic,
         } => {
             let opts = crate::surface::LoadOptions {
                 units: *units,
                 invert: *invert,
                 window: *window,
+                detrend: *detrend,
+                periodic: *periodic,
                 ..Default::default()
             };
             crate::surface::load_profile(path, &opts)

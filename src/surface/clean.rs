@@ -16,8 +16,40 @@
 //!    spacing ([`resample_linear`]);
 //! 8. optional spike filter ([`remove_spikes`]);
 //! 9. height = -depth for depth columns, then the optional `invert`;
-//! 10. remove the least-squares mean and linear trend ([`remove_linear_trend`]) unless
-//!     `detrend = false`.
+//! 10. a closed record, whose last sample repeats the first ([`is_closed`]: `x` written from 0
+//!     to the period inclusive, as `numpy.linspace` does), loses its last sample;
+//! 11. periodicity ([`is_periodic`], or `periodic = true | false`): a periodic record is used as
+//!     it is; a non-periodic one is end-matched ([`end_match`]: the line through its two end
+//!     points is removed), so that its periodic continuation has no jump;
+//! 12. the mean is removed when `detrend` is on (default: on for a non-periodic record, off for
+//!     a periodic one).
+//!
+//! # Periodic and non-periodic records
+//!
+//! Every consumer of a [`Profile`] (PSD, scale split, FE windows) takes it as one period of a
+//! periodic line. A record that was not made periodic ends at another height than it starts,
+//! and that jump, seen periodically, is a sawtooth whose Fourier coefficients fall only like
+//! `1/k`: it leaks into every band, and the band-limited resampling of the FE windows turns it
+//! into ringing (Gibbs) at the window's ends. A least-squares detrend does not remove it (it
+//! leaves a jump of its own on any record, and gives one to a periodic record: a one-period sine
+//! `sin(2 pi x / L)` has a least-squares slope, and removing it took 37 % of its `Rq`).
+//!
+//! * The test ([`is_periodic`]): the junction step `|z_first - z_last|` against the rms step
+//!   `s = rms(z_{i+1} - z_i)` of the record. In a periodic record the junction is one more step
+//!   of the same line, as large as the others; a Gaussian step exceeds `3 s` with probability
+//!   0.3 %, and no step of a sine exceeds `sqrt(2) s`. A non-periodic record's ends differ by
+//!   about `sqrt(2) Rq`, many times `s` on any finely sampled record (on a 2 cm CAPTIF window 20
+//!   to 100 times). Hence periodic when `|z_first - z_last| <= 3 s` ([`PERIODIC_STEPS`]). A
+//!   record misjudged either way costs little: a periodic one taken as non-periodic loses a line
+//!   rising by at most `3 s` over the record, and a non-periodic one taken as periodic keeps a
+//!   jump no larger than its ordinary steps.
+//! * End matching ([`end_match`]): the line through the first and the last sample is removed
+//!   (`z_i -= (z_last - z_first) (i - (n-1)/2) / (n - 1)`), after which the two ends are at the
+//!   same height and the periodic continuation has a kink (Fourier coefficients `~ 1/k^2`)
+//!   instead of a jump. It removes a linear trend exactly, keeps every sample (no taper that
+//!   flattens the texture near the ends) and changes the record by a line only, i.e. only its
+//!   longest wavelengths. (The FE windows cut from inside a profile match their ends the same
+//!   way, by the chord to the next sample: [`super::split::band_window`].)
 //!
 //! Thresholds and why: a linear bridge over a gap of span `g` replaces all texture of wavelength
 //! below about `2 g` in that stretch by a straight line, so `g` must stay well below the
@@ -30,7 +62,9 @@
 pub use super::options::{
     DEFAULT_MAX_GAP, DEFAULT_MAX_GAP_FRACTION, DEFAULT_MAX_MISSING_FRACTION, PlateCut,
 };
-use super::options::{FileFormat, LoadOptions, LoadReport, MIN_POINTS, PlateMode, RawData};
+use super::options::{
+    FileFormat, LoadOptions, LoadReport, MIN_POINTS, Periodic, PlateMode, RawData,
+};
 use super::{Profile, SurfaceError};
 
 /// The abscissa counts as uniform when every `x_i` is within this fraction of the mean step of
@@ -48,6 +82,79 @@ pub const PLATE_MIN_SPAN_FRACTION: f64 = 0.005;
 pub const PLATE_MIN_SAMPLES: usize = 10;
 /// Margin cut beyond the plate edge (m), for the edge ramp (2 mm, as CAPTIF's own processing).
 pub const PLATE_BUFFER: f64 = 2e-3;
+
+/// A record is periodic when its junction step `|z_first - z_last|` is at most this many rms
+/// sample-to-sample steps (see the module doc, "Periodic and non-periodic records").
+pub const PERIODIC_STEPS: f64 = 3.0;
+
+/// The last sample repeats the first when they differ by at most this fraction of the record's
+/// height range (a closing sample computed at `x = L` equals the one at `x = 0` to rounding).
+pub const CLOSED_TOLERANCE: f64 = 1e-9;
+
+/// Rms of the sample-to-sample steps `z_{i+1} - z_i`, `i = 0 .. n-2` (the junction not
+/// included); 0 below 2 samples.
+pub fn rms_step(z: &[f64]) -> f64 {
+    if z.len() < 2 {
+        return 0.0;
+    }
+    let s: f64 = z.windows(2).map(|w| (w[1] - w[0]).powi(2)).sum();
+    (s / (z.len() - 1) as f64).sqrt()
+}
+
+/// The periodicity test's figure: `|z_first - z_last| / rms_step(z)` (0 for a record whose
+/// ends and steps are all zero, infinite for a flat record with a jump).
+pub fn end_mismatch(z: &[f64]) -> f64 {
+    let (Some(&a), Some(&b)) = (z.first(), z.last()) else {
+        return 0.0;
+    };
+    let d = (b - a).abs();
+    let s = rms_step(z);
+    if d == 0.0 {
+        0.0
+    } else if s > 0.0 {
+        d / s
+    } else {
+        f64::INFINITY
+    }
+}
+
+/// Whether the record `z` joins periodically: [`end_mismatch`] at most [`PERIODIC_STEPS`].
+pub fn is_periodic(z: &[f64]) -> bool {
+    end_mismatch(z) <= PERIODIC_STEPS
+}
+
+/// Whether the last sample of `z` repeats the first (a closed record): equal to within
+/// [`CLOSED_TOLERANCE`] of the height range, on a record that is not flat.
+pub fn is_closed(z: &[f64]) -> bool {
+    let (Some(&a), Some(&b)) = (z.first(), z.last()) else {
+        return false;
+    };
+    let (lo, hi) = z
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
+            (lo.min(v), hi.max(v))
+        });
+    let range = hi - lo;
+    z.len() > MIN_POINTS && range > 0.0 && (b - a).abs() <= CLOSED_TOLERANCE * range
+}
+
+/// End matching of a non-periodic record: removes the line through its first and last sample,
+/// centred (`z_i -= b (i - (n-1)/2)`, `b = (z_last - z_first)/(n-1)`), so that the two ends are
+/// at the same height and the mean is unchanged. Returns `b` (per sample).
+pub fn end_match(z: &mut [f64]) -> f64 {
+    let n = z.len();
+    if n < 2 {
+        return 0.0;
+    }
+    let b = (z[n - 1] - z[0]) / (n - 1) as f64;
+    let c = 0.5 * (n as f64 - 1.0);
+    for (i, v) in z.iter_mut().enumerate() {
+        *v -= b * (i as f64 - c);
+    }
+    // the ends exactly level (the centred line leaves them equal up to rounding)
+    z[n - 1] = z[0];
+    b
+}
 
 /// Default longest bridged gap for a record of length `record` (m): `min(10 mm, 5 % record)`.
 pub fn default_max_gap(record: f64) -> f64 {
@@ -176,7 +283,9 @@ pub fn fill_gaps(x: &[f64], z: &mut [f64]) -> usize {
 }
 
 /// Removes the least-squares line `a + b (i - (n-1)/2)` from uniformly sampled `z` and returns
-/// `[a, b]` (mean, slope per sample). After it, `sum z = 0` and `sum i z = 0`.
+/// `[a, b]` (mean, slope per sample). After it, `sum z = 0` and `sum i z = 0`. Not used by the
+/// loader (see the module doc: it leaves a jump between the ends); kept for analyses of a
+/// record that is not going to be taken as periodic.
 pub fn remove_linear_trend(z: &mut [f64]) -> [f64; 2] {
     let n = z.len();
     if n == 0 {
@@ -551,7 +660,7 @@ pub(crate) fn prepare(
         }
         (h, resample_linear(&x, &z, x[0], h, count))
     };
-    let x_range = [x[0], x[m - 1]];
+    let mut x_range = [x[0], x[m - 1]];
     drop(x);
     drop(line);
 
@@ -564,13 +673,31 @@ pub(crate) fn prepare(
         z.iter_mut().for_each(|v| *v = -*v);
     }
 
-    // 10. Trend.
-    let removed_trend = if opts.detrend {
-        let [mean, slope] = remove_linear_trend(&mut z);
-        [mean, slope / dx]
-    } else {
-        [0.0, 0.0]
+    // 10. A closing sample that repeats the first.
+    let closed = opts.periodic != Periodic::No && is_closed(&z);
+    if closed {
+        z.pop();
+        x_range[1] -= dx;
+    }
+
+    // 11. Periodicity and end matching.
+    let mismatch = end_mismatch(&z);
+    let periodic = match opts.periodic {
+        Periodic::Auto => mismatch <= PERIODIC_STEPS,
+        Periodic::Yes => true,
+        Periodic::No => false,
     };
+    let slope = if periodic { 0.0 } else { end_match(&mut z) };
+
+    // 12. Mean.
+    let mean = if opts.detrend.unwrap_or(!periodic) {
+        let m = z.iter().sum::<f64>() / z.len() as f64;
+        z.iter_mut().for_each(|v| *v -= m);
+        m
+    } else {
+        0.0
+    };
+    let removed_trend = [mean, slope / dx];
 
     let report = LoadReport {
         format,
@@ -587,6 +714,9 @@ pub(crate) fn prepare(
         spacing: dx,
         x_range,
         removed_trend,
+        periodic,
+        end_mismatch: mismatch,
+        closed,
     };
     let profile = Profile {
         dx,

@@ -37,12 +37,14 @@ use std::path::Path;
 use super::clean;
 use super::options::RawData;
 pub use super::options::{
-    FileFormat, LengthUnit, LoadOptions, LoadReport, MIN_POINTS, PlateMode, Units,
+    FileFormat, LengthUnit, LoadOptions, LoadReport, MIN_POINTS, Periodic, PlateMode, Units,
 };
 use super::{Profile, SurfaceError};
 
 /// Loads a profile file (format detected from its content), cleans it ([`super::clean`]) and
-/// returns a uniformly sampled, detrended [`Profile`] in metres.
+/// returns a uniformly sampled [`Profile`] in metres that joins periodically: used as it is when
+/// the record is periodic, end-matched when it is not ([`super::clean`], "Periodic and
+/// non-periodic records").
 pub fn load_profile(path: &Path, opts: &LoadOptions) -> Result<Profile, SurfaceError> {
     load_profile_with_report(path, opts).map(|(p, _)| p)
 }

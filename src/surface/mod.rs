@@ -31,7 +31,7 @@ pub use error::SurfaceError;
 pub use generate::{SelfAffine, self_affine};
 pub use load::{load_profile, load_profile_with_report, read_profile};
 pub use options::PlateCut;
-pub use options::{FileFormat, LengthUnit, LoadOptions, LoadReport, PlateMode, Units};
+pub use options::{FileFormat, LengthUnit, LoadOptions, LoadReport, Periodic, PlateMode, Units};
 pub use psd::{PowerLawFit, psd};
 pub use report::{ScaleInfo, SurfaceReport, surface_report, write_psd_csv};
 pub use split::{band_window, default_shortest_wavelength, split_scales};

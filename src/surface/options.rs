@@ -1,5 +1,5 @@
 //! What the profile loader reads and takes: the options of a load ([`LoadOptions`]: units,
-//! window, plates, detrend, gap limits), the units of the columns, the parsed columns before
+//! window, plates, periodicity, detrend, gap limits), the units of the columns, the parsed columns before
 //! cleaning ([`RawData`]) and the report of what was found and done ([`LoadReport`]).
 //!
 //! Shared by the parser ([`super::load`]) and the cleaning chain ([`super::clean`]), which
@@ -142,6 +142,62 @@ pub enum PlateMode {
     Keep,
 }
 
+/// Whether a record's heights join periodically ([`LoadOptions::periodic`]): `"auto"` (the
+/// test of [`super::clean::is_periodic`]), `true` or `false` in TOML.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Periodic {
+    /// Decide from the record: its end mismatch against its rms sample-to-sample step.
+    #[default]
+    Auto,
+    /// Periodic: used as it is (no tilt removed; the mean only when `detrend = true`).
+    Yes,
+    /// Not periodic: end-matched (the line through its two end points removed).
+    No,
+}
+
+impl Periodic {
+    /// `"auto"`, `"true"`, `"false"` (for messages and the GUI).
+    pub fn name(self) -> &'static str {
+        match self {
+            Periodic::Auto => "auto",
+            Periodic::Yes => "true",
+            Periodic::No => "false",
+        }
+    }
+}
+
+impl Serialize for Periodic {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        match self {
+            Periodic::Auto => s.serialize_str("auto"),
+            Periodic::Yes => s.serialize_bool(true),
+            Periodic::No => s.serialize_bool(false),
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for Periodic {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        #[derive(Deserialize)]
+        #[serde(untagged)]
+        enum Repr {
+            Flag(bool),
+            Word(String),
+        }
+        let bad = || {
+            serde::de::Error::custom(
+                "periodic must be \"auto\" (decided from the record's ends), true or false",
+            )
+        };
+        match Repr::deserialize(d).map_err(|_| bad())? {
+            Repr::Flag(true) => Ok(Periodic::Yes),
+            Repr::Flag(false) => Ok(Periodic::No),
+            Repr::Word(w) if w.eq_ignore_ascii_case("auto") => Ok(Periodic::Auto),
+            Repr::Word(_) => Err(bad()),
+        }
+    }
+}
+
 /// The detected file format.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "lowercase")]
@@ -166,8 +222,15 @@ pub struct LoadOptions {
     pub window: Option<[f64; 2]>,
     /// Reference plate handling (default [`PlateMode::Auto`]).
     pub plates: PlateMode,
-    /// Remove the least-squares mean and linear trend (default true).
-    pub detrend: bool,
+    /// Is the record periodic (its heights join at the ends)? Default [`Periodic::Auto`]: decided
+    /// by [`super::clean::is_periodic`]. A periodic record is used as it is; a non-periodic one is
+    /// end-matched (see [`super::clean`]), so that no jump between its ends is ever solved.
+    pub periodic: Periodic,
+    /// Remove the mean height (and, on a non-periodic record, its tilt: the end-matching line is
+    /// removed in any case). Default ([`None`]): `true` for a non-periodic record, `false` for a
+    /// periodic one (used as it is). A periodic record is never given a tilt: its least-squares
+    /// line is an artefact of where the period starts (a sine over one period has one).
+    pub detrend: Option<bool>,
     /// Longest run of missing heights that is bridged by linear interpolation, as the span (m)
     /// between the valid neighbours. Default ([`None`]): `min(10 mm, 5 % of the record)`, see
     /// [`super::clean::default_max_gap`].
@@ -188,7 +251,8 @@ impl Default for LoadOptions {
             invert: false,
             window: None,
             plates: PlateMode::Auto,
-            detrend: true,
+            periodic: Periodic::Auto,
+            detrend: None,
             max_gap: None,
             max_missing_fraction: DEFAULT_MAX_MISSING_FRACTION,
             spike_slope: None,
@@ -225,8 +289,18 @@ pub struct LoadReport {
     pub spacing: f64,
     /// First and last abscissa kept (m, file coordinates).
     pub x_range: [f64; 2],
-    /// Mean and slope (m/m) removed by the detrend (0 if off), in output height sign.
+    /// Mean and slope (m/m) removed (the mean by the detrend, the slope by the end matching of a
+    /// non-periodic record; 0 where nothing was removed), in output height sign.
     pub removed_trend: [f64; 2],
+    /// The record was taken as periodic (used as it is) rather than end-matched.
+    pub periodic: bool,
+    /// The periodicity test's figure: `|z_last - z_first|` over the rms sample-to-sample step
+    /// (after a closing duplicate sample was dropped); periodic when at most
+    /// [`super::clean::PERIODIC_STEPS`] with `periodic = "auto"`.
+    pub end_mismatch: f64,
+    /// The last sample repeated the first (a closed record, `x` from 0 to the period inclusive)
+    /// and was dropped: the period is then the record length.
+    pub closed: bool,
 }
 
 /// Parsed columns before cleaning. `z` is NaN where missing; `x`, `z` in metres, `z` as read
