@@ -2,7 +2,6 @@
 
 use std::path::Path;
 
-use rfx::surface::clean::remove_linear_trend;
 use rfx::surface::generate::sample_surfaces;
 use rfx::surface::{LoadOptions, load_profile_with_report, psd, self_affine, surface_stats};
 
@@ -15,12 +14,11 @@ fn sample_surfaces_match_their_generator() {
         assert!(meta.len() < 1_000_000, "{name} is {} bytes", meta.len());
         let (p, rep) = load_profile_with_report(&path, &LoadOptions::default()).unwrap();
         assert!(!rep.resampled && p.dropouts == 0);
+        assert!(rep.periodic, "{name}: the samples are periodic and used as they are");
         assert_eq!(p.points(), params.points);
         assert!((p.dx - params.length / params.points as f64).abs() < 1e-6 * p.dx);
-        let mut g = self_affine(&params).unwrap();
-        // The loader removes the least-squares mean and slope (a periodic profile has a small
-        // one); the file holds 7 significant digits.
-        remove_linear_trend(&mut g.z);
+        let g = self_affine(&params).unwrap();
+        // The loader uses a periodic file as it is; the file holds 7 significant digits.
         let scale = g.z.iter().map(|v| v.abs()).fold(0.0, f64::max);
         let worst =
             p.z.iter()
@@ -30,7 +28,7 @@ fn sample_surfaces_match_their_generator() {
         assert!(worst < 1e-6 * scale, "{name}: worst deviation {worst}");
         let s = surface_stats(&p);
         assert!(
-            (s.rq / params.rms_height - 1.0).abs() < 2e-3,
+            (s.rq / params.rms_height - 1.0).abs() < 1e-6,
             "{name}: rq {}",
             s.rq
         );
