@@ -67,6 +67,13 @@ enum Command {
         /// Remove the mean (default: for a non-periodic record only): true or false.
         #[arg(long, value_name = "true|false")]
         detrend: Option<bool>,
+        /// Continue the PSD self-affinely below the shortest wavelength down to this one (m):
+        /// prints the continued scales' bands.
+        #[arg(long, value_name = "M")]
+        extend_to: Option<f64>,
+        /// Hurst exponent of the continuation (default: fitted).
+        #[arg(long, value_name = "H")]
+        extend_hurst: Option<f64>,
     },
     /// Analytic and semi-analytic curves (Persson, exact sinusoid) for the scene.
     Theory {
@@ -147,6 +154,8 @@ fn dispatch(cmd: Option<Command>) -> Result<(), CliError> {
             invert,
             periodic,
             detrend,
+            extend_to,
+            extend_hurst,
         }) => surface(
             &profile,
             &cutoffs,
@@ -158,6 +167,7 @@ fn dispatch(cmd: Option<Command>) -> Result<(), CliError> {
                 periodic,
                 detrend,
             },
+            (extend_to, extend_hurst),
         ),
         Some(Command::Theory { scene, out }) => theory(&scene, &out),
         Some(Command::Convergence { scene, out, quiet }) => convergence(&scene, &out, quiet),
@@ -197,6 +207,18 @@ fn run(scene: &Path, out: &Path, quiet: bool, shard: Option<&str>) -> Result<(),
     Ok(())
 }
 
+mod erased {
+    /// Serialisation to a JSON value through a trait object.
+    pub trait Ser {
+        fn value(&self) -> Result<serde_json::Value, serde_json::Error>;
+    }
+    impl<T: serde::Serialize> Ser for T {
+        fn value(&self) -> Result<serde_json::Value, serde_json::Error> {
+            serde_json::to_value(self)
+        }
+    }
+}
+
 /// The loader flags of `rfx surface`.
 struct LoadFlags {
     units: Option<String>,
@@ -211,7 +233,9 @@ fn surface(
     shortest: Option<f64>,
     psd: Option<&Path>,
     flags: LoadFlags,
+    (extend_to, extend_hurst): (Option<f64>, Option<f64>),
 ) -> Result<(), CliError> {
+    use crate::surface::continuation::{continued_bands, default_fit_long, fit_psd};
     use crate::surface::{LengthUnit, LoadOptions, Periodic, Units};
     let units = match flags.units {
         Some(u) => Some(Units::both(LengthUnit::parse(&u).ok_or_else(|| {
@@ -253,8 +277,34 @@ fn surface(
         crate::surface::write_psd_csv(&spectrum, psd_path)
             .map_err(|e| CliError::Input(format!("{}: cannot write: {e}", psd_path.display())))?;
     }
-    let mut json = serde_json::to_value(&report).map_err(|e| CliError::Solver(e.to_string()))?;
-    json["load"] = serde_json::to_value(&load).map_err(|e| CliError::Solver(e.to_string()))?;
+    let ser = |v: &dyn erased::Ser| v.value().map_err(|e| CliError::Solver(e.to_string()));
+    let mut json = ser(&report)?;
+    json["load"] = ser(&load)?;
+    // the self-affine fit of the measured PSD from the end of the macro range
+    let spectrum = crate::surface::psd(&profile);
+    let fit = fit_psd(
+        &spectrum,
+        default_fit_long(profile.len(), cutoffs),
+        extend_hurst,
+    );
+    match (&fit, extend_to) {
+        (Ok(f), _) => json["psd_fit"] = ser(f)?,
+        (Err(e), None) => json["psd_fit"] = serde_json::json!({ "error": e.to_string() }),
+        (Err(e), Some(_)) => return Err(CliError::Input(format!("--extend-to: {e}"))),
+    }
+    if let Some(to) = extend_to {
+        let from = report.shortest_wavelength;
+        if !(to.is_finite() && to > 0.0 && to < from) {
+            return Err(CliError::Input(format!(
+                "--extend-to: must be a positive wavelength below the shortest wavelength {from:e} m, got {to}"
+            )));
+        }
+        let bands: Vec<serde_json::Value> = continued_bands(from, to)
+            .into_iter()
+            .map(|(s, l)| serde_json::json!({ "shortest_wavelength": s, "longest_wavelength": l }))
+            .collect();
+        json["continuation"] = serde_json::json!({ "from": from, "to": to, "scales": bands });
+    }
     let text = serde_json::to_string_pretty(&json).map_err(|e| CliError::Solver(e.to_string()))?;
     println!("{text}");
     Ok(())

@@ -11,6 +11,8 @@
 //! * [`mod@psd`]: `C1(q)` (two-sided, `h_rms^2 = 2 sum_{q>0} C1 dq`), log binning, power-law fits;
 //! * [`split`]: sharp spectral scale separation and per-scale periodic FE windows;
 //! * [`generate`]: self-affine random-phase profiles;
+//! * [`continuation`]: the self-affine fit of a measured PSD, its noise floor, and the continued
+//!   band below the instrument (cut-offs, random-phase windows);
 //! * [`report`]: the `rfx surface` JSON and the PSD CSV file.
 //!
 //! Units are SI (m) everywhere after loading.
@@ -18,6 +20,7 @@
 use serde::Serialize;
 
 pub mod clean;
+pub mod continuation;
 mod error;
 pub mod generate;
 pub mod load;
