@@ -10,6 +10,9 @@ fn main() {
     let index: usize = a[1].parse().unwrap();
     let p: f64 = a[2].parse().unwrap();
     let v: f64 = a[3].parse().unwrap();
+    if let Some(e) = &scene.scales.extension {
+        eprintln!("continuation: {:?}", e.fit);
+    }
     let chain = Chain::new(&scene).unwrap();
     let w = &chain.windows[index];
     let mut numerics = w.numerics.clone();

@@ -116,6 +116,7 @@ pub fn default_scene() -> (SceneFile, PathBuf) {
     s.scales = ScalesFile {
         cutoffs: vec![5.0e-3],
         shortest_wavelength: Some(2.5e-3),
+        ..ScalesFile::default()
     };
     // the small-strain model's steady state: the sweep in about a second (see
     // `assets/scenes/default.toml`)

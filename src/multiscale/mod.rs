@@ -91,6 +91,8 @@ pub struct ScaleResult {
     pub shortest_wavelength: f64,
     /// FE window length (m).
     pub window_length: f64,
+    /// A continued band (random phases of the fitted PSD below the measured range).
+    pub continued: bool,
     /// Nominal pressure the values below are for (Pa): `p0` on the coarsest scale; on a finer
     /// one the mean contact pressure of the next coarser scale, `p_(k+1) / (A/A0)_(k+1)`.
     pub pressure: f64,
@@ -284,6 +286,7 @@ impl<'a> Chain<'a> {
             longest_wavelength: w.longest_wavelength,
             shortest_wavelength: w.shortest_wavelength,
             window_length: w.profile.len(),
+            continued: w.continued,
             pressure: p0,
             mu_hys: r.mu_hys,
             mu_energy: r.mu_energy,
@@ -367,6 +370,7 @@ impl<'a> Chain<'a> {
             longest_wavelength: w.longest_wavelength,
             shortest_wavelength: w.shortest_wavelength,
             window_length: w.profile.len(),
+            continued: w.continued,
             pressure: p0,
             mu_hys: r.mu_hys,
             mu_energy: r.mu_energy,

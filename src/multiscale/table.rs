@@ -198,6 +198,7 @@ impl Table {
             longest_wavelength: w.longest_wavelength,
             shortest_wavelength: w.shortest_wavelength,
             window_length: w.profile.len(),
+            continued: w.continued,
             pressure: p,
             mu_hys: at(&|t| t.mu_hys),
             mu_energy: at(&|t| t.mu_energy),

@@ -1,5 +1,17 @@
 //! The windows of the scale chain: each scale's periodic FE window, its band and its numerics
 //! (see the module doc of [`super`], "Windows" and "Numerics of rough windows").
+//!
+//! # Continued scales
+//!
+//! A scene with `[scales] extend_to` continues its measured PSD below the shortest measured
+//! wavelength ([`crate::surface::continuation`]): after the measured windows come the continued
+//! bands (a decade each at most), each a window of [`WAVELENGTHS_PER_FINE_WINDOW`] of its
+//! longest wavelengths holding a random-phase realisation of the fitted law
+//! ([`crate::surface::continuation::band_profile`]; seed `extend_seed + realisation`, one
+//! stream per continued scale), sampled like the measured windows (16 samples per shortest
+//! wavelength). They run with the small-strain model solved for its steady state whatever the
+//! scene's model (the finite-strain time-stepped solver would need hours on micrometre windows
+//! at road speeds; the sweep warns when the scene asked for finite strain).
 
 use crate::scene::{Scene, SurfaceSpec};
 use crate::solver::Numerics;
@@ -45,6 +57,34 @@ pub struct ScaleWindow {
     pub shortest_wavelength: f64,
     /// Numerics of this window (the scene's, with the rough-window defaults filled in).
     pub numerics: Numerics,
+    /// A continued band (random phases of the fitted PSD), not measured.
+    pub continued: bool,
+}
+
+/// Samples per shortest wavelength of a window cut from a profile (trigonometric
+/// interpolation of the band: exact), at least 64 samples.
+fn window_points(waves: f64) -> usize {
+    (waves * 16.0).ceil().max(64.0) as usize
+}
+
+/// The numerics of a continued window: the scene's with the small-strain model solved for its
+/// steady state (see the module doc, "Continued scales"), and, unless the scene sets
+/// `elements_per_wavelength`, half the quality preset's surface elements per shortest
+/// wavelength (standard: 32). A continued window holds 40 shortest wavelengths where a measured
+/// one usually holds a few, so the preset's 64 would make it the most expensive run of the
+/// chain (1 to 4 s, against 0.2 s at 16); on the continued windows of the default scene
+/// continued to 10 um (1 MPa and 10 MPa, 1 cm/s) 16 elements instead of 64 move `mu_hys` by
+/// -0.3 % to -0.5 % and `A/A0` by +0.2 % to +6.5 %, and on a CAPTIF continued window 32
+/// elements move `A/A0` by +0.6 % to +2.7 % and `mu_hys` by 0.1 %: well inside the spread
+/// between phase realisations (`extend_realisations`).
+fn continued_numerics(n: &Numerics) -> Numerics {
+    let mut n = n.clone();
+    n.model = crate::solver::Model::SmallStrain;
+    n.small_strain_solver = None;
+    if n.elements_per_wavelength.is_none() {
+        n.elements_per_wavelength = Some((n.elements_per_wavelength() / 2).max(16));
+    }
+    rough_numerics(&n)
 }
 
 /// The scene's numerics for a rough window: unset mesh and step keys take the rough defaults.
@@ -88,7 +128,15 @@ fn sinusoid_sum(terms: &[(f64, f64)], window: f64) -> Profile {
 }
 
 impl<'a> Chain<'a> {
+    /// The chain of `scene`: its measured windows and, with `extend_to`, the continued ones of
+    /// the first phase realisation (seed `extend_seed`).
     pub fn new(scene: &'a Scene) -> Result<Chain<'a>, String> {
+        Chain::realisation(scene, 0)
+    }
+
+    /// The chain of `scene` with the continued windows of phase realisation `r` (seed
+    /// `extend_seed + r`); the same as [`Chain::new`] for a scene without continuation.
+    pub fn realisation(scene: &'a Scene, r: usize) -> Result<Chain<'a>, String> {
         let cut = &scene.scales.cutoffs;
         let windows = match &scene.surface {
             SurfaceSpec::Sinusoid { terms } if cut.is_empty() => vec![ScaleWindow {
@@ -96,6 +144,7 @@ impl<'a> Chain<'a> {
                 longest_wavelength: terms[0].1,
                 shortest_wavelength: terms.iter().map(|t| t.1).fold(f64::INFINITY, f64::min),
                 numerics: scene.numerics.clone(),
+                continued: false,
             }],
             SurfaceSpec::Sinusoid { terms } => {
                 let shortest = scene
@@ -136,6 +185,7 @@ impl<'a> Chain<'a> {
                         longest_wavelength: window,
                         shortest_wavelength: short_term,
                         numerics: scene.numerics.clone(),
+                        continued: false,
                     });
                 }
                 out
@@ -170,7 +220,7 @@ impl<'a> Chain<'a> {
                              lengthen scales.shortest_wavelength"
                         ));
                     }
-                    let points = (waves * 16.0).ceil().max(64.0) as usize;
+                    let points = window_points(waves);
                     let profile = surface::band_window(p, p.x0, length, *long, *short, points)
                         .map_err(|e| format!("scale {number}: {e}"))?;
                     out.push(ScaleWindow {
@@ -178,11 +228,33 @@ impl<'a> Chain<'a> {
                         longest_wavelength: long.unwrap_or(length),
                         shortest_wavelength: *short,
                         numerics: rough_numerics(&scene.numerics),
+                        continued: false,
                     });
                 }
                 out
             }
         };
+        let mut windows = windows;
+        if let Some(ext) = &scene.scales.extension {
+            let total = windows.len() + ext.bands.len();
+            let seed = ext.seed.wrapping_add(r as u64);
+            for (j, &(short, long)) in ext.bands.iter().enumerate() {
+                let number = total - windows.len();
+                let length = WAVELENGTHS_PER_FINE_WINDOW * long;
+                let points = window_points(length / short);
+                let profile = surface::continuation::band_profile(
+                    &ext.fit, length, points, short, long, seed, j as u64,
+                )
+                .map_err(|e| format!("scale {number} (continued): {e}"))?;
+                windows.push(ScaleWindow {
+                    profile,
+                    longest_wavelength: long,
+                    shortest_wavelength: short,
+                    numerics: continued_numerics(&scene.numerics),
+                    continued: true,
+                });
+            }
+        }
         Ok(Chain { scene, windows })
     }
 }

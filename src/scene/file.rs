@@ -130,6 +130,20 @@ pub struct ScalesFile {
     /// lambda_min (m) kept on the finest scale.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub shortest_wavelength: Option<f64>,
+    /// Continue the measured PSD self-affinely below `shortest_wavelength` down to this
+    /// wavelength (m), as further scales ([`crate::surface::continuation`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub extend_to: Option<f64>,
+    /// Hurst exponent of the continuation (default: fitted on the measured PSD).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub extend_hurst: Option<f64>,
+    /// Seed of the continuation's random phases (default 1).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub extend_seed: Option<u64>,
+    /// Phase realisations run (seeds `extend_seed`, `extend_seed + 1`, ...); more than 1
+    /// reports their mean and spread (default 1).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub extend_realisations: Option<usize>,
 }
 
 /// `[material]`: a preset name, or the inline Prony form.

@@ -11,7 +11,7 @@ pub use file::{
     AdhesionFile, ConditionsFile, MaterialFile, Numbers, ScalesFile, SceneFile, SurfaceFile,
     SurfaceKind,
 };
-pub use validate::{Conditions, Scales, Scene, SurfaceSpec};
+pub use validate::{Conditions, Extension, MAX_REALISATIONS, Scales, Scene, SurfaceSpec};
 
 use std::path::{Path, PathBuf};
 

@@ -45,6 +45,29 @@ pub enum SurfaceSpec {
 pub struct Scales {
     pub cutoffs: Vec<f64>,
     pub shortest_wavelength: Option<f64>,
+    /// The continuation below the measured range (`extend_to`), if asked for.
+    pub extension: Option<Extension>,
+}
+
+/// Largest `extend_realisations`.
+pub const MAX_REALISATIONS: usize = 100;
+
+/// The self-affine continuation of the measured PSD below the shortest measured wavelength
+/// (`[scales] extend_*`, [`crate::surface::continuation`]), validated and fitted.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Extension {
+    /// The measured chain's shortest wavelength (m): the continuation starts below it.
+    pub from: f64,
+    /// `extend_to` (m).
+    pub to: f64,
+    /// The fit of the measured PSD (with `extend_hurst` applied when given).
+    pub fit: crate::surface::continuation::PsdFit,
+    /// The continued scales' bands `[short, long)` (m), coarsest first.
+    pub bands: Vec<(f64, f64)>,
+    /// `extend_seed`: the phases of realisation `r` come from seed `seed + r`.
+    pub seed: u64,
+    /// `extend_realisations`.
+    pub realisations: usize,
 }
 
 /// Operating conditions, validated.
@@ -142,7 +165,8 @@ pub(super) fn validate(raw: SceneFile, origin: &Path) -> Result<Scene, SceneErro
     let adhesion = validate_adhesion(&cx, &raw, &material, conditions.wet)?;
     raw.numerics.validate().map_err(|m| cx.err("numerics", m))?;
     let profile = build_profile(&cx, &surface)?;
-    let scales = validate_scales(&cx, &raw, &profile)?;
+    let mut scales = validate_scales(&cx, &raw, &profile)?;
+    scales.extension = validate_extension(&cx, &raw, &surface, &profile, &scales)?;
     Ok(Scene {
         numerics: raw.numerics.clone(),
         file: raw,
@@ -650,5 +674,106 @@ fn validate_scales(cx: &Ctx, raw: &SceneFile, profile: &Profile) -> Result<Scale
     Ok(Scales {
         cutoffs: s.cutoffs.clone(),
         shortest_wavelength: lmin,
+        extension: None,
     })
+}
+
+/// `[scales] extend_*`: the range, the seed and realisations, and the fit of the measured PSD.
+/// A scene window cut from a longer file takes `H` and the fit range from the whole record
+/// (loaded with the same options, no window) and the level from its own PSD
+/// ([`crate::surface::continuation::refit_level`]): `H` needs the record's many modes, and the
+/// continuation must join the spectrum of the measured bands above it, which varies along a
+/// road (CAPTIF station 0: rms slope of the band 1 mm .. 0.225 mm 1.38 over the 1.8 m record,
+/// 0.46 to 2.35 in its 2 cm windows). Other surfaces are fitted on the scene's profile.
+fn validate_extension(
+    cx: &Ctx,
+    raw: &SceneFile,
+    surface: &SurfaceSpec,
+    profile: &Profile,
+    scales: &Scales,
+) -> Result<Option<Extension>, SceneError> {
+    let s = &raw.scales;
+    let Some(to) = s.extend_to else {
+        for (key, present) in [
+            ("scales.extend_hurst", s.extend_hurst.is_some()),
+            ("scales.extend_seed", s.extend_seed.is_some()),
+            ("scales.extend_realisations", s.extend_realisations.is_some()),
+        ] {
+            if present {
+                return Err(cx.err(key, "is used only with scales.extend_to"));
+            }
+        }
+        return Ok(None);
+    };
+    if let SurfaceSpec::Sinusoid { .. } = surface {
+        return Err(cx.err(
+            "scales.extend_to",
+            "a sinusoid has no rough spectrum to continue: use a file or self_affine surface",
+        ));
+    }
+    let from = scales
+        .shortest_wavelength
+        .unwrap_or_else(|| crate::surface::default_shortest_wavelength(profile.dx));
+    let to = cx.range("scales.extend_to", to, 1e-9, 1.0, "m")?;
+    if to >= from * (1.0 - 1e-9) {
+        return Err(cx.err(
+            "scales.extend_to",
+            format!(
+                "{to} m is not below the shortest measured wavelength {from} m                  (scales.shortest_wavelength): nothing to continue"
+            ),
+        ));
+    }
+    let hurst = match s.extend_hurst {
+        Some(h) if h.is_finite() && h > 0.0 && h <= 1.0 => Some(h),
+        Some(h) => {
+            return Err(cx.err(
+                "scales.extend_hurst",
+                format!("must lie in (0, 1], got {h}"),
+            ));
+        }
+        None => None,
+    };
+    let realisations = s.extend_realisations.unwrap_or(1);
+    if !(1..=MAX_REALISATIONS).contains(&realisations) {
+        return Err(cx.err(
+            "scales.extend_realisations",
+            format!("must lie in [1, {MAX_REALISATIONS}], got {realisations}"),
+        ));
+    }
+    use crate::surface::continuation::{default_fit_long, fit_psd, refit_level};
+    let fail = |e: crate::surface::SurfaceError| {
+        cx.err("scales.extend_to", format!("cannot continue the PSD: {e}"))
+    };
+    let long = default_fit_long(profile.len(), &scales.cutoffs);
+    let fit = match surface {
+        SurfaceSpec::File {
+            path,
+            window: Some(_),
+            units,
+            invert,
+            detrend,
+            periodic,
+        } => {
+            let opts = crate::surface::LoadOptions {
+                units: *units,
+                invert: *invert,
+                detrend: *detrend,
+                periodic: *periodic,
+                ..Default::default()
+            };
+            let record = crate::surface::load_profile(path, &opts)
+                .map_err(|e| cx.err("surface.path", e.to_string()))?;
+            let on_record = fit_psd(&crate::surface::psd(&record), long, hurst).map_err(fail)?;
+            refit_level(&on_record, &crate::surface::psd(profile)).map_err(fail)?
+        }
+        _ => fit_psd(&crate::surface::psd(profile), long, hurst).map_err(fail)?,
+    };
+    Ok(Some(Extension {
+        from,
+        to,
+        bands: crate::surface::continuation::continued_bands(from, to),
+        fit,
+        seed: s.extend_seed.unwrap_or(1),
+        realisations,
+    }))
 }

@@ -34,7 +34,9 @@
 //!    shows as a large error), and the level is given at `lambda_ref`, the weighted centre of
 //!    the range, where it is best determined, with its relative standard error.
 //!
-//! `extend_hurst` fixes `H`; the level is then fitted alone with that slope.
+//! `extend_hurst` fixes `H`; the level is then fitted alone with that slope. A scene window cut
+//! from a longer record takes `H` and the range from the whole record and its level from its
+//! own PSD ([`refit_level`]).
 //!
 //! # The continued band
 //!
@@ -116,6 +118,12 @@ pub struct PsdFit {
     pub residual_rms: f64,
     /// Length of the record whose PSD was fitted (m).
     pub record_length: f64,
+    /// Where the level comes from: `None`, the record's fit; `Some(L)`, refitted with the
+    /// record's `H` on the PSD of a window of length `L` (m) cut from it ([`refit_level`]).
+    pub window_length: Option<f64>,
+    /// The record's own level at `reference_wavelength` (m^3), when the level was refitted on a
+    /// window.
+    pub record_level: Option<f64>,
 }
 
 impl PsdFit {
@@ -400,6 +408,16 @@ pub fn fit_psd(psd: &Psd, long: f64, hurst: Option<f64>) -> Result<PsdFit, Surfa
             "the fit is degenerate",
         ));
     }
+    if !(h > 0.0 && h <= 1.0) {
+        return Err(SurfaceError::parameter(
+            "psd fit",
+            format!("H = {h:.3} +- {h_err:.3}"),
+            format!(
+                "the fitted Hurst exponent is outside (0, 1]: the measured PSD from {long:.3e} m                  to {:.3e} m is not a self-affine band to continue; set extend_hurst",
+                2.0 * PI / q_nyq.min(if end < all.len() { all[end].q_lo() } else { q_nyq })
+            ),
+        ));
+    }
     Ok(PsdFit {
         hurst: h,
         hurst_error: h_err,
@@ -416,6 +434,48 @@ pub fn fit_psd(psd: &Psd, long: f64, hurst: Option<f64>) -> Result<PsdFit, Surfa
         modes: all[..end].iter().map(|b| b.m).sum(),
         residual_rms: rms,
         record_length,
+        window_length: None,
+        record_level: None,
+    })
+}
+
+/// The law of `fit` (its `H` and fit range) with the level refitted on `window`, the PSD of a
+/// window cut from the fitted record: weighted least squares in `ln C1` with the slope fixed,
+/// over the window's bins inside the fit range. A short window's PSD holds too few modes for
+/// `H` (2 cm CAPTIF windows give fitted `H` from -0.3 to 0.9), but enough for the level of its
+/// own micro-texture, which varies along a road by more than the fit's error (the rms slope of
+/// the band 1 mm .. 0.225 mm is 0.46 to 2.35 in the 2 cm windows of CAPTIF station 0); so the
+/// continuation takes `H` from the record and joins the window's own spectrum.
+pub fn refit_level(fit: &PsdFit, window: &Psd) -> Result<PsdFit, SurfaceError> {
+    let (qa, qb) = (2.0 * PI / fit.fit_long, 2.0 * PI / fit.fit_short);
+    let mut inside: Vec<Bin> = bins(window)
+        .into_iter()
+        .filter(|b| b.q_lo() >= qa * (1.0 - 1e-9) && b.q_hi() < qb * (1.0 + 1e-9))
+        .collect();
+    let length = window.q.first().map_or(0.0, |q| 2.0 * PI / q);
+    let n = inside.len();
+    let (_, a, xc, _, se_a, rms) = wls_placed(&mut inside, Some(-(1.0 + 2.0 * fit.hurst)))
+        .ok_or_else(|| {
+            SurfaceError::parameter(
+                "psd fit",
+                format!("{n} bin(s)"),
+                format!(
+                    "the window ({length:.3e} m) holds too few modes between {:.3e} m and                      {:.3e} m to fit the level of its spectrum",
+                    fit.fit_long, fit.fit_short
+                ),
+            )
+        })?;
+    let reference_wavelength = 2.0 * PI / xc.exp();
+    Ok(PsdFit {
+        level: a.exp(),
+        level_error: se_a,
+        record_level: Some(fit.c1(xc.exp())),
+        reference_wavelength,
+        residual_rms: rms,
+        window_length: Some(length),
+        bins: n,
+        modes: inside.iter().map(|b| b.m).sum(),
+        ..fit.clone()
     })
 }
 
@@ -612,6 +672,8 @@ mod tests {
             modes: 100,
             residual_rms: 0.0,
             record_length: 1e-2,
+            window_length: None,
+            record_level: None,
         };
         let p = band_profile(&fit, 4e-4, 1024, 1e-5, 1e-4, 3, 1).unwrap();
         let s = psd(&p);

@@ -3,6 +3,18 @@
 //!
 //! `mu_total = mu_hys + mu_adh`, `mu_adh = tau(v a_T) (A/A0) / p0` (PHYSICS.md section 6), with
 //! `A/A0` the real contact area at the finest resolution. A wet scene computes no adhesion.
+//!
+//! **How far `mu_adh` is physical.** `A/A0` keeps falling as finer roughness is resolved, so a
+//! result whose chain stops above [`ADHESION_RESOLUTION`] (10 um) carries a warning that its
+//! `mu_adh` is an upper bound (the area of the resolved band over-estimates the real one).
+//!
+//! **Phase realisations.** A scene continued below its measured range (`[scales] extend_to`)
+//! with `extend_realisations = N` runs every velocity through `N` chains whose continued windows
+//! differ in their random phases only (seeds `extend_seed + r`). The result's `mu_hys`,
+//! `mu_energy`, `A/A0`, `mu_adh` and `mu_total` are the means over the realisations; their
+//! spread (sample standard deviation, extremes, every value) is in
+//! [`VelocityResult::realisations`]; the scales, time series, fields and diagnostics are those
+//! of the first realisation (the diagnostics joined over all).
 
 mod output;
 mod progress;
@@ -21,6 +33,57 @@ use serde::Serialize;
 use crate::multiscale::{self, ScaleResult};
 use crate::scene::Scene;
 use crate::solver::{Progress, Sample};
+
+/// Shortest wavelength (m) the roughness must be resolved (or continued) down to for the real
+/// contact area, and so `mu_adh`, to be taken as physical (PHYSICS.md section 6).
+pub const ADHESION_RESOLUTION: f64 = 10e-6;
+
+/// A continued scale whose window has an rms slope above this is flagged: the small-strain
+/// model's linearised contact is far outside its small-slope range there.
+pub const STEEP_CONTINUED_SLOPE: f64 = 1.0;
+
+/// Mean and spread of one quantity over the phase realisations.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Spread {
+    pub mean: f64,
+    /// Sample standard deviation (`n - 1`); 0 for one realisation.
+    pub std: f64,
+    pub min: f64,
+    pub max: f64,
+    /// One value per realisation, in seed order.
+    pub values: Vec<f64>,
+}
+
+impl Spread {
+    pub fn of(values: Vec<f64>) -> Spread {
+        let n = values.len().max(1) as f64;
+        let mean = values.iter().sum::<f64>() / n;
+        let std = if values.len() > 1 {
+            (values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt()
+        } else {
+            0.0
+        };
+        Spread {
+            mean,
+            std,
+            min: values.iter().copied().fold(f64::INFINITY, f64::min),
+            max: values.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+            values,
+        }
+    }
+}
+
+/// The spread of a velocity point over the continuation's phase realisations.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Realisations {
+    /// `extend_seed + r`, one per realisation.
+    pub seeds: Vec<u64>,
+    pub mu_hys: Spread,
+    pub mu_energy: Spread,
+    pub contact_area_ratio: Spread,
+    pub mu_adh: Spread,
+    pub mu_total: Spread,
+}
 
 /// One velocity point of a sweep.
 #[derive(Debug, Clone, Serialize)]
@@ -45,6 +108,10 @@ pub struct VelocityResult {
     pub scales: Vec<ScaleResult>,
     /// How far to trust this result (CONTRACT.md `diagnostics`).
     pub diagnostics: crate::results::Diagnostics,
+    /// Mean and spread over the phase realisations of a continued scene
+    /// (`extend_realisations > 1`); the values above are then the means.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub realisations: Option<Realisations>,
     /// The coarsest scale's time series.
     #[serde(skip)]
     pub timeseries: Vec<Sample>,
@@ -109,24 +176,144 @@ impl VelocityResult {
         point: multiscale::PointResult,
         wall_seconds: f64,
     ) -> VelocityResult {
-        let (mu_adh, tau) = adhesive_friction(scene, velocity, point.contact_area_ratio);
+        VelocityResult::from_realisations(scene, index, velocity, vec![point], wall_seconds)
+    }
+
+    /// The result of velocity `index` from one chain point per phase realisation (realisation
+    /// `r` from [`multiscale::Chain::realisation`]`(scene, r)`, in order; at least one): the means
+    /// and, for more than one, their spread (see the module doc). Adhesion is added per
+    /// realisation, and the diagnostics carry the warnings of [`adhesion_warnings`] and
+    /// [`continuation_warnings`].
+    ///
+    /// # Panics
+    /// When `points` is empty.
+    pub fn from_realisations(
+        scene: &Scene,
+        index: usize,
+        velocity: f64,
+        points: Vec<multiscale::PointResult>,
+        wall_seconds: f64,
+    ) -> VelocityResult {
+        assert!(!points.is_empty(), "a velocity point needs a chain result");
+        let n = points.len();
+        let adh: Vec<(f64, f64)> = points
+            .iter()
+            .map(|p| adhesive_friction(scene, velocity, p.contact_area_ratio))
+            .collect();
+        let tau = adh[0].1;
+        let realisations = (n > 1).then(|| {
+            let seed = scene.scales.extension.as_ref().map_or(0, |e| e.seed);
+            let of = |f: &dyn Fn(usize) -> f64| Spread::of((0..n).map(f).collect());
+            Realisations {
+                seeds: (0..n).map(|r| seed.wrapping_add(r as u64)).collect(),
+                mu_hys: of(&|r| points[r].mu_hys),
+                mu_energy: of(&|r| points[r].mu_energy),
+                contact_area_ratio: of(&|r| points[r].contact_area_ratio),
+                mu_adh: of(&|r| adh[r].0),
+                mu_total: of(&|r| points[r].mu_hys + adh[r].0),
+            }
+        });
+        let mean = |f: &dyn Fn(usize) -> f64| (0..n).map(f).sum::<f64>() / n as f64;
+        let mu_hys = mean(&|r| points[r].mu_hys);
+        let mu_energy = mean(&|r| points[r].mu_energy);
+        let area = mean(&|r| points[r].contact_area_ratio);
+        let mu_adh = mean(&|r| adh[r].0);
+        let mut diagnostics = points[0].diagnostics.clone();
+        for p in &points[1..] {
+            diagnostics.merge(&p.diagnostics);
+        }
+        let first = points.into_iter().next().expect("checked non-empty");
+        for w in adhesion_warnings(scene, &first.scales, mu_adh, area) {
+            diagnostics.warn(w);
+        }
         VelocityResult {
             index,
             velocity,
             pressure: scene.conditions.pressure,
-            mu_hys: point.mu_hys,
+            mu_hys,
             mu_adh,
-            mu_total: point.mu_hys + mu_adh,
-            contact_area_ratio: point.contact_area_ratio,
-            mu_energy: point.mu_energy,
+            mu_total: mu_hys + mu_adh,
+            contact_area_ratio: area,
+            mu_energy,
             adhesion_shear_stress: tau,
             wall_seconds,
-            scales: point.scales,
-            diagnostics: point.diagnostics,
-            timeseries: point.timeseries,
-            pressure_field: point.pressure_field,
+            scales: first.scales,
+            diagnostics,
+            realisations,
+            timeseries: first.timeseries,
+            pressure_field: first.pressure_field,
         }
     }
+}
+
+/// The warning of a dry result whose chain stops above [`ADHESION_RESOLUTION`]: its `mu_adh`
+/// is an upper bound. Empty for a wet scene or a chain that reaches 10 um.
+pub fn adhesion_warnings(scene: &Scene, scales: &[ScaleResult], mu_adh: f64, area: f64) -> Vec<String> {
+    if scene.adhesion.is_none() {
+        return Vec::new();
+    }
+    let finest = scales
+        .iter()
+        .map(|s| s.shortest_wavelength)
+        .fold(f64::INFINITY, f64::min);
+    if finest <= ADHESION_RESOLUTION * (1.0 + 1e-9) {
+        return Vec::new();
+    }
+    vec![format!(
+        "mu_adh = {mu_adh:.3} is an upper bound: A/A0 = {area:.3e} comes from the roughness down \
+         to {:.1} um only, and the real contact area that carries adhesion needs it down to \
+         about {:.0} um or below (lower scales.shortest_wavelength, or continue the PSD with \
+         scales.extend_to)",
+        finest * 1e6,
+        ADHESION_RESOLUTION * 1e6
+    )]
+}
+
+/// Warnings about the continued scales of `chain` that hold for every velocity: the model they
+/// run with when the scene asked for finite strain, and windows steeper than
+/// [`STEEP_CONTINUED_SLOPE`].
+pub fn continuation_warnings(scene: &Scene, chain: &multiscale::Chain) -> Vec<String> {
+    let mut out = Vec::new();
+    let n = chain.windows.len();
+    let continued: Vec<(usize, &multiscale::ScaleWindow)> = chain
+        .windows
+        .iter()
+        .enumerate()
+        .filter(|(_, w)| w.continued)
+        .map(|(i, w)| (n - i, w))
+        .collect();
+    if continued.is_empty() {
+        return out;
+    }
+    if scene.numerics.model == crate::solver::Model::FiniteStrain {
+        out.push(format!(
+            "the {} continued scale(s) ran with the small-strain model solved for its steady \
+             state, not the scene's finite-strain model",
+            continued.len()
+        ));
+    }
+    for (number, w) in continued {
+        let p = &w.profile;
+        let slope = crate::surface::stats::rms_slope(&p.z, p.dx);
+        if slope > STEEP_CONTINUED_SLOPE {
+            out.push(format!(
+                "continued scale {number} ({:.2e} m to {:.2e} m): rms slope {slope:.2}, far \
+                 beyond the small-slope range of the small-strain contact: its hysteresis and \
+                 contact area are indicative only",
+                w.shortest_wavelength, w.longest_wavelength
+            ));
+        }
+    }
+    out
+}
+
+/// The chains of `scene`'s phase realisations ([`multiscale::Chain::realisation`]); one for a
+/// scene without continuation.
+pub fn realisation_chains(scene: &Scene) -> Result<Vec<multiscale::Chain<'_>>, String> {
+    let n = scene.scales.extension.as_ref().map_or(1, |e| e.realisations);
+    (0..n)
+        .map(|r| multiscale::Chain::realisation(scene, r))
+        .collect()
 }
 
 /// Run the velocity sweep of `scene` (or the shard of it), points in parallel.
@@ -136,10 +323,11 @@ pub fn run_scene(
     observer: &(dyn Fn(&SweepEvent) + Sync),
     cancel: &AtomicBool,
 ) -> Result<RunOutcome, SweepError> {
-    let chain = multiscale::Chain::new(scene).map_err(|reason| SweepError::Solver {
+    let chains = realisation_chains(scene).map_err(|reason| SweepError::Solver {
         velocity: scene.conditions.velocities[0],
         reason,
     })?;
+    let chain_warnings = continuation_warnings(scene, &chains[0]);
     let indices: Vec<usize> = (0..scene.conditions.velocities.len())
         .filter(|i| shard.is_none_or(|s| s.contains(*i)))
         .collect();
@@ -159,13 +347,24 @@ pub fn run_scene(
                 progress: p.clone(),
             })
         };
-        let point = chain
-            .solve_velocity_sync(velocity, &on_progress, cancel)
+        let points = chains
+            .iter()
+            .map(|chain| chain.solve_velocity_sync(velocity, &on_progress, cancel))
+            .collect::<Result<Vec<_>, _>>()
             .map_err(|e| match e {
                 multiscale::ChainError::Cancelled => SweepError::Cancelled,
                 multiscale::ChainError::Solver(reason) => SweepError::Solver { velocity, reason },
             })?;
-        let r = VelocityResult::new(scene, index, velocity, point, start.elapsed().as_secs_f64());
+        let mut r = VelocityResult::from_realisations(
+            scene,
+            index,
+            velocity,
+            points,
+            start.elapsed().as_secs_f64(),
+        );
+        for w in &chain_warnings {
+            r.diagnostics.warn(w.clone());
+        }
         observer(&SweepEvent::PointDone(Box::new(r.clone())));
         Ok(r)
     };

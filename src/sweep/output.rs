@@ -24,12 +24,35 @@ pub const MU_V_COLUMNS: [&str; 9] = [
     "wall_seconds",
 ];
 
+/// Columns of `mu_v.csv` added after [`MU_V_COLUMNS`] when the run has phase realisations
+/// (`extend_realisations > 1`): the number of realisations and the sample standard deviation
+/// of each mean (the keys of a result's `realisations` object).
+pub const MU_V_SPREAD_COLUMNS: [(&str, &str); 5] = [
+    ("mu_hys_std", "mu_hys"),
+    ("mu_adh_std", "mu_adh"),
+    ("mu_total_std", "mu_total"),
+    ("contact_area_ratio_std", "contact_area_ratio"),
+    ("mu_energy_std", "mu_energy"),
+];
+
 fn mu_v_csv(results: &[Value]) -> String {
+    let spread = results.iter().any(|r| r.get("realisations").is_some());
+    let mut header: Vec<&str> = MU_V_COLUMNS.to_vec();
+    if spread {
+        header.push("realisations");
+        header.extend(MU_V_SPREAD_COLUMNS.iter().map(|c| c.0));
+    }
     csv_text(
-        &MU_V_COLUMNS,
-        results
-            .iter()
-            .map(|r| MU_V_COLUMNS.iter().map(|k| r[*k].as_f64()).collect()),
+        &header,
+        results.iter().map(|r| {
+            let mut row: Vec<Option<f64>> = MU_V_COLUMNS.iter().map(|k| r[*k].as_f64()).collect();
+            if spread {
+                let re = &r["realisations"];
+                row.push(re["seeds"].as_array().map(|a| a.len() as f64));
+                row.extend(MU_V_SPREAD_COLUMNS.iter().map(|c| re[c.1]["std"].as_f64()));
+            }
+            row
+        }),
     )
 }
 
@@ -100,7 +123,11 @@ pub fn write_run(scene: &Scene, outcome: &RunOutcome, dir: &Path) -> std::io::Re
     let shard = outcome
         .shard
         .map(|s| ("shard", json!({ "index": s.index, "count": s.count, "velocities": scene.conditions.velocities.len() })));
-    let text = serde_json::to_string_pretty(&summary(echo, results, shard)).unwrap_or_default();
+    let mut all = summary(echo, results, shard);
+    if let Some(ext) = &scene.scales.extension {
+        all["continuation"] = serde_json::to_value(ext).unwrap_or(Value::Null);
+    }
+    let text = serde_json::to_string_pretty(&all).unwrap_or_default();
     st.write("summary.json", text.as_bytes())?;
     st.commit()
 }
@@ -121,6 +148,7 @@ pub enum MergeError {
 /// `rfx merge`: join shard folders into one complete result folder.
 pub fn merge_dirs(dirs: &[PathBuf], out: &Path) -> Result<(), MergeError> {
     let mut echo: Option<(Value, PathBuf)> = None;
+    let mut continuation = Value::Null;
     let mut total = 0usize;
     let mut by_index: BTreeMap<usize, (Value, PathBuf)> = BTreeMap::new();
     for d in dirs {
@@ -130,6 +158,9 @@ pub fn merge_dirs(dirs: &[PathBuf], out: &Path) -> Result<(), MergeError> {
         let v: Value = serde_json::from_str(&text)
             .map_err(|e| MergeError::Read(f.clone(), format!("not valid JSON: {e}")))?;
         let scene = v["scene"].clone();
+        if continuation.is_null() {
+            continuation = v["continuation"].clone();
+        }
         match &echo {
             None => echo = Some((scene, f.clone())),
             Some((s, first)) if *s != scene => {
@@ -169,7 +200,8 @@ pub fn merge_dirs(dirs: &[PathBuf], out: &Path) -> Result<(), MergeError> {
     st.write("mu_v.csv", mu_v_csv(&results).as_bytes())
         .map_err(werr)?;
     let echo = echo.map(|e| e.0).unwrap_or(Value::Null);
-    let text = serde_json::to_string_pretty(&summary(echo, results, None)).unwrap_or_default();
+    let extra = (!continuation.is_null()).then_some(("continuation", continuation));
+    let text = serde_json::to_string_pretty(&summary(echo, results, extra)).unwrap_or_default();
     st.write("summary.json", text.as_bytes()).map_err(werr)?;
     st.commit().map_err(werr)
 }
@@ -206,9 +238,23 @@ pub fn write_theory(scene: &Scene, dir: &Path) -> Result<(), String> {
 }
 
 /// The analytic curves for a scene's velocities: Persson 1D and 2D on the scene's PSD (the
-/// wavelengths the FE resolves: down to the shortest wavelength), and for a sinusoid the exact
-/// full-contact result where it applies.
+/// wavelengths the FE resolves: down to the shortest wavelength, and with `extend_to` the
+/// continued law below it, [`crate::theory::theory_for_continued`]), and for a sinusoid the
+/// exact full-contact result where it applies.
 pub fn theory_points(scene: &Scene) -> Result<Vec<TheoryPoint>, String> {
+    if let Some(ext) = &scene.scales.extension {
+        return crate::theory::theory_for_continued(
+            &scene.profile,
+            &ext.fit,
+            ext.from,
+            ext.to,
+            &scene.material,
+            scene.conditions.pressure,
+            scene.conditions.temperature,
+            &scene.conditions.velocities,
+        )
+        .map_err(|e| format!("{}: theory: {e}", scene.origin.display()));
+    }
     let (sinusoid, shortest) =
         match &scene.surface {
             SurfaceSpec::Sinusoid { terms } if terms.len() == 1 => (

@@ -11,7 +11,9 @@
 //! * [`exact_sinusoid_mu`]: `z = h0 cos(k x)` in full contact, `mu = k^2 h0^2 Im E*(k v)/(4 p0)`.
 //! * [`exact_full_contact_mu`]: a sum of sinusoids (a PSD) in full contact, term by term.
 //! * [`westergaard_area`]: the elastic sinusoid, `A/A0 = (2/pi) arcsin(sqrt(p0/p*))`.
-//! * [`persson`]: Persson's theory, line (1D) and isotropic (2D) forms.
+//! * [`persson`]: Persson's theory, line (1D) and isotropic (2D) forms;
+//! * [`theory_for_continued`]: the same on a measured PSD continued self-affinely below its
+//!   shortest wavelength (`[scales] extend_to`, [`crate::surface::continuation`]).
 
 pub mod persson;
 
@@ -282,5 +284,50 @@ pub fn theory_for_profile(
         velocities,
         sinusoid,
         &PerssonOptions::default(),
+    )
+}
+
+/// Points per decade of the continued part of the PSD in [`theory_for_continued`].
+pub const CONTINUED_POINTS_PER_DECADE: usize = 50;
+
+/// The theory curves on a measured PSD continued below its shortest wavelength: the PSD of
+/// `profile` up to `q = 2 pi / from`, then the continued law `fit` to `2 pi / to`
+/// ([`crate::surface::continuation::continued_psd`], [`CONTINUED_POINTS_PER_DECADE`] points a
+/// decade), with the law's `H` for the 2D form's `C2` (rather than an estimate from the joined
+/// PSD).
+#[allow(clippy::too_many_arguments)]
+pub fn theory_for_continued(
+    profile: &crate::surface::Profile,
+    fit: &crate::surface::continuation::PsdFit,
+    from: f64,
+    to: f64,
+    material: &Material,
+    pressure: f64,
+    temperature: f64,
+    velocities: &[f64],
+) -> Result<Vec<TheoryPoint>, TheoryError> {
+    let measured = crate::surface::psd::psd(profile);
+    let psd = crate::surface::continuation::continued_psd(
+        &measured,
+        fit,
+        from,
+        to,
+        CONTINUED_POINTS_PER_DECADE,
+    );
+    if psd.q.is_empty() {
+        return Err(TheoryError::Psd(format!(
+            "has no wavenumber below q = 2 pi / {to} m"
+        )));
+    }
+    theory_curve(
+        &psd,
+        material,
+        pressure,
+        temperature,
+        velocities,
+        None,
+        &PerssonOptions {
+            hurst: Some(fit.hurst),
+        },
     )
 }
