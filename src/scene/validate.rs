@@ -740,7 +740,7 @@ fn validate_extension(
             format!("must lie in [1, {MAX_REALISATIONS}], got {realisations}"),
         ));
     }
-    use crate::surface::continuation::{default_fit_long, fit_psd, refit_level};
+    use crate::surface::continuation::{default_fit_long, fit_profiles};
     let fail = |e: crate::surface::SurfaceError| {
         cx.err("scales.extend_to", format!("cannot continue the PSD: {e}"))
     };
@@ -763,10 +763,9 @@ fn validate_extension(
             };
             let record = crate::surface::load_profile(path, &opts)
                 .map_err(|e| cx.err("surface.path", e.to_string()))?;
-            let on_record = fit_psd(&crate::surface::psd(&record), long, hurst).map_err(fail)?;
-            refit_level(&on_record, &crate::surface::psd(profile)).map_err(fail)?
+            fit_profiles(&record, Some(profile), long, hurst).map_err(fail)?
         }
-        _ => fit_psd(&crate::surface::psd(profile), long, hurst).map_err(fail)?,
+        _ => fit_profiles(profile, None, long, hurst).map_err(fail)?,
     };
     Ok(Some(Extension {
         from,

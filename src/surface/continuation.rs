@@ -479,6 +479,58 @@ pub fn refit_level(fit: &PsdFit, window: &Psd) -> Result<PsdFit, SurfaceError> {
     })
 }
 
+/// The fit of a scene's continuation from profiles: `H` and the range on `record` (the whole
+/// file a window was cut from, or the scene's profile itself), the level refitted on `window`
+/// when it is a window cut from `record` ([`refit_level`]). `long`: [`default_fit_long`].
+pub fn fit_profiles(
+    record: &Profile,
+    window: Option<&Profile>,
+    long: f64,
+    hurst: Option<f64>,
+) -> Result<PsdFit, SurfaceError> {
+    let on_record = fit_psd(&super::psd(record), long, hurst)?;
+    match window {
+        Some(w) => refit_level(&on_record, &super::psd(w)),
+        None => Ok(on_record),
+    }
+}
+
+/// What a PSD plot draws of a continuation (all `(q rad/m, C1 m^3)`): the measured PSD
+/// log-binned, the fitted law over its fit range, the continued law from `from` down to `to`,
+/// and the noise floor (from the end of the reliable range to the Nyquist wavenumber, at its
+/// mean level) when the range ended at one.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PsdCurves {
+    pub measured: Vec<(f64, f64)>,
+    pub fit: Vec<(f64, f64)>,
+    pub continuation: Vec<(f64, f64)>,
+    pub noise_floor: Option<[(f64, f64); 2]>,
+    /// The fit range as wavelengths `[long, short]` (m), for markers.
+    pub fit_range: [f64; 2],
+}
+
+/// The curves of [`PsdCurves`] for `profile` (the scene's) and its continuation `fit` from
+/// `from` to `to` (wavelengths, m). `bins_per_decade` bins the measured PSD.
+pub fn psd_curves(
+    profile: &Profile,
+    fit: &PsdFit,
+    from: f64,
+    to: f64,
+    bins_per_decade: usize,
+) -> PsdCurves {
+    let measured = super::psd(profile).log_binned(bins_per_decade);
+    let q_nyq = PI / profile.dx;
+    PsdCurves {
+        measured: measured.q.iter().copied().zip(measured.c1).collect(),
+        fit: fit.fit_line(32),
+        continuation: fit.continuation_line(from, to, 32),
+        noise_floor: fit
+            .noise_level
+            .map(|n| [(2.0 * PI / fit.fit_short, n), (q_nyq, n)]),
+        fit_range: [fit.fit_long, fit.fit_short],
+    }
+}
+
 /// The continued bands `[short, long)` from `from` (m, the measured chain's shortest
 /// wavelength, exclusive) down to `to` (m), coarsest first: `ceil(log10(from/to) /
 /// DECADES_PER_SCALE)` scales of equal width in `log lambda`. Empty when `to >= from`.
