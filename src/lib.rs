@@ -12,13 +12,16 @@
 //!           -> sweep (velocity points, adhesion, result files)
 //!           -> app (egui views) | cli (headless)
 //! ```
-//! `theory` holds the analytic references (exact sinusoid, Westergaard, Persson).
+//! `theory` holds the analytic references (exact sinusoid, Westergaard, Persson); `measured`
+//! reads measured friction curves (drawn and exported beside the computed ones, and the data
+//! of the adhesion fit in `sweep::fit`).
 
 #[cfg(feature = "gui")]
 pub mod app;
 pub mod cli;
 pub mod convergence;
 pub mod material;
+pub mod measured;
 pub mod multiscale;
 pub mod plot;
 pub mod results;

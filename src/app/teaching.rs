@@ -82,6 +82,7 @@ fn scene(surface: SurfaceFile, material: &str, velocities: Vec<f64>, wet: bool) 
             model: Model::SmallStrain,
             ..Default::default()
         },
+        measured: None,
     }
 }
 

@@ -81,6 +81,18 @@ enum Command {
         #[arg(long)]
         out: PathBuf,
     },
+    /// Fit the adhesion law tau0, v0, c to measured friction: fit.json and scene.toml in DIR.
+    FitAdhesion {
+        scene: PathBuf,
+        /// Measured friction CSV: velocity (m/s), mu, optional temperature (C), condition.
+        #[arg(long, value_name = "FILE.csv")]
+        measured: PathBuf,
+        #[arg(long)]
+        out: PathBuf,
+        /// No progress output.
+        #[arg(long)]
+        quiet: bool,
+    },
     /// The scene at rising resolution: error against run time.
     Convergence {
         scene: PathBuf,
@@ -171,6 +183,12 @@ fn dispatch(cmd: Option<Command>) -> Result<(), CliError> {
         ),
         Some(Command::Theory { scene, out }) => theory(&scene, &out),
         Some(Command::Convergence { scene, out, quiet }) => convergence(&scene, &out, quiet),
+        Some(Command::FitAdhesion {
+            scene,
+            measured,
+            out,
+            quiet,
+        }) => fit_adhesion(&scene, &measured, &out, quiet),
     }
 }
 
@@ -313,6 +331,37 @@ fn surface(
 fn theory(scene: &Path, out: &Path) -> Result<(), CliError> {
     let scene = Scene::load(scene).map_err(input)?;
     crate::sweep::write_theory(&scene, out).map_err(CliError::Solver)
+}
+
+fn fit_adhesion(scene: &Path, measured: &Path, out: &Path, quiet: bool) -> Result<(), CliError> {
+    use crate::sweep::fit::{FitError, run_fit, write_fit};
+    let scene = Scene::load(scene).map_err(input)?;
+    let data = crate::measured::MeasuredFriction::load(measured).map_err(input)?;
+    let cancel = AtomicBool::new(false);
+    let report = crate::sweep::StderrProgress::new(quiet);
+    let fit = run_fit(&scene, &data, &|e| report.event(e), &cancel).map_err(|e| match e {
+        FitError::Input(m) | FitError::Data(m) => CliError::Input(m),
+        FitError::Solver(m) => CliError::Solver(m),
+        FitError::Cancelled => CliError::Solver("cancelled".into()),
+    })?;
+    write_fit(&scene, &fit, out)
+        .map_err(|e| CliError::Solver(format!("{}: cannot write the fit: {e}", out.display())))?;
+    if !quiet {
+        eprintln!(
+            "tau0 = {:.4e} +- {:.2e} Pa, v0 = {:.4e} +- {:.2e} m/s, c = {:.4} +- {:.4} ({} points, \
+             residual rms {:.3e}): {}",
+            fit.tau0,
+            fit.tau0_error,
+            fit.v0,
+            fit.v0_error,
+            fit.c,
+            fit.c_error,
+            fit.points,
+            fit.residual_rms,
+            out.display()
+        );
+    }
+    Ok(())
 }
 
 fn convergence(scene: &Path, out: &Path, quiet: bool) -> Result<(), CliError> {

@@ -18,6 +18,16 @@ pub struct SceneFile {
     pub adhesion: Option<AdhesionFile>,
     #[serde(default)]
     pub numerics: Numerics,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub measured: Option<MeasuredFile>,
+}
+
+/// `[measured]`: a measured friction curve drawn and exported beside the computed one.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MeasuredFile {
+    /// The measured friction CSV ([`crate::measured`]), relative to the scene file.
+    pub path: String,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]

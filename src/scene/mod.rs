@@ -8,10 +8,12 @@ mod file;
 mod validate;
 
 pub use file::{
-    AdhesionFile, ConditionsFile, MaterialFile, Numbers, ScalesFile, SceneFile, SurfaceFile,
-    SurfaceKind,
+    AdhesionFile, ConditionsFile, MaterialFile, MeasuredFile, Numbers, ScalesFile, SceneFile,
+    SurfaceFile, SurfaceKind,
 };
-pub use validate::{Conditions, Extension, MAX_REALISATIONS, Scales, Scene, SurfaceSpec};
+pub use validate::{
+    Conditions, Extension, MAX_REALISATIONS, Scales, Scene, SurfaceSpec, relative_to,
+};
 
 use std::path::{Path, PathBuf};
 

@@ -99,6 +99,9 @@ pub struct Scene {
     /// The adhesion law in force: `None` on a wet road (adhesion is not computed at all).
     pub adhesion: Option<AdhesionLaw>,
     pub numerics: Numerics,
+    /// The measured friction of `[measured] path`, read and checked (its temperatures against
+    /// the material's WLF singularity).
+    pub measured: Option<crate::measured::MeasuredFriction>,
 }
 
 struct Ctx<'a> {
@@ -167,7 +170,22 @@ pub(super) fn validate(raw: SceneFile, origin: &Path) -> Result<Scene, SceneErro
     let profile = build_profile(&cx, &surface)?;
     let mut scales = validate_scales(&cx, &raw, &profile)?;
     scales.extension = validate_extension(&cx, &raw, &surface, &profile, &scales)?;
+    let measured = match &raw.measured {
+        None => None,
+        Some(m) => {
+            if m.path.trim().is_empty() {
+                return Err(cx.err("measured.path", "is empty"));
+            }
+            let path = relative_to(origin, &m.path);
+            let data = crate::measured::MeasuredFriction::load(&path)
+                .map_err(|e| cx.err("measured.path", e.to_string()))?;
+            data.shifted(&material, conditions.temperature)
+                .map_err(|e| cx.err("measured.path", e.to_string()))?;
+            Some(data)
+        }
+    };
     Ok(Scene {
+        measured,
         numerics: raw.numerics.clone(),
         file: raw,
         origin: origin.to_path_buf(),
@@ -296,12 +314,7 @@ fn validate_surface(cx: &Ctx, raw: &SceneFile) -> Result<SurfaceSpec, SceneError
             if path.trim().is_empty() {
                 return Err(cx.err("surface.path", "is empty"));
             }
-            let path = PathBuf::from(path);
-            let path = if path.is_relative() {
-                cx.origin.parent().unwrap_or(Path::new(".")).join(path)
-            } else {
-                path
-            };
+            let path = relative_to(cx.origin, path);
             let window = match &s.window {
                 None => None,
                 Some(w) if w.len() == 2 => {
@@ -376,6 +389,16 @@ fn validate_surface(cx: &Ctx, raw: &SceneFile) -> Result<SurfaceSpec, SceneError
                 seed: s.seed.unwrap_or(1),
             })
         }
+    }
+}
+
+/// `path` as written in the scene file `origin`: relative paths are relative to its folder.
+pub fn relative_to(origin: &Path, path: &str) -> PathBuf {
+    let p = PathBuf::from(path);
+    if p.is_relative() {
+        origin.parent().unwrap_or(Path::new(".")).join(p)
+    } else {
+        p
     }
 }
 

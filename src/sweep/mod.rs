@@ -16,6 +16,7 @@
 //! [`VelocityResult::realisations`]; the scales, time series, fields and diagnostics are those
 //! of the first realisation (the diagnostics joined over all).
 
+pub mod fit;
 mod output;
 mod progress;
 mod shard;

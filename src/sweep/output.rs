@@ -1,5 +1,7 @@
 //! The files of CONTRACT.md: `summary.json`, `mu_v.csv`, `timeseries_<i>.csv`,
-//! `pressure_<i>.csv` (`<i>` is the velocity's index in the scene), and `theory.csv`.
+//! `pressure_<i>.csv` (`<i>` is the velocity's index in the scene), `measured.csv` (a scene
+//! with `[measured]`: the measured points with their velocity shifted to the scene
+//! temperature, [`crate::measured::MeasuredFriction::csv`]), and `theory.csv`.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -119,6 +121,12 @@ pub fn write_run(scene: &Scene, outcome: &RunOutcome, dir: &Path) -> std::io::Re
         )?;
     }
     st.write("mu_v.csv", mu_v_csv(&results).as_bytes())?;
+    if let Some(m) = &scene.measured {
+        let text = m
+            .csv(&scene.material, scene.conditions.temperature)
+            .map_err(|e| std::io::Error::new(std::io::ErrorKind::InvalidData, e.to_string()))?;
+        st.write("measured.csv", text.as_bytes())?;
+    }
     let echo = serde_json::to_value(&scene.file).unwrap_or(Value::Null);
     let shard = outcome
         .shard
@@ -195,6 +203,11 @@ pub fn merge_dirs(dirs: &[PathBuf], out: &Path) -> Result<(), MergeError> {
                 .map_err(|e| MergeError::Read(d.join(&name), e.to_string()))?;
             st.write(&name, &bytes).map_err(werr)?;
         }
+    }
+    if let Some(d) = dirs.iter().find(|d| d.join("measured.csv").exists()) {
+        let f = d.join("measured.csv");
+        let bytes = std::fs::read(&f).map_err(|e| MergeError::Read(f, e.to_string()))?;
+        st.write("measured.csv", &bytes).map_err(werr)?;
     }
     let results: Vec<Value> = by_index.into_values().map(|(r, _)| r).collect();
     st.write("mu_v.csv", mu_v_csv(&results).as_bytes())
