@@ -95,12 +95,15 @@ fn here() -> PathBuf {
 pub const DEFAULT_SAMPLE: &str = "fine_asphalt.csv";
 
 /// The scene the explorer opens with (the same as `assets/scenes/default.toml`): `filled_sbr`
-/// sliding dry at 0.2 MPa over a 2 cm window of the bundled synthetic fine asphalt, in two
-/// scales (macro: 20 mm down to the 5 mm cut-off; micro: 5 mm down to 2.5 mm, tabulated as
-/// `mu(p)`, `A/A0(p)`), over five velocities from 0.1 mm/s to 1 m/s, with the small-strain
-/// model solved for its steady state: the whole sweep takes about a second (the finite-strain
-/// model, time-stepped, takes minutes; see the README's multiscale section). Where the bundled samples are not found (a binary run away from its
-/// source tree), the fallback is [`sinusoid_scene`].
+/// sliding dry at 0.2 MPa over a 2 cm window of the bundled synthetic fine asphalt, measured
+/// in two scales (macro: 20 mm down to the 5 mm cut-off; then 5 mm down to 2.5 mm, tabulated
+/// as `mu(p)`, `A/A0(p)`) and continued self-affinely below 2.5 mm down to 10 um (three more
+/// scales, `[scales] extend_to`, `H` fitted on the road's PSD), so that the contact area that
+/// adhesion uses is the one of the roughness down to 10 um; five velocities from 0.1 mm/s to
+/// 1 m/s, the small-strain model solved for its steady state at 16 surface elements per
+/// shortest wavelength (see `assets/scenes/default.toml` for the accuracy of that choice).
+/// Where the bundled samples are not found (a binary run away from its source tree), the
+/// fallback is [`sinusoid_scene`].
 pub fn default_scene() -> (SceneFile, PathBuf) {
     let sample = super::samples::bundled_samples()
         .into_iter()
@@ -117,12 +120,14 @@ pub fn default_scene() -> (SceneFile, PathBuf) {
     s.scales = ScalesFile {
         cutoffs: vec![5.0e-3],
         shortest_wavelength: Some(2.5e-3),
+        extend_to: Some(1.0e-5),
         ..ScalesFile::default()
     };
-    // the small-strain model's steady state: the sweep in about a second (see
+    // the small-strain model's steady state at 16 elements per shortest wavelength (see
     // `assets/scenes/default.toml`)
     s.numerics = Numerics {
         model: Model::SmallStrain,
+        elements_per_wavelength: Some(16),
         ..Numerics::default()
     };
     (s, here())
