@@ -72,9 +72,17 @@ fn sweep(base: &str, out: &std::path::Path) {
     );
     println!("|---|---|---|---|---|---|---|---|---|");
     let mut rows = Vec::new();
-    for to in [None, Some(1e-4), Some(3e-5), Some(1e-5), Some(3e-6), Some(1e-6)] {
+    for to in [
+        None,
+        Some(1e-4),
+        Some(3e-5),
+        Some(1e-5),
+        Some(3e-6),
+        Some(1e-6),
+    ] {
         let scene = load(&variant(base, to, 5, "[1.0e-2]"));
-        let shortest = to.unwrap_or_else(|| rfx::surface::default_shortest_wavelength(scene.profile.dx));
+        let shortest =
+            to.unwrap_or_else(|| rfx::surface::default_shortest_wavelength(scene.profile.dx));
         let t0 = Instant::now();
         let run = match run_scene(&scene, None, &|_| {}, &cancel) {
             Ok(r) => r,
@@ -98,11 +106,16 @@ fn sweep(base: &str, out: &std::path::Path) {
         };
         let n_real = r.realisations.as_ref().map_or(1, |s| s.seeds.len());
         let continued = r.scales.iter().filter(|s| s.continued).count();
-        let (p1a, p2a, p1m, p2m) = th
-            .first()
-            .map_or((f64::NAN, f64::NAN, f64::NAN, f64::NAN), |t| {
-                (t.area_persson_1d, t.area_persson_2d, t.mu_persson_1d, t.mu_persson_2d)
-            });
+        let (p1a, p2a, p1m, p2m) =
+            th.first()
+                .map_or((f64::NAN, f64::NAN, f64::NAN, f64::NAN), |t| {
+                    (
+                        t.area_persson_1d,
+                        t.area_persson_2d,
+                        t.mu_persson_1d,
+                        t.mu_persson_2d,
+                    )
+                });
         println!(
             "| {:.0} | {} ({continued}) | {:.4} +- {:.4} ({:.4} .. {:.4}) | {p1a:.4} / {p2a:.4} | {:.4} +- {:.4} | {p1m:.4} / {p2m:.4} | {:.3} +- {:.3} | {:.3} | {wall:.1} |",
             shortest * 1e6,
@@ -142,9 +155,10 @@ fn sweep(base: &str, out: &std::path::Path) {
     if let Err(e) = std::fs::write(out.join("captif_continued.csv"), csv) {
         eprintln!("cannot write: {e}");
     }
-    let pts = |f: &dyn Fn(&(f64, f64, f64, f64, f64, f64, f64, f64, f64, f64, (f64, f64))) -> f64| {
-        rows.iter().map(|r| (r.0, f(r))).collect::<Vec<_>>()
-    };
+    let pts =
+        |f: &dyn Fn(&(f64, f64, f64, f64, f64, f64, f64, f64, f64, f64, (f64, f64))) -> f64| {
+            rows.iter().map(|r| (r.0, f(r))).collect::<Vec<_>>()
+        };
     let area = Figure::new(
         "CAPTIF station 0, filled SBR, 0.3 MPa, 1 cm/s: continued below the laser",
         "shortest wavelength (m)",
@@ -169,7 +183,10 @@ fn sweep(base: &str, out: &std::path::Path) {
     .with_series(Series::new("mu_total FE", pts(&|r| r.9)).with_markers())
     .with_series(Series::new("mu Persson 1D", pts(&|r| r.10.0)).dashed())
     .with_series(Series::new("mu Persson 2D", pts(&|r| r.10.1)).dashed());
-    for (fig, name) in [(area, "captif_continued_area.png"), (mu, "captif_continued_mu.png")] {
+    for (fig, name) in [
+        (area, "captif_continued_area.png"),
+        (mu, "captif_continued_mu.png"),
+    ] {
         if let Err(e) = write_png(&fig, &out.join(name), 1000, 650) {
             eprintln!("{name}: {e}");
         }

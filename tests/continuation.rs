@@ -44,13 +44,25 @@ fn keys_are_validated() {
     assert_eq!((e.seed, e.realisations, e.fit.hurst), (3, 4, 0.7));
     assert_eq!(e.bands, continued_bands(2e-4, 1e-5));
     for (bad, key) in [
-        ("cutoffs = [5e-3]\nextend_hurst = 0.7", "scales.extend_hurst"),
+        (
+            "cutoffs = [5e-3]\nextend_hurst = 0.7",
+            "scales.extend_hurst",
+        ),
         ("cutoffs = [5e-3]\nextend_seed = 2", "scales.extend_seed"),
         ("extend_realisations = 2", "scales.extend_realisations"),
-        ("shortest_wavelength = 2e-4\nextend_to = 3e-4", "scales.extend_to"),
+        (
+            "shortest_wavelength = 2e-4\nextend_to = 3e-4",
+            "scales.extend_to",
+        ),
         ("extend_to = -1e-6", "scales.extend_to"),
-        ("extend_to = 1e-6\nextend_hurst = 1.5", "scales.extend_hurst"),
-        ("extend_to = 1e-6\nextend_realisations = 0", "scales.extend_realisations"),
+        (
+            "extend_to = 1e-6\nextend_hurst = 1.5",
+            "scales.extend_hurst",
+        ),
+        (
+            "extend_to = 1e-6\nextend_realisations = 0",
+            "scales.extend_realisations",
+        ),
         ("extend_too = 1e-6", "extend_too"),
     ] {
         let e = load(&scene(bad, false)).unwrap_err();
@@ -61,7 +73,10 @@ fn keys_are_validated() {
                 [material]\npreset = \"filled_sbr\"\n\
                 [conditions]\npressure = 5e6\nvelocities = [1e-3]\ntemperature = 20.0\nwet = true\n";
     let e = load(sine).unwrap_err();
-    assert!(e.contains("scales.extend_to") && e.contains("sinusoid"), "{e}");
+    assert!(
+        e.contains("scales.extend_to") && e.contains("sinusoid"),
+        "{e}"
+    );
 }
 
 /// On a generated self-affine line the fit finds the generator's law (its PSD has no noise
@@ -117,8 +132,16 @@ fn theory_on_the_continued_spectrum() {
         false,
     ))
     .unwrap();
-    let resolved = load(&scene("cutoffs = [5e-3]\nshortest_wavelength = 2e-5", false)).unwrap();
-    let measured_only = load(&scene("cutoffs = [5e-3]\nshortest_wavelength = 2e-4", false)).unwrap();
+    let resolved = load(&scene(
+        "cutoffs = [5e-3]\nshortest_wavelength = 2e-5",
+        false,
+    ))
+    .unwrap();
+    let measured_only = load(&scene(
+        "cutoffs = [5e-3]\nshortest_wavelength = 2e-4",
+        false,
+    ))
+    .unwrap();
     let c = rfx::sweep::theory_points(&continued).unwrap()[0];
     let band = rfx::theory::band(
         &psd(&resolved.profile),
@@ -173,8 +196,12 @@ fn continued_scale_stands_in_for_the_resolved_one() {
             seed,
         ))
         .unwrap();
-        let c = &rfx::sweep::run_scene(&continued, None, &|_| {}, &cancel).unwrap().results[0];
-        let r = &rfx::sweep::run_scene(&resolved, None, &|_| {}, &cancel).unwrap().results[0];
+        let c = &rfx::sweep::run_scene(&continued, None, &|_| {}, &cancel)
+            .unwrap()
+            .results[0];
+        let r = &rfx::sweep::run_scene(&resolved, None, &|_| {}, &cancel)
+            .unwrap()
+            .results[0];
         println!(
             "line {seed}: continued mu_hys {:.4e}, A/A0 {:.4}; resolved mu_hys {:.4e}, A/A0 {:.4}",
             c.mu_hys, c.contact_area_ratio, r.mu_hys, r.contact_area_ratio
@@ -221,7 +248,12 @@ fn realisations_report_mean_and_spread() {
     rfx::sweep::write_run(&s, &run, d.path()).unwrap();
     let csv = std::fs::read_to_string(d.path().join("mu_v.csv")).unwrap();
     let header = csv.lines().next().unwrap();
-    for col in ["realisations", "mu_hys_std", "contact_area_ratio_std", "mu_adh_std"] {
+    for col in [
+        "realisations",
+        "mu_hys_std",
+        "contact_area_ratio_std",
+        "mu_adh_std",
+    ] {
         assert!(header.split(',').any(|h| h == col), "{col} in {header}");
     }
     let summary: serde_json::Value =
@@ -247,13 +279,21 @@ fn mu_adh_above_ten_micrometres_is_an_upper_bound() {
             .iter()
             .any(|w| w.contains("mu_adh") && w.contains("upper bound"))
     };
-    let coarse = load(&scene("cutoffs = [5e-3]\nshortest_wavelength = 2.5e-3", false)).unwrap();
+    let coarse = load(&scene(
+        "cutoffs = [5e-3]\nshortest_wavelength = 2.5e-3",
+        false,
+    ))
+    .unwrap();
     let r = rfx::sweep::run_scene(&coarse, None, &|_| {}, &cancel).unwrap();
     println!("{:?}", r.results[0].diagnostics.warnings);
     assert!(warned(&r.results[0]));
     assert_ne!(r.results[0].diagnostics.status, rfx::results::Status::Ok);
     // wet: no adhesion, no warning
-    let wet = load(&scene("cutoffs = [5e-3]\nshortest_wavelength = 2.5e-3", true)).unwrap();
+    let wet = load(&scene(
+        "cutoffs = [5e-3]\nshortest_wavelength = 2.5e-3",
+        true,
+    ))
+    .unwrap();
     let r = rfx::sweep::run_scene(&wet, None, &|_| {}, &cancel).unwrap();
     assert!(!warned(&r.results[0]));
     // continued to 10 um: the area is the one adhesion needs
@@ -263,5 +303,9 @@ fn mu_adh_above_ten_micrometres_is_an_upper_bound() {
     ))
     .unwrap();
     let r = rfx::sweep::run_scene(&fine, None, &|_| {}, &cancel).unwrap();
-    assert!(!warned(&r.results[0]), "{:?}", r.results[0].diagnostics.warnings);
+    assert!(
+        !warned(&r.results[0]),
+        "{:?}",
+        r.results[0].diagnostics.warnings
+    );
 }

@@ -76,7 +76,10 @@ fn measured_file(dir: &Path, scene: &Scene, wet: bool) -> PathBuf {
         };
         text += &format!("{v:e},{dry:e},{t},dry\n");
         if wet {
-            text += &format!("{v:e},{:e},{t},wet\n", r.mu_hys * (1.0 + 0.02 * noise.next()));
+            text += &format!(
+                "{v:e},{:e},{t},wet\n",
+                r.mu_hys * (1.0 + 0.02 * noise.next())
+            );
         }
     }
     write(dir, if wet { "dry_wet.csv" } else { "dry.csv" }, &text)
@@ -146,7 +149,12 @@ fn cli_writes_the_fit_and_the_fitted_scene() {
         .arg("--quiet")
         .output()
         .unwrap();
-    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
     let fit: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("fit.json")).unwrap()).unwrap();
     for key in [
@@ -190,7 +198,11 @@ fn cli_writes_the_fit_and_the_fitted_scene() {
     assert!(err.contains("bad.csv") && err.contains("line 3"), "{err}");
     assert!(!d.path().join("bad_out").join("fit.json").exists());
     // too few points: a message, no numbers
-    let few = write(d.path(), "few.csv", "velocity,mu\n1e-3,0.9\n1e-2,1.0\n1e-1,0.8\n");
+    let few = write(
+        d.path(),
+        "few.csv",
+        "velocity,mu\n1e-3,0.9\n1e-2,1.0\n1e-1,0.8\n",
+    );
     let o = run(&few, &d.path().join("few_out"));
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{err}");

@@ -5,8 +5,7 @@ use std::path::{Path, PathBuf};
 
 use rfx::surface::{
     FileFormat, LengthUnit, LoadOptions, Periodic, PlateMode, Units, load_profile,
-    load_profile_with_report,
-    psd, read_profile, surface_report, write_psd_csv,
+    load_profile_with_report, psd, read_profile, surface_report, write_psd_csv,
 };
 
 fn write(dir: &Path, name: &str, content: &[u8]) -> PathBuf {
@@ -64,7 +63,11 @@ fn plain_csv_in_metres_loads_without_options() {
     assert!((rep.removed_trend[1] - b / 1e-4).abs() < 1e-12 * b.abs().max(1e-9));
     for i in [0, 7, 50, 99] {
         let want = raw_z(i) - b * (i as f64 - 49.5) - rep.removed_trend[0];
-        assert!((q.z[i] - want).abs() < 1e-18, "z[{i}] {} want {want}", q.z[i]);
+        assert!(
+            (q.z[i] - want).abs() < 1e-18,
+            "z[{i}] {} want {want}",
+            q.z[i]
+        );
     }
 }
 

@@ -38,7 +38,10 @@ fn sine_file(dir: &Path, name: &str, a: f64, lambda: f64, periods: usize, closed
     let dx = lambda / 1024.0;
     let count = if closed { n + 1 } else { n };
     let x: Vec<f64> = (0..count).map(|i| i as f64 * dx).collect();
-    let z: Vec<f64> = x.iter().map(|x| a * (2.0 * PI * x / lambda).sin()).collect();
+    let z: Vec<f64> = x
+        .iter()
+        .map(|x| a * (2.0 * PI * x / lambda).sin())
+        .collect();
     write_csv(dir, name, &x, &z)
 }
 
@@ -59,11 +62,17 @@ fn sine_files_keep_their_rq() {
             rep.end_mismatch,
             rep.closed
         );
-        assert!(rep.periodic, "{name}: a whole number of periods is periodic");
+        assert!(
+            rep.periodic,
+            "{name}: a whole number of periods is periodic"
+        );
         assert_eq!(rep.closed, closed, "{name}: the closing sample");
         assert_eq!(p.points(), 1024 * periods, "{name}");
         assert!((p.len() - periods as f64 * lambda).abs() < 1e-12 * lambda);
-        assert!((got / want - 1.0).abs() < 1e-6, "{name}: Rq {got} against {want}");
+        assert!(
+            (got / want - 1.0).abs() < 1e-6,
+            "{name}: Rq {got} against {want}"
+        );
         assert_eq!(rep.removed_trend, [0.0, 0.0], "{name}: used as it is");
     }
 }
@@ -100,7 +109,10 @@ fn sine_files_give_the_exact_full_contact_friction() {
                 (w.z[i] - a * (2.0 * PI * x / lambda).sin()).abs()
             })
             .fold(0.0, f64::max);
-        assert!(worst < 1e-9 * a, "{name}: FE window off the sine by {worst:e} m");
+        assert!(
+            worst < 1e-9 * a,
+            "{name}: FE window off the sine by {worst:e} m"
+        );
         let exact = rfx::theory::exact_sinusoid_mu(&scene.material, a, lambda, p0, v, 20.0)
             .expect("full contact");
         let r = rfx::sweep::run_scene(&scene, None, &|_| {}, &AtomicBool::new(false)).unwrap();
@@ -110,7 +122,10 @@ fn sine_files_give_the_exact_full_contact_friction() {
             100.0 * (mu / exact - 1.0),
             r.results[0].contact_area_ratio
         );
-        assert!((mu / exact - 1.0).abs() < 5e-3, "{name}: mu {mu} against {exact}");
+        assert!(
+            (mu / exact - 1.0).abs() < 5e-3,
+            "{name}: mu {mu} against {exact}"
+        );
         assert!(r.results[0].contact_area_ratio > 0.999);
     }
 }
@@ -303,7 +318,9 @@ fn periodicity_keys_in_scenes() {
         ("detrend = \"yes\"", "detrend"),
         ("detrendd = true", "detrendd"),
     ] {
-        let e = Scene::from_toml(&scene(bad), &origin).unwrap_err().to_string();
+        let e = Scene::from_toml(&scene(bad), &origin)
+            .unwrap_err()
+            .to_string();
         assert!(e.contains(key) && e.contains("s.toml"), "{bad}: {e}");
     }
     // not a key of generated surfaces
@@ -320,7 +337,8 @@ fn periodicity_keys_in_scenes() {
 
 #[test]
 fn captif_windows_are_end_matched() {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/surfaces/captif_station_0.dat");
+    let path =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/surfaces/captif_station_0.dat");
     if !path.exists() {
         assert!(
             std::env::var_os("CI").is_none(),

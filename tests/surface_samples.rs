@@ -14,7 +14,10 @@ fn sample_surfaces_match_their_generator() {
         assert!(meta.len() < 1_000_000, "{name} is {} bytes", meta.len());
         let (p, rep) = load_profile_with_report(&path, &LoadOptions::default()).unwrap();
         assert!(!rep.resampled && p.dropouts == 0);
-        assert!(rep.periodic, "{name}: the samples are periodic and used as they are");
+        assert!(
+            rep.periodic,
+            "{name}: the samples are periodic and used as they are"
+        );
         assert_eq!(p.points(), params.points);
         assert!((p.dx - params.length / params.points as f64).abs() < 1e-6 * p.dx);
         let g = self_affine(&params).unwrap();

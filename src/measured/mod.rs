@@ -148,9 +148,8 @@ impl MeasuredFriction {
             ));
         };
         let d = delimiter(header);
-        let split = |l: &str| -> Vec<String> {
-            l.split(d as char).map(|f| f.trim().to_string()).collect()
-        };
+        let split =
+            |l: &str| -> Vec<String> { l.split(d as char).map(|f| f.trim().to_string()).collect() };
         let names = split(header);
         let (mut iv, mut imu, mut it, mut ic) = (None, None, None, None);
         for (i, f) in names.iter().enumerate() {
@@ -204,11 +203,7 @@ impl MeasuredFriction {
             if f.len() != names.len() {
                 return Err(err(
                     line,
-                    format!(
-                        "{} field(s) where the header has {}",
-                        f.len(),
-                        names.len()
-                    ),
+                    format!("{} field(s) where the header has {}", f.len(), names.len()),
                 ));
             }
             let num = |i: usize, what: &str| -> Result<f64, MeasuredError> {
@@ -247,10 +242,7 @@ impl MeasuredFriction {
                 Some(c) if c.is_empty() || c == "dry" => Condition::Dry,
                 Some(c) if c == "wet" => Condition::Wet,
                 Some(c) => {
-                    return Err(err(
-                        line,
-                        format!("condition: \"{c}\" must be dry or wet"),
-                    ));
+                    return Err(err(line, format!("condition: \"{c}\" must be dry or wet")));
                 }
             };
             points.push(MeasuredPoint {
@@ -311,7 +303,10 @@ impl MeasuredFriction {
                         ),
                     });
                 }
-                Ok(ShiftedPoint { point: *p, velocity })
+                Ok(ShiftedPoint {
+                    point: *p,
+                    velocity,
+                })
             })
             .collect()
     }
@@ -384,7 +379,9 @@ mod tests {
             ("mu\n0.5\n", 1, "velocity and mu"),
             ("", 1, "empty"),
         ] {
-            let e = MeasuredFriction::parse(text, "m.csv").unwrap_err().to_string();
+            let e = MeasuredFriction::parse(text, "m.csv")
+                .unwrap_err()
+                .to_string();
             assert!(
                 e.contains("m.csv") && e.contains(&format!("line {line}")) && e.contains(what),
                 "{text:?}: {e}"
@@ -395,11 +392,9 @@ mod tests {
     #[test]
     fn wlf_shift_to_the_scene_temperature() {
         let mat = crate::material::preset("filled_sbr").unwrap();
-        let m = MeasuredFriction::parse(
-            "velocity,mu,temperature\n1e-3,1.0,40\n1e-3,1.0,\n",
-            "t.csv",
-        )
-        .unwrap();
+        let m =
+            MeasuredFriction::parse("velocity,mu,temperature\n1e-3,1.0,40\n1e-3,1.0,\n", "t.csv")
+                .unwrap();
         let s = m.shifted(&mat, 20.0).unwrap();
         let want = 1e-3 * mat.shift_factor(40.0) / mat.shift_factor(20.0);
         assert!((s[0].velocity / want - 1.0).abs() < 1e-12);

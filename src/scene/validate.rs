@@ -720,7 +720,10 @@ fn validate_extension(
         for (key, present) in [
             ("scales.extend_hurst", s.extend_hurst.is_some()),
             ("scales.extend_seed", s.extend_seed.is_some()),
-            ("scales.extend_realisations", s.extend_realisations.is_some()),
+            (
+                "scales.extend_realisations",
+                s.extend_realisations.is_some(),
+            ),
         ] {
             if present {
                 return Err(cx.err(key, "is used only with scales.extend_to"));

@@ -183,7 +183,11 @@ impl Bin {
             lnq
         } else {
             // mean of exp(s (ln q - lnq)), stable for steep s
-            let mean = self.q.iter().map(|q| (s * (q.ln() - lnq)).exp()).sum::<f64>()
+            let mean = self
+                .q
+                .iter()
+                .map(|q| (s * (q.ln() - lnq)).exp())
+                .sum::<f64>()
                 / self.m as f64;
             lnq + mean.ln() / s
         };
@@ -282,7 +286,11 @@ fn wls(bins: &[Bin], slope: Option<f64>) -> Option<(f64, f64, f64, f64, f64, f64
     let dof = (bins.len() - free) as f64;
     // residual variance per unit weight (a mode's variance in ln C1 times the misfit)
     let s2 = ss / dof;
-    let se_b = if slope.is_some() { 0.0 } else { (s2 / sxx).sqrt() };
+    let se_b = if slope.is_some() {
+        0.0
+    } else {
+        (s2 / sxx).sqrt()
+    };
     let se_a = (s2 / sw).sqrt();
     let rms = (ss / sw).sqrt();
     Some((b, a, xc, se_b, se_a, rms))
@@ -414,7 +422,12 @@ pub fn fit_psd(psd: &Psd, long: f64, hurst: Option<f64>) -> Result<PsdFit, Surfa
             format!("H = {h:.3} +- {h_err:.3}"),
             format!(
                 "the fitted Hurst exponent is outside (0, 1]: the measured PSD from {long:.3e} m                  to {:.3e} m is not a self-affine band to continue; set extend_hurst",
-                2.0 * PI / q_nyq.min(if end < all.len() { all[end].q_lo() } else { q_nyq })
+                2.0 * PI
+                    / q_nyq.min(if end < all.len() {
+                        all[end].q_lo()
+                    } else {
+                        q_nyq
+                    })
             ),
         ));
     }

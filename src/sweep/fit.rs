@@ -287,8 +287,7 @@ fn least_squares(pts: &[(f64, f64, f64)]) -> Result<([f64; 3], [[f64; 3]; 3]), F
         let trial = [th[0] + step[0], th[1] + step[1], th[2] + step[2]];
         let st = cost(trial);
         if st.is_finite() && st <= s {
-            let done = (s - st) <= 1e-14 * s.max(1e-300)
-                && step.iter().all(|d| d.abs() < 1e-10);
+            let done = (s - st) <= 1e-14 * s.max(1e-300) && step.iter().all(|d| d.abs() < 1e-10);
             th = trial;
             s = st;
             lambda = (lambda * 0.3).max(1e-12);
@@ -353,7 +352,10 @@ pub fn fit_adhesion(
     let mut data = Vec::new();
     let mut weights = Vec::new();
     let mut excluded = 0;
-    for s in shifted.iter().filter(|s| s.point.condition == Condition::Dry) {
+    for s in shifted
+        .iter()
+        .filter(|s| s.point.condition == Condition::Dry)
+    {
         let x = lg(s.velocity);
         let Some(a) = interpolate(&area, x).filter(|a| *a > 0.0) else {
             excluded += 1;
@@ -415,7 +417,9 @@ pub fn fit_adhesion(
     let se = [cov[0][0].sqrt(), cov[1][1].sqrt(), cov[2][2].sqrt()];
     let (xmin, xmax) = xs
         .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| (a.min(x), b.max(x)));
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+            (a.min(x), b.max(x))
+        });
     if !(c > 0.0 && c.is_finite()) {
         return Err(FitError::Data(format!(
             "degenerate fit: the adhesive friction of the {} points does not peak (c = {c:.3e} \

@@ -249,7 +249,12 @@ impl VelocityResult {
 
 /// The warning of a dry result whose chain stops above [`ADHESION_RESOLUTION`]: its `mu_adh`
 /// is an upper bound. Empty for a wet scene or a chain that reaches 10 um.
-pub fn adhesion_warnings(scene: &Scene, scales: &[ScaleResult], mu_adh: f64, area: f64) -> Vec<String> {
+pub fn adhesion_warnings(
+    scene: &Scene,
+    scales: &[ScaleResult],
+    mu_adh: f64,
+    area: f64,
+) -> Vec<String> {
     if scene.adhesion.is_none() {
         return Vec::new();
     }
@@ -311,7 +316,11 @@ pub fn continuation_warnings(scene: &Scene, chain: &multiscale::Chain) -> Vec<St
 /// The chains of `scene`'s phase realisations ([`multiscale::Chain::realisation`]); one for a
 /// scene without continuation.
 pub fn realisation_chains(scene: &Scene) -> Result<Vec<multiscale::Chain<'_>>, String> {
-    let n = scene.scales.extension.as_ref().map_or(1, |e| e.realisations);
+    let n = scene
+        .scales
+        .extension
+        .as_ref()
+        .map_or(1, |e| e.realisations);
     (0..n)
         .map(|r| multiscale::Chain::realisation(scene, r))
         .collect()
