@@ -1,6 +1,7 @@
 //! Down to the micrometre on CAPTIF (issue 15, release):
 //! `cargo run --release --no-default-features --example captif_continued -- [part] [OUT_DIR]`
-//! with `part` = `sweep`, `presets` or `all` (default), `OUT_DIR` default `docs`.
+//! with `part` = `sweep`, `presets`, `all` (default) or `plot` (the sweep's figures again from
+//! its CSV), `OUT_DIR` default `docs`.
 //!
 //! * `sweep`: `assets/scenes/captif_continued.toml` (CAPTIF station 0, 2 cm from x = 0.1 m,
 //!   measured down to the laser's 0.225 mm, filled SBR, 0.3 MPa, dry) at 1 cm/s with the
@@ -8,7 +9,8 @@
 //!   each over 5 phase seeds (`extend_realisations = 5`): `A/A0`, `mu_hys`, `mu_adh` (mean,
 //!   sample standard deviation, extremes) beside Persson's area and friction on the same
 //!   continued spectrum (`rfx theory`), with the wall time of each run. Writes
-//!   `OUT_DIR/captif_continued.csv`, `captif_continued_area.png`, `captif_continued_mu.png`.
+//!   `OUT_DIR/captif_continued.csv`, `captif_continued_area.png` (with the smallest and largest
+//!   `A/A0` of the 5 seeds), `captif_continued_mu.png`.
 //! * `presets`: the three presets on the same scene continued to 1 um (one phase seed) at
 //!   0.1 mm/s .. 0.1 m/s: the dry `mu_total` against the range of measured dry rubber friction
 //!   on roads (about 0.5 to 1.5), with each preset's `tau(v)` and `A/A0`. Writes
@@ -71,7 +73,6 @@ fn sweep(base: &str, out: &std::path::Path) {
         "| shortest wavelength (um) | scales (continued) | A/A0 FE, mean +- std (min .. max) | A/A0 Persson 1D / 2D | mu_hys FE, mean +- std | mu Persson 1D / 2D | mu_adh, mean +- std | mu_total | wall (s) |"
     );
     println!("|---|---|---|---|---|---|---|---|---|");
-    let mut rows = Vec::new();
     for to in [
         None,
         Some(1e-4),
@@ -138,55 +139,58 @@ fn sweep(base: &str, out: &std::path::Path) {
             r.mu_adh,
             r.mu_total
         );
-        rows.push((
-            shortest,
-            r.contact_area_ratio,
-            a_std,
-            p1a,
-            p2a,
-            r.mu_hys,
-            h_std,
-            r.mu_adh,
-            d_std,
-            r.mu_total,
-            (p1m, p2m),
-        ));
     }
     if let Err(e) = std::fs::write(out.join("captif_continued.csv"), csv) {
         eprintln!("cannot write: {e}");
     }
-    let pts =
-        |f: &dyn Fn(&(f64, f64, f64, f64, f64, f64, f64, f64, f64, f64, (f64, f64))) -> f64| {
-            rows.iter().map(|r| (r.0, f(r))).collect::<Vec<_>>()
-        };
+    plot(out);
+}
+
+/// The two figures of the sweep from `OUT_DIR/captif_continued.csv` (also: part `plot`).
+fn plot(out: &std::path::Path) {
+    let text = match std::fs::read_to_string(out.join("captif_continued.csv")) {
+        Ok(t) => t,
+        Err(e) => {
+            eprintln!("{}: {e}", out.join("captif_continued.csv").display());
+            std::process::exit(2);
+        }
+    };
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap_or("").split(',').collect();
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|v| v.parse().unwrap_or(f64::NAN)).collect())
+        .collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap_or(0);
+    let pts = |f: &dyn Fn(&dyn Fn(&str) -> f64) -> f64| {
+        rows.iter()
+            .map(|r| (r[0], f(&|n: &str| r[col(n)])))
+            .collect::<Vec<_>>()
+    };
     let area = Figure::new(
-        "CAPTIF station 0, filled SBR, 0.3 MPa, 1 cm/s: continued below the laser",
+        "A/A0, CAPTIF station 0, filled SBR, 1 cm/s",
         "shortest wavelength (m)",
         "A/A0",
     )
     .log_x()
     .log_y()
-    .with_series(Series::new("FE, mean of 5 phase seeds", pts(&|r| r.1)).with_markers())
-    .with_series(Series::new("FE, mean - std", pts(&|r| r.1 - r.2)).dotted())
-    .with_series(Series::new("FE, mean + std", pts(&|r| r.1 + r.2)).dotted())
-    .with_series(Series::new("Persson 1D", pts(&|r| r.3)).dashed())
-    .with_series(Series::new("Persson 2D", pts(&|r| r.4)).dashed());
+    .with_series(Series::new("FE, mean of 5 phase seeds", pts(&|c| c("contact_area_ratio"))).with_markers())
+    .with_series(Series::new("FE, min of 5", pts(&|c| c("contact_area_ratio_min"))).dotted())
+    .with_series(Series::new("FE, max of 5", pts(&|c| c("contact_area_ratio_max"))).dotted())
+    .with_series(Series::new("Persson 1D", pts(&|c| c("area_persson_1d"))).dashed())
+    .with_series(Series::new("Persson 2D", pts(&|c| c("area_persson_2d"))).dashed());
     let mu = Figure::new(
-        "CAPTIF station 0, filled SBR, 0.3 MPa, 1 cm/s, dry",
+        "friction, CAPTIF station 0, filled SBR, 1 cm/s, dry",
         "shortest wavelength (m)",
         "friction coefficient",
     )
     .log_x()
     .log_y()
-    .with_series(Series::new("mu_hys FE (5 seeds)", pts(&|r| r.5)).with_markers())
-    .with_series(Series::new("mu_adh FE (5 seeds)", pts(&|r| r.7)).with_markers())
-    .with_series(Series::new("mu_total FE", pts(&|r| r.9)).with_markers())
-    .with_series(Series::new("mu Persson 1D", pts(&|r| r.10.0)).dashed())
-    .with_series(Series::new("mu Persson 2D", pts(&|r| r.10.1)).dashed());
-    for (fig, name) in [
-        (area, "captif_continued_area.png"),
-        (mu, "captif_continued_mu.png"),
-    ] {
+    .with_series(Series::new("mu_hys FE (5 seeds)", pts(&|c| c("mu_hys"))).with_markers())
+    .with_series(Series::new("mu_adh FE (5 seeds)", pts(&|c| c("mu_adh"))).with_markers())
+    .with_series(Series::new("mu_total FE", pts(&|c| c("mu_total"))).with_markers())
+    .with_series(Series::new("mu Persson 1D", pts(&|c| c("mu_persson_1d"))).dashed())
+    .with_series(Series::new("mu Persson 2D", pts(&|c| c("mu_persson_2d"))).dashed());
+    for (fig, name) in [(area, "captif_continued_area.png"), (mu, "captif_continued_mu.png")] {
         if let Err(e) = write_png(&fig, &out.join(name), 1000, 650) {
             eprintln!("{name}: {e}");
         }
@@ -276,5 +280,8 @@ fn main() {
     }
     if part == "presets" || part == "all" {
         presets(&base, &out);
+    }
+    if part == "plot" {
+        plot(&out);
     }
 }
