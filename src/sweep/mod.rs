@@ -303,9 +303,9 @@ pub fn continuation_warnings(scene: &Scene, chain: &multiscale::Chain) -> Vec<St
         let slope = crate::surface::stats::rms_slope(&p.z, p.dx);
         if slope > STEEP_CONTINUED_SLOPE {
             out.push(format!(
-                "continued scale {number} ({:.2e} m to {:.2e} m): rms slope {slope:.2}, far \
-                 beyond the small-slope range of the small-strain contact: its hysteresis and \
-                 contact area are indicative only",
+                "continued scale {number} ({:.2e} m to {:.2e} m): rms slope {slope:.2}, beyond \
+                 the small-slope range of the small-strain contact (linearised in the slope): \
+                 its hysteresis and contact area are indicative only",
                 w.shortest_wavelength, w.longest_wavelength
             ));
         }
