@@ -158,7 +158,11 @@ fn plot(out: &std::path::Path) {
     let mut lines = text.lines();
     let header: Vec<&str> = lines.next().unwrap_or("").split(',').collect();
     let rows: Vec<Vec<f64>> = lines
-        .map(|l| l.split(',').map(|v| v.parse().unwrap_or(f64::NAN)).collect())
+        .map(|l| {
+            l.split(',')
+                .map(|v| v.parse().unwrap_or(f64::NAN))
+                .collect()
+        })
         .collect();
     let col = |name: &str| header.iter().position(|h| *h == name).unwrap_or(0);
     let pts = |f: &dyn Fn(&dyn Fn(&str) -> f64) -> f64| {
@@ -173,7 +177,13 @@ fn plot(out: &std::path::Path) {
     )
     .log_x()
     .log_y()
-    .with_series(Series::new("FE, mean of 5 phase seeds", pts(&|c| c("contact_area_ratio"))).with_markers())
+    .with_series(
+        Series::new(
+            "FE, mean of 5 phase seeds",
+            pts(&|c| c("contact_area_ratio")),
+        )
+        .with_markers(),
+    )
     .with_series(Series::new("FE, min of 5", pts(&|c| c("contact_area_ratio_min"))).dotted())
     .with_series(Series::new("FE, max of 5", pts(&|c| c("contact_area_ratio_max"))).dotted())
     .with_series(Series::new("Persson 1D", pts(&|c| c("area_persson_1d"))).dashed())
@@ -190,7 +200,10 @@ fn plot(out: &std::path::Path) {
     .with_series(Series::new("mu_total FE", pts(&|c| c("mu_total"))).with_markers())
     .with_series(Series::new("mu Persson 1D", pts(&|c| c("mu_persson_1d"))).dashed())
     .with_series(Series::new("mu Persson 2D", pts(&|c| c("mu_persson_2d"))).dashed());
-    for (fig, name) in [(area, "captif_continued_area.png"), (mu, "captif_continued_mu.png")] {
+    for (fig, name) in [
+        (area, "captif_continued_area.png"),
+        (mu, "captif_continued_mu.png"),
+    ] {
         if let Err(e) = write_png(&fig, &out.join(name), 1000, 650) {
             eprintln!("{name}: {e}");
         }

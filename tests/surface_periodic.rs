@@ -362,3 +362,37 @@ fn captif_windows_are_end_matched() {
         assert!((p.z[0] - p.z[p.points() - 1]).abs() < 1e-15);
     }
 }
+
+/// `rfx surface` reports what the loader did and the PSD fit; `--periodic` overrides the test.
+#[test]
+fn rfx_surface_reports_periodicity_and_the_fit() {
+    let d = tempfile::tempdir().unwrap();
+    let path = sine_file(d.path(), "cli.csv", 2e-6, 1e-4, 3, true);
+    let run = |extra: &[&str]| {
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_rfx"))
+            .arg("surface")
+            .arg(&path)
+            .args(extra)
+            .output()
+            .unwrap();
+        (
+            o.status.code(),
+            String::from_utf8_lossy(&o.stdout).to_string(),
+            String::from_utf8_lossy(&o.stderr).to_string(),
+        )
+    };
+    let (code, out, err) = run(&[]);
+    assert_eq!(code, Some(0), "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["load"]["periodic"], true);
+    assert_eq!(v["load"]["closed"], true);
+    assert_eq!(v["points"], 3 * 1024);
+    assert!(v["psd_fit"].is_object());
+    let (code, out, _) = run(&["--periodic", "false"]);
+    assert_eq!(code, Some(0));
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["load"]["periodic"], false);
+    let (code, _, err) = run(&["--periodic", "sometimes"]);
+    assert_eq!(code, Some(2));
+    assert!(err.contains("--periodic"), "{err}");
+}

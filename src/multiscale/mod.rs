@@ -11,6 +11,9 @@
 //!   starting at the scene window's start, band `[short, long)`.
 //! * Sums of sinusoids: each scale holds the analytic terms inside its band and its window is the
 //!   band's longest term (the terms divide it a whole number of times).
+//! * Continued scales (`[scales] extend_to`): after the measured ones, generated windows of the
+//!   PSD continued below the shortest measured wavelength ([`window`], "Continued scales").
+//!   [`Chain::realisation`] builds the chain of another phase seed.
 //!
 //! # One velocity point
 //!
