@@ -165,10 +165,9 @@ fn plot(out: &std::path::Path) {
         })
         .collect();
     let col = |name: &str| header.iter().position(|h| *h == name).unwrap_or(0);
-    let pts = |f: &dyn Fn(&dyn Fn(&str) -> f64) -> f64| {
-        rows.iter()
-            .map(|r| (r[0], f(&|n: &str| r[col(n)])))
-            .collect::<Vec<_>>()
+    let pts = |name: &str| {
+        let c = col(name);
+        rows.iter().map(|r| (r[0], r[c])).collect::<Vec<_>>()
     };
     let area = Figure::new(
         "A/A0, CAPTIF station 0, filled SBR, 1 cm/s",
@@ -177,17 +176,11 @@ fn plot(out: &std::path::Path) {
     )
     .log_x()
     .log_y()
-    .with_series(
-        Series::new(
-            "FE, mean of 5 phase seeds",
-            pts(&|c| c("contact_area_ratio")),
-        )
-        .with_markers(),
-    )
-    .with_series(Series::new("FE, min of 5", pts(&|c| c("contact_area_ratio_min"))).dotted())
-    .with_series(Series::new("FE, max of 5", pts(&|c| c("contact_area_ratio_max"))).dotted())
-    .with_series(Series::new("Persson 1D", pts(&|c| c("area_persson_1d"))).dashed())
-    .with_series(Series::new("Persson 2D", pts(&|c| c("area_persson_2d"))).dashed());
+    .with_series(Series::new("FE, mean of 5 phase seeds", pts("contact_area_ratio")).with_markers())
+    .with_series(Series::new("FE, min of 5", pts("contact_area_ratio_min")).dotted())
+    .with_series(Series::new("FE, max of 5", pts("contact_area_ratio_max")).dotted())
+    .with_series(Series::new("Persson 1D", pts("area_persson_1d")).dashed())
+    .with_series(Series::new("Persson 2D", pts("area_persson_2d")).dashed());
     let mu = Figure::new(
         "friction, CAPTIF station 0, filled SBR, 1 cm/s, dry",
         "shortest wavelength (m)",
@@ -195,11 +188,11 @@ fn plot(out: &std::path::Path) {
     )
     .log_x()
     .log_y()
-    .with_series(Series::new("mu_hys FE (5 seeds)", pts(&|c| c("mu_hys"))).with_markers())
-    .with_series(Series::new("mu_adh FE (5 seeds)", pts(&|c| c("mu_adh"))).with_markers())
-    .with_series(Series::new("mu_total FE", pts(&|c| c("mu_total"))).with_markers())
-    .with_series(Series::new("mu Persson 1D", pts(&|c| c("mu_persson_1d"))).dashed())
-    .with_series(Series::new("mu Persson 2D", pts(&|c| c("mu_persson_2d"))).dashed());
+    .with_series(Series::new("mu_hys FE (5 seeds)", pts("mu_hys")).with_markers())
+    .with_series(Series::new("mu_adh FE (5 seeds)", pts("mu_adh")).with_markers())
+    .with_series(Series::new("mu_total FE", pts("mu_total")).with_markers())
+    .with_series(Series::new("mu Persson 1D", pts("mu_persson_1d")).dashed())
+    .with_series(Series::new("mu Persson 2D", pts("mu_persson_2d")).dashed());
     for (fig, name) in [
         (area, "captif_continued_area.png"),
         (mu, "captif_continued_mu.png"),

@@ -164,11 +164,13 @@ fn interpolate(pts: &[(f64, f64)], x0: f64) -> Option<f64> {
 }
 
 /// Solves the 3x3 system `a x = b` (Gaussian elimination with partial pivoting); `None` when
-/// singular.
+/// singular. (Index loops: the textbook form of the elimination is the clearest here.)
+#[allow(clippy::needless_range_loop)]
 fn solve3(mut a: [[f64; 3]; 3], mut b: [f64; 3]) -> Option<[f64; 3]> {
     for col in 0..3 {
         let piv = (col..3).max_by(|&i, &j| a[i][col].abs().total_cmp(&a[j][col].abs()))?;
-        if !(a[piv][col].abs() > 1e-300) {
+        let p = a[piv][col].abs();
+        if p.is_nan() || p <= 1e-300 {
             return None;
         }
         a.swap(col, piv);
