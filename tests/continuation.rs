@@ -244,6 +244,14 @@ fn realisations_report_mean_and_spread() {
         .solve_velocity_sync(1e-2, &|_, _| {}, &cancel)
         .unwrap();
     assert_eq!(one.mu_hys, sp.mu_hys.values[0]);
+    // the explorer's call gives the same point, with the fields for the views
+    let chains = rfx::sweep::realisation_chains(&s).unwrap();
+    assert_eq!(chains.len(), 3);
+    let (p, fields) = rfx::sweep::solve_point(&s, &chains, 0, &mut |_, _| {}, &cancel).unwrap();
+    assert_eq!(p.mu_hys, c.mu_hys);
+    assert_eq!(p.contact_area_ratio, c.contact_area_ratio);
+    assert_eq!(p.diagnostics.warnings, c.diagnostics.warnings);
+    assert!(fields.is_some());
     let d = tempfile::tempdir().unwrap();
     rfx::sweep::write_run(&s, &run, d.path()).unwrap();
     let csv = std::fs::read_to_string(d.path().join("mu_v.csv")).unwrap();

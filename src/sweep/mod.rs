@@ -313,6 +313,46 @@ pub fn continuation_warnings(scene: &Scene, chain: &multiscale::Chain) -> Vec<St
     out
 }
 
+/// One velocity point of `scene` through `chains` ([`realisation_chains`]), for a caller whose
+/// progress callback is not `Sync` (the explorer's worker): each realisation's chain solved
+/// with [`multiscale::Chain::solve_velocity`], the result of [`VelocityResult::from_realisations`]
+/// with [`continuation_warnings`] added, as [`run_scene`] makes it; and the first realisation's
+/// coarsest-scale fields for the views.
+pub fn solve_point(
+    scene: &Scene,
+    chains: &[multiscale::Chain],
+    index: usize,
+    on_progress: &mut dyn FnMut(usize, &Progress),
+    cancel: &AtomicBool,
+) -> Result<(VelocityResult, Option<Box<crate::solver::MicroResult>>), SweepError> {
+    let velocity = scene.conditions.velocities[index];
+    let start = Instant::now();
+    let mut points = Vec::with_capacity(chains.len());
+    for chain in chains {
+        let p = chain
+            .solve_velocity(velocity, on_progress, cancel)
+            .map_err(|e| match e {
+                multiscale::ChainError::Cancelled => SweepError::Cancelled,
+                multiscale::ChainError::Solver(reason) => SweepError::Solver { velocity, reason },
+            })?;
+        points.push(p);
+    }
+    let fields = points.first_mut().and_then(|p| p.fields.take());
+    let mut r = VelocityResult::from_realisations(
+        scene,
+        index,
+        velocity,
+        points,
+        start.elapsed().as_secs_f64(),
+    );
+    if let Some(chain) = chains.first() {
+        for w in continuation_warnings(scene, chain) {
+            r.diagnostics.warn(w);
+        }
+    }
+    Ok((r, fields))
+}
+
 /// The chains of `scene`'s phase realisations ([`multiscale::Chain::realisation`]); one for a
 /// scene without continuation.
 pub fn realisation_chains(scene: &Scene) -> Result<Vec<multiscale::Chain<'_>>, String> {
