@@ -62,12 +62,37 @@ enum Command {
         /// Negate heights.
         #[arg(long)]
         invert: bool,
+        /// Whether the record joins periodically: auto (decided from its ends), true or false.
+        #[arg(long, value_name = "auto|true|false")]
+        periodic: Option<String>,
+        /// Remove the mean (default: for a non-periodic record only): true or false.
+        #[arg(long, value_name = "true|false")]
+        detrend: Option<bool>,
+        /// Continue the PSD self-affinely below the shortest wavelength down to this one (m):
+        /// prints the continued scales' bands.
+        #[arg(long, value_name = "M")]
+        extend_to: Option<f64>,
+        /// Hurst exponent of the continuation (default: fitted).
+        #[arg(long, value_name = "H")]
+        extend_hurst: Option<f64>,
     },
     /// Analytic and semi-analytic curves (Persson, exact sinusoid) for the scene.
     Theory {
         scene: PathBuf,
         #[arg(long)]
         out: PathBuf,
+    },
+    /// Fit the adhesion law tau0, v0, c to measured friction: fit.json and scene.toml in DIR.
+    FitAdhesion {
+        scene: PathBuf,
+        /// Measured friction CSV: velocity (m/s), mu, optional temperature (C), condition.
+        #[arg(long, value_name = "FILE.csv")]
+        measured: PathBuf,
+        #[arg(long)]
+        out: PathBuf,
+        /// No progress output.
+        #[arg(long)]
+        quiet: bool,
     },
     /// The scene at rising resolution: error against run time.
     Convergence {
@@ -141,16 +166,31 @@ fn dispatch(cmd: Option<Command>) -> Result<(), CliError> {
             psd,
             units,
             invert,
+            periodic,
+            detrend,
+            extend_to,
+            extend_hurst,
         }) => surface(
             &profile,
             &cutoffs,
             shortest_wavelength,
             psd.as_deref(),
-            units,
-            invert,
+            LoadFlags {
+                units,
+                invert,
+                periodic,
+                detrend,
+            },
+            (extend_to, extend_hurst),
         ),
         Some(Command::Theory { scene, out }) => theory(&scene, &out),
         Some(Command::Convergence { scene, out, quiet }) => convergence(&scene, &out, quiet),
+        Some(Command::FitAdhesion {
+            scene,
+            measured,
+            out,
+            quiet,
+        }) => fit_adhesion(&scene, &measured, &out, quiet),
     }
 }
 
@@ -204,22 +244,53 @@ fn run(scene: &Path, out: &Path, quiet: bool, shard: Option<&str>) -> Result<(),
     Ok(())
 }
 
+mod erased {
+    /// Serialisation to a JSON value through a trait object.
+    pub trait Ser {
+        fn value(&self) -> Result<serde_json::Value, serde_json::Error>;
+    }
+    impl<T: serde::Serialize> Ser for T {
+        fn value(&self) -> Result<serde_json::Value, serde_json::Error> {
+            serde_json::to_value(self)
+        }
+    }
+}
+
+/// The loader flags of `rfx surface`.
+struct LoadFlags {
+    units: Option<String>,
+    invert: bool,
+    periodic: Option<String>,
+    detrend: Option<bool>,
+}
+
 fn surface(
     path: &Path,
     cutoffs: &[f64],
     shortest: Option<f64>,
     psd: Option<&Path>,
-    units: Option<String>,
-    invert: bool,
+    flags: LoadFlags,
+    (extend_to, extend_hurst): (Option<f64>, Option<f64>),
 ) -> Result<(), CliError> {
-    use crate::surface::{LengthUnit, LoadOptions, Units};
-    let units = match units {
+    use crate::surface::continuation::{continued_bands, default_fit_long, fit_psd};
+    use crate::surface::{LengthUnit, LoadOptions, Periodic, Units};
+    let units = match flags.units {
         Some(u) => Some(Units::both(LengthUnit::parse(&u).ok_or_else(|| {
             CliError::Input(format!(
                 "--units: unknown unit \"{u}\": use m, mm, um, nm or in"
             ))
         })?)),
         None => None,
+    };
+    let periodic = match flags.periodic.as_deref() {
+        None | Some("auto") => Periodic::Auto,
+        Some("true") => Periodic::Yes,
+        Some("false") => Periodic::No,
+        Some(other) => {
+            return Err(CliError::Input(format!(
+                "--periodic: \"{other}\": use auto, true or false"
+            )));
+        }
     };
     for (i, c) in cutoffs.iter().enumerate() {
         if !(c.is_finite() && *c > 0.0) {
@@ -231,18 +302,47 @@ fn surface(
     }
     let opts = LoadOptions {
         units,
-        invert,
+        invert: flags.invert,
+        periodic,
+        detrend: flags.detrend,
         ..Default::default()
     };
-    let profile = crate::surface::load_profile(path, &opts).map_err(input)?;
+    let (profile, load) = crate::surface::load_profile_with_report(path, &opts).map_err(input)?;
     let report = crate::surface::surface_report(&profile, cutoffs, shortest).map_err(input)?;
     if let Some(psd_path) = psd {
         let spectrum = crate::surface::psd(&profile);
         crate::surface::write_psd_csv(&spectrum, psd_path)
             .map_err(|e| CliError::Input(format!("{}: cannot write: {e}", psd_path.display())))?;
     }
-    let text =
-        serde_json::to_string_pretty(&report).map_err(|e| CliError::Solver(e.to_string()))?;
+    let ser = |v: &dyn erased::Ser| v.value().map_err(|e| CliError::Solver(e.to_string()));
+    let mut json = ser(&report)?;
+    json["load"] = ser(&load)?;
+    // the self-affine fit of the measured PSD from the end of the macro range
+    let spectrum = crate::surface::psd(&profile);
+    let fit = fit_psd(
+        &spectrum,
+        default_fit_long(profile.len(), cutoffs),
+        extend_hurst,
+    );
+    match (&fit, extend_to) {
+        (Ok(f), _) => json["psd_fit"] = ser(f)?,
+        (Err(e), None) => json["psd_fit"] = serde_json::json!({ "error": e.to_string() }),
+        (Err(e), Some(_)) => return Err(CliError::Input(format!("--extend-to: {e}"))),
+    }
+    if let Some(to) = extend_to {
+        let from = report.shortest_wavelength;
+        if !(to.is_finite() && to > 0.0 && to < from) {
+            return Err(CliError::Input(format!(
+                "--extend-to: must be a positive wavelength below the shortest wavelength {from:e} m, got {to}"
+            )));
+        }
+        let bands: Vec<serde_json::Value> = continued_bands(from, to)
+            .into_iter()
+            .map(|(s, l)| serde_json::json!({ "shortest_wavelength": s, "longest_wavelength": l }))
+            .collect();
+        json["continuation"] = serde_json::json!({ "from": from, "to": to, "scales": bands });
+    }
+    let text = serde_json::to_string_pretty(&json).map_err(|e| CliError::Solver(e.to_string()))?;
     // a reader that closed the pipe early (`rfx surface FILE | head -1`) ends rfx quietly
     let mut out = std::io::stdout().lock();
     match writeln!(out, "{text}").and_then(|()| out.flush()) {
@@ -256,6 +356,37 @@ fn surface(
 fn theory(scene: &Path, out: &Path) -> Result<(), CliError> {
     let scene = Scene::load(scene).map_err(input)?;
     crate::sweep::write_theory(&scene, out).map_err(CliError::Solver)
+}
+
+fn fit_adhesion(scene: &Path, measured: &Path, out: &Path, quiet: bool) -> Result<(), CliError> {
+    use crate::sweep::fit::{FitError, run_fit, write_fit};
+    let scene = Scene::load(scene).map_err(input)?;
+    let data = crate::measured::MeasuredFriction::load(measured).map_err(input)?;
+    let cancel = AtomicBool::new(false);
+    let report = crate::sweep::StderrProgress::new(quiet);
+    let fit = run_fit(&scene, &data, &|e| report.event(e), &cancel).map_err(|e| match e {
+        FitError::Input(m) | FitError::Data(m) => CliError::Input(m),
+        FitError::Solver(m) => CliError::Solver(m),
+        FitError::Cancelled => CliError::Solver("cancelled".into()),
+    })?;
+    write_fit(&scene, &fit, out)
+        .map_err(|e| CliError::Solver(format!("{}: cannot write the fit: {e}", out.display())))?;
+    if !quiet {
+        eprintln!(
+            "tau0 = {:.4e} +- {:.2e} Pa, v0 = {:.4e} +- {:.2e} m/s, c = {:.4} +- {:.4} ({} points, \
+             residual rms {:.3e}): {}",
+            fit.tau0,
+            fit.tau0_error,
+            fit.v0,
+            fit.v0_error,
+            fit.c,
+            fit.c_error,
+            fit.points,
+            fit.residual_rms,
+            out.display()
+        );
+    }
+    Ok(())
 }
 
 fn convergence(scene: &Path, out: &Path, quiet: bool) -> Result<(), CliError> {

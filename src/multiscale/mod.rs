@@ -11,6 +11,9 @@
 //!   starting at the scene window's start, band `[short, long)`.
 //! * Sums of sinusoids: each scale holds the analytic terms inside its band and its window is the
 //!   band's longest term (the terms divide it a whole number of times).
+//! * Continued scales (`[scales] extend_to`): after the measured ones, generated windows of the
+//!   PSD continued below the shortest measured wavelength ([`window`], "Continued scales").
+//!   [`Chain::realisation`] builds the chain of another phase seed.
 //!
 //! # One velocity point
 //!
@@ -96,6 +99,8 @@ pub struct ScaleResult {
     pub shortest_wavelength: f64,
     /// FE window length (m).
     pub window_length: f64,
+    /// A continued band (random phases of the fitted PSD below the measured range).
+    pub continued: bool,
     /// Nominal pressure the values below are for (Pa): `p0` on the coarsest scale; on a finer
     /// one the mean contact pressure of the next coarser scale, `p_(k+1) / (A/A0)_(k+1)`.
     pub pressure: f64,
@@ -378,6 +383,7 @@ impl<'a> Chain<'a> {
             longest_wavelength: w.longest_wavelength,
             shortest_wavelength: w.shortest_wavelength,
             window_length: w.profile.len(),
+            continued: w.continued,
             pressure: p0,
             mu_hys: r.mu_hys,
             mu_energy: r.mu_energy,
@@ -462,6 +468,7 @@ impl<'a> Chain<'a> {
             longest_wavelength: w.longest_wavelength,
             shortest_wavelength: w.shortest_wavelength,
             window_length: w.profile.len(),
+            continued: w.continued,
             pressure: p0,
             mu_hys: r.mu_hys,
             mu_energy: r.mu_energy,

@@ -18,6 +18,16 @@ pub struct SceneFile {
     pub adhesion: Option<AdhesionFile>,
     #[serde(default)]
     pub numerics: Numerics,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub measured: Option<MeasuredFile>,
+}
+
+/// `[measured]`: a measured friction curve drawn and exported beside the computed one.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MeasuredFile {
+    /// The measured friction CSV ([`crate::measured`]), relative to the scene file.
+    pub path: String,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -53,6 +63,15 @@ pub struct SurfaceFile {
     /// Negate heights (for files that give depth).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub invert: Option<bool>,
+    /// Remove the mean (and a non-periodic record's tilt): default on for a non-periodic record,
+    /// off for a periodic one ([`crate::surface::LoadOptions::detrend`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub detrend: Option<bool>,
+    /// `"auto"` (default), `true` or `false`: whether the record's heights join periodically
+    /// ([`crate::surface::LoadOptions::periodic`]). A periodic record is used as it is, a
+    /// non-periodic one end-matched.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub periodic: Option<crate::surface::Periodic>,
     // self_affine
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub hurst: Option<f64>,
@@ -82,6 +101,8 @@ impl SurfaceFile {
             window: None,
             units: None,
             invert: None,
+            detrend: None,
+            periodic: None,
             hurst: None,
             rms: None,
             length: None,
@@ -124,6 +145,20 @@ pub struct ScalesFile {
     /// `diagnostics.coupling_error`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub coupling: Option<Coupling>,
+    /// Continue the measured PSD self-affinely below `shortest_wavelength` down to this
+    /// wavelength (m), as further scales ([`crate::surface::continuation`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub extend_to: Option<f64>,
+    /// Hurst exponent of the continuation (default: fitted on the measured PSD).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub extend_hurst: Option<f64>,
+    /// Seed of the continuation's random phases (default 1).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub extend_seed: Option<u64>,
+    /// Phase realisations run (seeds `extend_seed`, `extend_seed + 1`, ...); more than 1
+    /// reports their mean and spread (default 1).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub extend_realisations: Option<usize>,
 }
 
 /// `[scales] coupling`.

@@ -8,10 +8,12 @@ mod file;
 mod validate;
 
 pub use file::{
-    AdhesionFile, ConditionsFile, Coupling, MaterialFile, Numbers, ScalesFile, SceneFile,
-    SurfaceFile, SurfaceKind,
+    AdhesionFile, ConditionsFile, Coupling, MaterialFile, MeasuredFile, Numbers, ScalesFile,
+    SceneFile, SurfaceFile, SurfaceKind,
 };
-pub use validate::{Conditions, Scales, Scene, SurfaceSpec};
+pub use validate::{
+    Conditions, Extension, MAX_REALISATIONS, Scales, Scene, SurfaceSpec, relative_to,
+};
 
 use std::path::{Path, PathBuf};
 

@@ -11,6 +11,8 @@
 //! * [`mod@psd`]: `C1(q)` (two-sided, `h_rms^2 = 2 sum_{q>0} C1 dq`), log binning, power-law fits;
 //! * [`split`]: sharp spectral scale separation and per-scale periodic FE windows;
 //! * [`generate`]: self-affine random-phase profiles;
+//! * [`continuation`]: the self-affine fit of a measured PSD, its noise floor, and the continued
+//!   band below the instrument (cut-offs, random-phase windows);
 //! * [`report`]: the `rfx surface` JSON and the PSD CSV file.
 //!
 //! Units are SI (m) everywhere after loading.
@@ -18,6 +20,7 @@
 use serde::Serialize;
 
 pub mod clean;
+pub mod continuation;
 mod error;
 pub mod generate;
 pub mod load;
@@ -31,7 +34,7 @@ pub use error::SurfaceError;
 pub use generate::{SelfAffine, self_affine};
 pub use load::{load_profile, load_profile_with_report, read_profile};
 pub use options::PlateCut;
-pub use options::{FileFormat, LengthUnit, LoadOptions, LoadReport, PlateMode, Units};
+pub use options::{FileFormat, LengthUnit, LoadOptions, LoadReport, Periodic, PlateMode, Units};
 pub use psd::{PowerLawFit, psd};
 pub use report::{ScaleInfo, SurfaceReport, surface_report, write_psd_csv};
 pub use split::{band_window, default_shortest_wavelength, split_scales};

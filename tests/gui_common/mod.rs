@@ -184,8 +184,10 @@ pub fn synthetic_point(
             cutbacks: 0,
             runs: 1,
             fields: None,
+            continued: false,
         }],
         diagnostics,
+        realisations: None,
         timeseries: Vec::new(),
         pressure_field: Vec::new(),
     }
