@@ -232,46 +232,45 @@ fn steady_block_matches_an_fft_half_plane() {
     let material = rubber();
     // near the loss peak of the shorter wavelengths: q v tau = 1 at L / 64
     let v = L / 64.0 / (2.0 * PI * 1.0e-3);
-    for p0 in [0.8e6] {
-        let (mu_ref, a_ref) = half_plane(&z, p0, v);
-        let problem = MicroProblem {
-            profile: Profile {
-                dx: L / N as f64,
-                z: z.clone(),
-                x0: 0.0,
-                dropouts: 0,
-                source: "test line".into(),
-            },
-            material: material.clone(),
-            temperature: 20.0,
-            pressure: p0,
-            velocity: v,
-            shortest_wavelength: L,
-            numerics: Numerics {
-                model: Model::SmallStrain,
-                elements_per_wavelength: Some(N.min(1024)),
-                depth_factor: Some(2.0),
-                ..Numerics::default()
-            },
-            local_law: None,
-        };
-        let mut problem = problem;
-        // one surface element per grid point: N across the window
-        problem.shortest_wavelength = L * 1024.0 / N as f64;
-        let r = solve(&problem, &mut |_| {}, &AtomicBool::new(false)).expect("steady solve");
-        let contact = r.pressure.iter().filter(|(_, p)| *p > 0.0).count();
-        println!(
-            "p0 = {p0:.1e} Pa: mu_hys {:.5e} against the half-plane's {mu_ref:.5e} ({:+.3} %), \
-             A/A0 {:.4} against {a_ref:.4}; {contact} contact nodes, residual {:?}, {:.2} s",
-            r.mu_hys,
-            100.0 * (r.mu_hys / mu_ref - 1.0),
-            r.contact_area_ratio,
-            r.diagnostics.contact_residual,
-            r.stats.wall_seconds
-        );
-        assert_eq!(r.pressure.len(), N);
-        assert!(contact > 6000, "{contact} contact nodes");
-        assert!((r.mu_hys / mu_ref - 1.0).abs() < 0.01);
-        assert!((r.contact_area_ratio / a_ref - 1.0).abs() < 0.03);
-    }
+    let p0 = 0.8e6;
+    let (mu_ref, a_ref) = half_plane(&z, p0, v);
+    let problem = MicroProblem {
+        profile: Profile {
+            dx: L / N as f64,
+            z: z.clone(),
+            x0: 0.0,
+            dropouts: 0,
+            source: "test line".into(),
+        },
+        material: material.clone(),
+        temperature: 20.0,
+        pressure: p0,
+        velocity: v,
+        shortest_wavelength: L,
+        numerics: Numerics {
+            model: Model::SmallStrain,
+            elements_per_wavelength: Some(N.min(1024)),
+            depth_factor: Some(2.0),
+            ..Numerics::default()
+        },
+        local_law: None,
+    };
+    let mut problem = problem;
+    // one surface element per grid point: N across the window
+    problem.shortest_wavelength = L * 1024.0 / N as f64;
+    let r = solve(&problem, &mut |_| {}, &AtomicBool::new(false)).expect("steady solve");
+    let contact = r.pressure.iter().filter(|(_, p)| *p > 0.0).count();
+    println!(
+        "p0 = {p0:.1e} Pa: mu_hys {:.5e} against the half-plane's {mu_ref:.5e} ({:+.3} %), \
+         A/A0 {:.4} against {a_ref:.4}; {contact} contact nodes, residual {:?}, {:.2} s",
+        r.mu_hys,
+        100.0 * (r.mu_hys / mu_ref - 1.0),
+        r.contact_area_ratio,
+        r.diagnostics.contact_residual,
+        r.stats.wall_seconds
+    );
+    assert_eq!(r.pressure.len(), N);
+    assert!(contact > 6000, "{contact} contact nodes");
+    assert!((r.mu_hys / mu_ref - 1.0).abs() < 0.01);
+    assert!((r.contact_area_ratio / a_ref - 1.0).abs() < 0.03);
 }

@@ -349,9 +349,8 @@ fn whole_band_window(
                 // (the continued part its own realisation of the same spectrum and seed)
                 let points = window_points(length / short);
                 let p = &scene.profile;
-                let mut profile =
-                    surface::band_window(p, p.x0, length, None, ext.from, points)
-                        .map_err(|e| e.to_string())?;
+                let mut profile = surface::band_window(p, p.x0, length, None, ext.from, points)
+                    .map_err(|e| e.to_string())?;
                 let seed = ext.seed.wrapping_add(realisation as u64);
                 for (j, &(s, l)) in ext.bands.iter().enumerate() {
                     let c = surface::continuation::band_profile(
