@@ -516,3 +516,32 @@ fn the_psd_with_its_cut_off_lines_is_on_the_first_screen() {
         );
     }
 }
+
+/// The resolution control is the accuracy target: a typed target is the scene's
+/// `numerics.tolerance`, a bad one is named and keeps the scene, and a preset drops a typed
+/// target for its own (standard: 1 %).
+#[test]
+fn accuracy_target_is_the_resolution_control() {
+    let mut h = harness(app());
+    h.state_mut().tab = Tab::Conditions;
+    h.run_steps(2);
+    assert_eq!(h.state().doc.numerics.tolerance, None);
+    set_text(&mut h, "Accuracy target", "0.5");
+    assert_eq!(h.state().doc.numerics.tolerance, Some(0.005));
+    assert!(h.state().scene.is_ok());
+    set_text(&mut h, "Accuracy target", "80");
+    h.get_by_label_contains("Accuracy target: must be between");
+    assert_eq!(
+        h.state().doc.numerics.tolerance,
+        Some(0.005),
+        "kept the last valid target"
+    );
+    h.get_by_label("draft").click();
+    h.run_steps(3);
+    let doc = &h.state().doc;
+    assert_eq!(doc.numerics.tolerance, None);
+    assert_eq!(doc.numerics.tolerance(), 0.05);
+    h.get_by_label("standard").click();
+    h.run_steps(3);
+    assert_eq!(h.state().doc.numerics.tolerance(), 0.01);
+}

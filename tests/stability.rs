@@ -243,9 +243,10 @@ fn pressure_extremes() {
     let h0 = 1.0e-5;
     let ps = p_star(&m, h0);
     // at 1e-4 p* the contact is a tenth of an element wide: the time-stepped finite-strain
-    // run gives mu_hys 3e-9 against mu_energy 4e-6 (not_converged); the steady state resolves it
+    // run gives mu_hys 3e-9 against mu_energy 4e-6 (not_converged); the steady state comes
+    // within 1.5 % of its own time-domain dissipation, a warning at 16 elements (above 1 %)
     for (ratio, model, status) in [
-        (1.0e-4, Model::SmallStrain, Status::Ok),
+        (1.0e-4, Model::SmallStrain, Status::Warning),
         (1.0e-4, Model::FiniteStrain, Status::NotConverged),
         (50.0, Model::SmallStrain, Status::Ok),
         (50.0, Model::FiniteStrain, Status::Ok),

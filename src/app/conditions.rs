@@ -17,6 +17,9 @@ pub struct ConditionsPanel {
     pub v_max: NumField,
     pub v_count: NumField,
     pub temperature: NumField,
+    /// The accuracy target `numerics.tolerance` (relative error of `mu_hys` and `A/A0`), shown
+    /// in percent; the presets set it, typing a value overrides them.
+    pub tolerance: NumField,
     range_error: Option<String>,
 }
 
@@ -43,6 +46,14 @@ impl ConditionsPanel {
                 c.velocities.len().max(1) as f64,
             ),
             temperature: NumField::new("Temperature T", "°C", 1.0, (-100.0, 300.0), c.temperature),
+            // the range the scene file accepts (Numerics::validate: numerics.tolerance)
+            tolerance: NumField::new(
+                "Accuracy target",
+                "% (mu_hys, A/A0)",
+                0.01,
+                (1e-6, 0.5),
+                doc.numerics.tolerance(),
+            ),
             range_error: None,
         }
     }
@@ -54,6 +65,7 @@ impl ConditionsPanel {
             &self.v_max,
             &self.v_count,
             &self.temperature,
+            &self.tolerance,
         ]
         .iter()
         .find_map(|f| f.error().map(str::to_string))
@@ -170,15 +182,43 @@ impl ConditionsPanel {
             ui.label("Resolution");
             let q = &mut doc.numerics.quality;
             let before = *q;
-            for (v, name) in [
-                (Quality::Draft, "draft"),
-                (Quality::Standard, "standard"),
-                (Quality::Fine, "fine"),
+            for (v, name, hover) in [
+                (Quality::Draft, "draft", "accuracy target 5 %"),
+                (Quality::Standard, "standard", "accuracy target 1 %"),
+                (Quality::Fine, "fine", "accuracy target 0.2 %"),
             ] {
-                ui.radio_value(q, v, name);
+                ui.radio_value(q, v, name).on_hover_text(hover);
             }
-            out.changed |= *q != before;
+            if *q != before {
+                // a preset is a tolerance: choosing one drops a typed target
+                doc.numerics.tolerance = None;
+                self.tolerance.set_si(doc.numerics.tolerance());
+                out.changed = true;
+            }
         });
+        if self.tolerance.ui(ui)
+            && let Some(t) = self.tolerance.value()
+        {
+            doc.numerics.tolerance = Some(t);
+            out.changed = true;
+        }
+        let fixed = doc.numerics.elements_per_wavelength;
+        ui.label(
+            egui::RichText::new(match (doc.numerics.model, fixed) {
+                (_, Some(n)) => format!(
+                    "the scene fixes {n} elements per shortest wavelength: no error estimate, \
+                     the target is not used"
+                ),
+                (Model::SmallStrain, None) => "the mesh is refined until its own error \
+                    estimate meets the target (each result's discretisation_error)"
+                    .to_string(),
+                (Model::FiniteStrain, None) => "finite strain: the preset sets the mesh and \
+                    time step; the target applies to small-strain scenes"
+                    .to_string(),
+            })
+            .small()
+            .italics(),
+        );
         out
     }
 }

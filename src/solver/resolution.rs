@@ -2,13 +2,14 @@
 //!
 //! Unless `numerics.elements_per_wavelength` is set, a face solve (the condensed elastic solver
 //! or the steady sliding solver) runs at levels of 16, 32, 64, ... surface elements per
-//! shortest wavelength and stops at the first level whose estimated relative error of
-//! `mu_hys` and of `A/A0` both meet the tolerance. The estimate of level `m` is Richardson's,
-//! `|q_m - q_(m-1)| / (r^p - 1)` with the level ratio `r`: `p` is the order observed over the
-//! last three levels where their differences fall monotonically (clamped to `[1, 3]`),
-//! otherwise 1.5 (between the first order of a contact edge that jumps node by node and the
-//! second order of a resolved one: the steady solver's observed orders on rough windows are
-//! 1.7 to 2.7, README). The finest level's result is
+//! shortest wavelength and stops at the first level, from the third on, whose estimated
+//! relative error of `mu_hys` and of `A/A0` both meet the tolerance. The estimate of level `m`
+//! is Richardson's, `|q_m - q_(m-1)| / (r^p - 1)` with the level ratio `r`: `p` is the order
+//! observed over the last three levels where their differences fall monotonically (clamped to
+//! `[1, 3]`), otherwise 1.5 (between the first order of a contact edge that jumps node by node
+//! and the second order of a resolved one: the steady solver's observed orders on rough windows
+//! are 1.7 to 2.7, README), and where they do not fall monotonically the last change is
+//! replaced by the one before it reduced at that order, if larger. The finest level's result is
 //! returned with its estimate as `diagnostics.discretisation_error`.
 //!
 //! The levels stop at the finest mesh the input can carry: a sampled profile (a file, the
@@ -23,6 +24,10 @@ use super::problem::{FaceSolve, MAX_FACE_NODES, MicroProblem, MicroResult, Progr
 
 /// The coarsest level tried (elements per shortest wavelength).
 pub const FIRST_LEVEL: usize = 16;
+
+/// Levels solved before the estimate may stop the refinement (fewer where the input holds
+/// fewer).
+const MIN_LEVELS: usize = 3;
 
 /// The order assumed where the levels show none.
 const DEFAULT_ORDER: f64 = 1.5;
@@ -65,13 +70,19 @@ pub fn estimate(e: &[usize], q: &[f64]) -> Option<f64> {
     let d1 = q[m - 1] - q[m - 2];
     let r = e[m - 1] as f64 / e[m - 2] as f64;
     let mut p = DEFAULT_ORDER;
+    let mut d = d1.abs();
     if m >= 3 {
         let d0 = q[m - 2] - q[m - 3];
         if d0 * d1 > 0.0 && d1.abs() < d0.abs() {
             p = ((d0.abs() / d1.abs()).ln() / r.ln()).clamp(1.0, 3.0);
+        } else {
+            // not (yet) asymptotic: a last change smaller than the one before, or of the other
+            // sign, may be a coincidence (a contact edge crossing a node), so the estimate is
+            // at least the change before, reduced at the assumed order
+            d = d.max(d0.abs() / r.powf(p));
         }
     }
-    Some(d1.abs() / (r.powf(p) - 1.0) / q[m - 1].abs())
+    Some(d / (r.powf(p) - 1.0) / q[m - 1].abs())
 }
 
 /// Whether `problem` is solved to its tolerance: a face solve without a fixed resolution.
@@ -115,7 +126,10 @@ pub fn solve_to_tolerance(
             (Some(a), Some(b)) => Some(a.max(b)),
             (a, b) => a.or(b),
         };
-        if est.is_some_and(|x| x <= tol) {
+        // three levels at least where the input holds them: two agree by coincidence too
+        // (Westergaard's edge at 16 and 32 elements: 0.5 % apart, 3.3 % off)
+        let enough = done.len() >= MIN_LEVELS.min(all.len());
+        if enough && est.is_some_and(|x| x <= tol) {
             break;
         }
     }
@@ -169,5 +183,23 @@ mod tests {
         assert!((est / true_err - 1.0).abs() < 1e-9, "{est} vs {true_err}");
         let two = estimate(&e[..2], &q[..2]).unwrap();
         assert!(two > (q[1] - 1.0) / q[1]);
+    }
+
+    /// Levels that do not converge monotonically keep the earlier, larger change in the
+    /// estimate: a last change near zero by coincidence does not claim accuracy.
+    #[test]
+    fn non_monotone_levels_are_estimated_conservatively() {
+        let e = [16, 32, 64];
+        // the change 32 -> 64 is a thousandth of the change 16 -> 32, with the other sign
+        // (the exact value 1: the last level is 3.5 % off)
+        let q = [0.95, 1.035, 1.0349];
+        let est = estimate(&e, &q).unwrap();
+        let r = 2f64.powf(1.5);
+        let at_order = (0.085 / r) / (r - 1.0) / 1.0349;
+        assert!((est / at_order - 1.0).abs() < 1e-9, "{est} vs {at_order}");
+        assert!(
+            est > 0.035 / 3.0,
+            "within a factor 3 of the true error: {est}"
+        );
     }
 }
