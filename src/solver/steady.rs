@@ -91,12 +91,31 @@ const TIME_DOMAIN_BUDGET: usize = 1 << 27;
 /// resolved contact).
 pub const ENERGY_GAP_WARNING: f64 = 0.01;
 
-/// Share of the modal dissipation below which a branch, or an element row, is left out of the
-/// time-domain check (its modal share is kept instead): branches far from the window's
-/// frequencies and the deep rows of the block cost as much as the others and carry nothing.
-/// What is checked independently is then at least `1 - 20 NEGLIGIBLE_SHARE` of the dissipation
-/// in the cases measured.
-const NEGLIGIBLE_SHARE: f64 = 1e-5;
+/// Share of the modal dissipation that the branches, and separately the element rows, left
+/// out of the time-domain check may carry together (their modal share is kept instead):
+/// branches far from the window's frequencies and the deep rows of the block cost as much as
+/// the others and carry almost nothing. The smallest are left out first, while their sum stays
+/// within the share; what is checked independently is then at least `1 - 2 NEGLIGIBLE_SHARE`
+/// of the dissipation, well inside the warning's 1 %.
+const NEGLIGIBLE_SHARE: f64 = 1e-3;
+
+/// Which of `values` (non-negative shares) are kept: the smallest are left out while their sum
+/// stays within `share` of the total.
+fn significant(values: &[f64], share: f64) -> Vec<bool> {
+    let total: f64 = values.iter().sum();
+    let mut order: Vec<usize> = (0..values.len()).collect();
+    order.sort_by(|a, b| values[*a].total_cmp(&values[*b]));
+    let mut keep = vec![true; values.len()];
+    let mut left = 0.0;
+    for i in order {
+        if left + values[i] > share * total {
+            break;
+        }
+        left += values[i];
+        keep[i] = false;
+    }
+    keep
+}
 
 /// Largest modal field kept per road offset for the check: node rows x modes (32 bytes each).
 const MAX_KEPT_ROWS: usize = 1 << 22;
@@ -326,24 +345,25 @@ pub fn solve(
     let mut notes: Vec<String> = Vec::new();
     let (density, bulk_energy) = if check {
         // the branches that carry the dissipation are checked in the time domain; those that
-        // carry less than `NEGLIGIBLE_BRANCH` of it keep their modal share
+        // carry together at most `NEGLIGIBLE_SHARE` of it keep their modal share
         let strain: Vec<f64> = (0..modes).map(|k| mean(&|p| p.strain[k])).collect();
         let powers = branch_powers(&strain, &branches, &omega);
         let total: f64 = powers.iter().sum();
-        let (kept, rest): (Vec<_>, Vec<_>) = branches
-            .iter()
-            .zip(&powers)
-            .partition(|(_, p)| **p >= NEGLIGIBLE_SHARE * total);
-        let kept: Vec<(f64, f64)> = kept.into_iter().map(|(b, _)| *b).collect();
-        let rest: f64 = rest.into_iter().map(|(_, p)| p).sum();
+        let keep = significant(&powers, NEGLIGIBLE_SHARE);
+        let kept: Vec<(f64, f64)> = (0..branches.len())
+            .filter(|i| keep[*i])
+            .map(|i| branches[i])
+            .collect();
+        let rest: f64 = (0..branches.len())
+            .filter(|i| !keep[*i])
+            .map(|i| powers[i])
+            .sum();
         let all: Vec<&[Vec<[C64; 2]>]> = points.iter().map(|p| &p.rows[..]).collect();
         let t0 = std::time::Instant::now();
-        let row_total = row_power(&mesh, &modal_density);
-        let rows_checked: Vec<bool> = (0..ny)
-            .map(|j| {
-                modal_density[j] * (mesh.ys[j + 1] - mesh.ys[j]) * l >= NEGLIGIBLE_SHARE * row_total
-            })
+        let row_powers: Vec<f64> = (0..ny)
+            .map(|j| modal_density[j] * (mesh.ys[j + 1] - mesh.ys[j]))
             .collect();
+        let rows_checked = significant(&row_powers, NEGLIGIBLE_SHARE);
         let mut d = time_domain_dissipation(&geos, &all, nx, h, v, &kept, &rows_checked);
         // the rows left out keep their modal density (of the checked branches: the rest is
         // added below for every row)
@@ -367,7 +387,7 @@ pub fn solve(
     } else {
         if !branches.is_empty() {
             notes.push(format!(
-                "energy check not computed: {nx} surface nodes x {ny} rows x {} branches is                  past its budget; mu_energy is the modal dissipation (the same quadratic form                  as the road's work)",
+                "energy check not computed: {nx} surface nodes x {ny} rows x {} branches is past its budget; mu_energy is the modal dissipation (the same quadratic form as the road's work)",
                 branches.len()
             ));
         }
@@ -483,4 +503,23 @@ fn row_power(mesh: &BlockMesh, density: &[f64]) -> f64 {
         .enumerate()
         .map(|(j, d)| d * (mesh.ys[j + 1] - mesh.ys[j]) * mesh.length)
         .sum()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::significant;
+
+    /// The smallest shares are left out while their sum stays within the share, the others
+    /// kept, whatever their order.
+    #[test]
+    fn significant_leaves_out_the_smallest_within_the_share() {
+        let v = [5e-4, 0.6, 4e-4, 0.3, 2e-4, 0.0989];
+        // total 1.0: 0 + 2e-4 + 4e-4 = 6e-4 <= 1e-3, adding 5e-4 would exceed it
+        assert_eq!(
+            significant(&v, 1e-3),
+            vec![true, true, false, true, false, true]
+        );
+        assert_eq!(significant(&v, 0.0), vec![true; 6]);
+        assert_eq!(significant(&[0.0, 1.0], 0.0), vec![false, true]);
+    }
 }

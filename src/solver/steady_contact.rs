@@ -30,7 +30,8 @@
 //!
 //! **Small sets: block principal pivoting** (Judice and Pires 1994, with Murty's single-pivot
 //! rule as the safeguard), a dense LU of the contact set per iteration, where it is faster
-//! (contact sets up to [`MAX_DENSE`] nodes); a pivoting run that exceeds its iteration budget
+//! (expected contact sets, the warm start's or on a cold start the symmetric part's, of up
+//! to [`MAX_DENSE`] nodes, on faces of any size); a pivoting run that exceeds its iteration budget
 //! or fails its certificate hands over to a certain method, and the result says so in its
 //! warnings: on a face of at most [`MAX_DENSE`] nodes a dense primal-dual interior-point method
 //! (globally convergent for this strictly monotone problem), otherwise the projection method.
@@ -214,20 +215,21 @@ pub fn steady_contact(
         }
     }
     let mut warnings = Vec::new();
+    // a cold solve starts from the symmetric part's solution: its contact set tells whether
+    // the pivoting (small sets, however large the face) or the projection method comes first
+    let cold: Option<Vec<f64>> = if start.is_none() {
+        Some(symmetric_start(comp, heights, load, tol, cancel)?)
+    } else {
+        None
+    };
+    let start = start.or(cold.as_deref());
     let set: Vec<bool> = match start {
         Some(f) => f.iter().map(|v| *v > 0.0).collect(),
         None => Vec::new(),
     };
     let m = set.iter().filter(|a| **a).count();
-    // the pivoting where the expected set is small (or unknown on a small face)
-    if (start.is_some() && m <= MAX_DENSE) || (start.is_none() && n <= MAX_DENSE) {
-        let first: Vec<bool> = if start.is_some() {
-            set.clone()
-        } else {
-            let s = symmetric_start(comp, heights, load, tol, cancel)?;
-            s.iter().map(|v| *v > 0.0).collect()
-        };
-        match pivoting(comp, heights, load, &first, tol, cancel) {
+    if m <= MAX_DENSE {
+        match pivoting(comp, heights, load, &set, tol, cancel) {
             Ok(c) => return Ok(c),
             Err(PivotFail::Cancelled) => return Err("cancelled".into()),
             Err(PivotFail::Stalled(why)) if n <= MAX_DENSE => {

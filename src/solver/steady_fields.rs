@@ -209,6 +209,10 @@ fn f2(x: f64) -> f64 {
 /// points (`zz = -(xx + yy)` follows by linearity).
 const LANES: usize = 12;
 
+/// Relaxation times after which a branch's start is forgotten in the time-domain check
+/// (`exp(-40)` = 4e-18).
+const MEMORY: f64 = 40.0;
+
 /// Mean dissipation rate of one Maxwell branch `(G, tau)` driven by the periodic strain
 /// histories whose increments over each step are `de[m][lane]` (step `dt`, the strain linear
 /// within each step), summed over the lanes with
@@ -223,15 +227,24 @@ fn branch_dissipation(de: &[[f64; LANES]], w: &[f64; 4], g: f64, tau: f64, dt: f
     // q(end) = a q0 + 2 G de (1 - a) / x
     let gain = 2.0 * g * (-(-x).exp_m1()) / x;
     let mut q = [0.0; LANES];
-    for d in de {
+    // the periodic start: a branch forgets its state within a few tens of relaxation times,
+    // so a fast one needs only the period's last `MEMORY` relaxation times (a^k below 1e-17)
+    let k = if x * n as f64 > MEMORY {
+        ((MEMORY / x).ceil() as usize).min(n)
+    } else {
+        n
+    };
+    for d in &de[n - k..] {
         for l in 0..LANES {
             q[l] = a * q[l] + gain * d[l];
         }
     }
-    // periodic: q0 = a^n q0 + Y  ->  q0 = Y / (1 - a^n)
-    let one_minus = -(-(n as f64) * x).exp_m1();
-    for v in q.iter_mut() {
-        *v = if one_minus > 0.0 { *v / one_minus } else { 0.0 };
+    if k == n {
+        // periodic: q0 = a^n q0 + Y  ->  q0 = Y / (1 - a^n)
+        let one_minus = -(-(n as f64) * x).exp_m1();
+        for v in q.iter_mut() {
+            *v = if one_minus > 0.0 { *v / one_minus } else { 0.0 };
+        }
     }
     let i2 = 0.5 * (-(-2.0 * x).exp_m1());
     let (c2, c3) = (f2(x), f3(x));
