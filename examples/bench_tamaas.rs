@@ -12,6 +12,12 @@
 //! `ramp=` (FE numerics), `repeats=` (tamaas repeats, default 5), `loads=a,b,c`
 //! (`p0 / (E* s_rms)`), `full=0` (skip the full FE), `verbose=1` (full FE time split to stderr).
 //! The FE time is the whole `solve` (mesh, condensation, the load ramp), tamaas's its solve.
+//!
+//! A second table (`defaults=0` skips it) runs the same line as a user's scene at the default
+//! settings: the 1024 heights as a profile file (`x,z` in m), one scale, the elastic rubber,
+//! `model = "small_strain"` and no resolution key, so `numerics.tolerance` (standard: 1 %)
+//! picks the mesh, at most one element per sample. Its time is the whole `run_scene` (the
+//! chain built from the loaded profile, the resolution levels), first call and best of 3.
 
 #[path = "../tests/common/tamaas.rs"]
 mod common;
@@ -30,6 +36,7 @@ fn main() {
     let mut repeats = 5;
     let mut verbose = false;
     let mut with_full = true;
+    let mut defaults = true;
     for kv in std::env::args().skip(1) {
         let Some((k, v)) = kv.split_once('=') else {
             eprintln!("ignored argument {kv}");
@@ -41,6 +48,7 @@ fn main() {
             "ramp" => numerics.ramp_steps = v.parse().ok(),
             "verbose" => verbose = v == "1",
             "full" => with_full = v != "0",
+            "defaults" => defaults = v != "0",
             "repeats" => repeats = v.parse().unwrap_or(repeats),
             "loads" => loads = v.split(',').filter_map(|x| x.parse().ok()).collect(),
             _ => eprintln!("unknown key {k}"),
@@ -135,4 +143,84 @@ fn main() {
         numerics.grading(),
         numerics.ramp_steps()
     );
+    if defaults {
+        default_settings(&profile, &material, &pressures, estar, &tm);
+    }
+}
+
+/// The line as a user's scene at the default settings (see the module doc).
+fn default_settings(
+    profile: &rfx::surface::Profile,
+    material: &rfx::material::Material,
+    pressures: &[f64],
+    estar: f64,
+    tm: &[common::TamaasRun],
+) {
+    use std::fmt::Write as _;
+    use std::sync::atomic::AtomicBool;
+    use std::time::Instant;
+    let dir = std::env::temp_dir().join(format!("rfx_bench_tamaas_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("a temporary directory");
+    let mut csv = String::from("x,z\n");
+    for (i, z) in profile.z.iter().enumerate() {
+        let _ = writeln!(csv, "{:.9e},{z:.9e}", i as f64 * profile.dx);
+    }
+    std::fs::write(dir.join("line.csv"), csv).expect("the profile file");
+    println!(
+        "\nDefault settings (scene: the line as a file, one scale, model = \"small_strain\", no \
+         resolution key):\n"
+    );
+    println!(
+        "| p0/E* | A/A0 FE | A/A0 tamaas | difference | discretisation_error | status | FE s (first) | FE s (best of 3) | tamaas s | ratio (best) |"
+    );
+    println!("|---|---|---|---|---|---|---|---|---|---|");
+    for (p, t) in pressures.iter().zip(tm) {
+        let text = format!(
+            "[surface]\nkind = \"file\"\npath = \"line.csv\"\n\n[material]\nshear_modulus = {g:e}\n\
+             bulk_modulus = {k:e}\n\n[conditions]\npressure = {p:e}\nvelocities = [1.0e-3]\n\n\
+             [numerics]\nmodel = \"small_strain\"\n",
+            g = material.shear_modulus,
+            k = material.bulk_modulus,
+        );
+        let path = dir.join("scene.toml");
+        std::fs::write(&path, text).expect("the scene file");
+        let scene = match rfx::scene::Scene::load(&path) {
+            Ok(s) => s,
+            Err(e) => {
+                println!("| {:.3e} | scene refused: {e} |", p / estar);
+                continue;
+            }
+        };
+        let mut times = Vec::new();
+        let mut out = None;
+        for _ in 0..3 {
+            let t0 = Instant::now();
+            let r = rfx::sweep::run_scene(&scene, None, &|_| {}, &AtomicBool::new(false));
+            times.push(t0.elapsed().as_secs_f64());
+            out = Some(r);
+        }
+        match out.expect("three runs") {
+            Ok(o) => {
+                let r = &o.results[0];
+                let d = &r.diagnostics;
+                let best = times.iter().cloned().fold(f64::INFINITY, f64::min);
+                println!(
+                    "| {:.3e} | {:.4} | {:.4} | {:+.2} % | {} | {} | {:.4} | {:.4} | {:.4} | {:.1} |",
+                    p / estar,
+                    r.contact_area_ratio,
+                    t.area,
+                    100.0 * (r.contact_area_ratio / t.area - 1.0),
+                    d.discretisation_error
+                        .map_or("-".into(), |e| format!("{:.2} %", 100.0 * e)),
+                    d.status.as_str(),
+                    times[0],
+                    best,
+                    t.seconds,
+                    best / t.seconds
+                );
+            }
+            Err(e) => println!("| {:.3e} | failed: {e} |", p / estar),
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -60,7 +60,7 @@ pub use problem::{
 /// elastic small-strain frictionless scene ([`condensed::applies`]), the steady state for a
 /// small-strain sliding one ([`steady::applies`]), otherwise the time-stepped full FE system.
 /// A face solve without `numerics.elements_per_wavelength` runs to `numerics.tolerance`
-/// ([`resolution`]).
+/// ([`resolution`]); one with it is estimated from one coarser level.
 /// `observer` is called after every converged step; `cancel` is checked between steps and in
 /// every iteration.
 pub fn solve(
@@ -79,7 +79,7 @@ pub fn solve(
         if resolution::applies(problem) {
             resolution::solve_to_tolerance(problem, observer, cancel, face_solve)
         } else {
-            face_solve(problem, observer, cancel)
+            resolution::solve_fixed(problem, observer, cancel, face_solve)
         }
     } else {
         transient::solve(problem, observer, cancel)

@@ -76,6 +76,11 @@ pub struct Numerics {
     /// above; set by the scale chain for sampled profiles, not a scene key.
     #[serde(skip)]
     pub sample_spacing: Option<f64>,
+    /// Leave out the steady solver's time-domain energy check (`mu_energy` is then the modal
+    /// dissipation): set for the coarse level that estimates a fixed resolution's error, whose
+    /// `mu_hys` and `A/A0` are all it gives; not a scene key.
+    #[serde(skip)]
+    pub skip_energy_check: bool,
     /// Surface elements per shortest wavelength (horizontal element size `lambda_min / n`).
     /// Set: a fixed resolution (no error estimate). Unset: the face solvers choose it from
     /// `tolerance`; the time-stepped solver takes draft 32, standard 64, fine 128 (see

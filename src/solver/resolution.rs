@@ -12,6 +12,12 @@
 //! replaced by the one before it reduced at that order, if larger. The finest level's result is
 //! returned with its estimate as `diagnostics.discretisation_error`.
 //!
+//! A fixed resolution (`numerics.elements_per_wavelength = n`) is estimated too: one more
+//! solve at `n / 2` (from 4 elements up; it costs a quarter to a half of the fixed one) gives
+//! the two-level estimate at the assumed order, reported as `discretisation_error` with a
+//! warning above the tolerance. Two levels can agree by coincidence, so this estimate is the
+//! weaker one; the fixed level's result is returned unchanged.
+//!
 //! The levels stop at the finest mesh the input can carry: a sampled profile (a file, the
 //! generator) at one surface element per sample of its source (finer meshes resolve only the
 //! interpolation between samples), and every face at `MAX_FACE_NODES` nodes. An estimate still
@@ -28,6 +34,9 @@ pub const FIRST_LEVEL: usize = 16;
 /// Levels solved before the estimate may stop the refinement (fewer where the input holds
 /// fewer).
 const MIN_LEVELS: usize = 3;
+
+/// The coarsest level of a fixed resolution's check (elements per shortest wavelength).
+const MIN_FIXED_CHECK: usize = 4;
 
 /// The order assumed where the levels show none.
 const DEFAULT_ORDER: f64 = 1.5;
@@ -164,6 +173,73 @@ pub fn solve_to_tolerance(
         );
     }
     r.stats.levels = table;
+    r.stats.wall_seconds = start.elapsed().as_secs_f64();
+    Ok(r)
+}
+
+/// Solves `problem` at its fixed `numerics.elements_per_wavelength` and estimates the error
+/// from one coarser level (see the module doc).
+pub fn solve_fixed(
+    problem: &MicroProblem,
+    observer: &mut dyn FnMut(&Progress),
+    cancel: &AtomicBool,
+    face_solve: FaceSolve,
+) -> Result<MicroResult, SolverError> {
+    let start = Instant::now();
+    let mut r = face_solve(problem, observer, cancel)?;
+    let Some(e) = problem.numerics.elements_per_wavelength else {
+        return Ok(r);
+    };
+    if e < 2 * MIN_FIXED_CHECK {
+        return Ok(r);
+    }
+    let mut coarse = problem.clone();
+    coarse.numerics.elements_per_wavelength = Some(e / 2);
+    coarse.numerics.skip_energy_check = true;
+    // a coarse level that fails says nothing about the fixed one: no estimate, and why
+    match face_solve(&coarse, &mut |_| {}, cancel) {
+        Ok(c) => {
+            let levels = [e / 2, e];
+            let em = estimate(&levels, &[c.mu_hys, r.mu_hys]);
+            let ea = estimate(&levels, &[c.contact_area_ratio, r.contact_area_ratio]);
+            let est = match (em, ea) {
+                (Some(a), Some(b)) => Some(a.max(b)),
+                (a, b) => a.or(b),
+            };
+            r.diagnostics.discretisation_error = est;
+            let tol = problem.numerics.tolerance();
+            if let Some(x) = est.filter(|x| *x > tol) {
+                r.diagnostics.warn(format!(
+                    "resolution: estimated error {:.2} % above numerics.tolerance = {} % at the \
+                     fixed {e} elements per shortest wavelength (from {} elements; raise \
+                     numerics.elements_per_wavelength, or remove it to refine to the tolerance)",
+                    100.0 * x,
+                    100.0 * tol,
+                    e / 2
+                ));
+            }
+            r.stats.levels = vec![
+                [
+                    (e / 2) as f64,
+                    c.mu_hys,
+                    c.contact_area_ratio,
+                    c.stats.wall_seconds,
+                ],
+                [
+                    e as f64,
+                    r.mu_hys,
+                    r.contact_area_ratio,
+                    r.stats.wall_seconds,
+                ],
+            ];
+        }
+        Err(SolverError::Cancelled) => return Err(SolverError::Cancelled),
+        Err(err) => r.diagnostics.warn(format!(
+            "resolution: no error estimate at the fixed {e} elements per shortest wavelength \
+             (the check at {} failed: {err})",
+            e / 2
+        )),
+    }
     r.stats.wall_seconds = start.elapsed().as_secs_f64();
     Ok(r)
 }

@@ -190,6 +190,7 @@ pub fn solve(
     let cols = nx.min(DRAW_COLUMNS);
     // the time-domain energy check, within its budget
     let check = !branches.is_empty()
+        && !problem.numerics.skip_energy_check
         && OFFSETS * ny * branches.len() * nx <= TIME_DOMAIN_BUDGET
         && (ny + 1) * modes <= MAX_KEPT_ROWS;
     let mut iterations = 0;
@@ -385,7 +386,7 @@ pub fn solve(
         let e = (row_power(&mesh, &d) + rest) / (load * v);
         (d, e)
     } else {
-        if !branches.is_empty() {
+        if !branches.is_empty() && !problem.numerics.skip_energy_check {
             notes.push(format!(
                 "energy check not computed: {nx} surface nodes x {ny} rows x {} branches is past its budget; mu_energy is the modal dissipation (the same quadratic form as the road's work)",
                 branches.len()
