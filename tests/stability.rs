@@ -185,7 +185,8 @@ fn bulk_to_shear_ratio_1e5() {
     let mut mu = Vec::new();
     // finite strain: energy gap 6 % at 16 elements and steps per wavelength (a warning)
     for (model, status) in [
-        (Model::SmallStrain, Status::Ok),
+        // the steady state at 16 elements: a 7.7 % error estimate (from 8 elements), a warning
+        (Model::SmallStrain, Status::Warning),
         (Model::FiniteStrain, Status::Warning),
     ] {
         let n = Numerics { model, ..small() };
@@ -248,7 +249,8 @@ fn pressure_extremes() {
     for (ratio, model, status) in [
         (1.0e-4, Model::SmallStrain, Status::Warning),
         (1.0e-4, Model::FiniteStrain, Status::NotConverged),
-        (50.0, Model::SmallStrain, Status::Ok),
+        // full contact at 16 elements: a 3 % error estimate (from 8 elements), a warning
+        (50.0, Model::SmallStrain, Status::Warning),
         (50.0, Model::FiniteStrain, Status::Ok),
     ] {
         let n = Numerics { model, ..small() };

@@ -171,6 +171,7 @@ pub fn solve(
         observer(&p);
     }
     Ok(MicroResult {
+        sub_band_mu: None,
         mu_hys: 0.0,
         mu_energy: 0.0,
         mu_energy_friction: 0.0,

@@ -300,6 +300,13 @@ pub struct MicroResult {
     /// What this run knows of its own error: energy gap, periodic error, contact residuals,
     /// status and warnings (CONTRACT.md `diagnostics`; the chain adds its own parts).
     pub diagnostics: crate::results::Diagnostics,
+    /// The part of `mu_hys` that the bulk dissipates at wavelengths shorter than the problem's
+    /// `shortest_wavelength` (modal, the steady solver on a scale with a finer one, i.e. with a
+    /// local law; `None` otherwise): what a coarser scale's own solution carries below its
+    /// cut-off, which the finer scale's table counts again (PHYSICS.md section 5;
+    /// docs/multiscale.md, "A corrected coupling").
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub sub_band_mu: Option<f64>,
 }
 
 /// Fractions of [`MicroResult::local_pressure_quantiles`]: minimum, 2 %, median, 98 %,

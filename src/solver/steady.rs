@@ -343,6 +343,23 @@ pub fn solve(
     let mu_hys = mean(&|p| p.mu);
     let mu_energy_friction = mean(&|p| p.friction);
     let modal_density: Vec<f64> = (0..ny).map(|j| mean(&|p| p.density[j])).collect();
+    // on a scale with a finer one: the modal dissipation at wavelengths below the band
+    let sub_band_mu = law.is_some().then(|| {
+        let kc = l / problem.shortest_wavelength * (1.0 + 1e-9);
+        let (mut sub, mut all) = (0.0, 0.0);
+        for (k, f) in factors.iter().enumerate().take(modes) {
+            let w = f * mean(&|p| p.strain[k]);
+            all += w;
+            if k as f64 > kc {
+                sub += w;
+            }
+        }
+        if all > 0.0 {
+            sub / all * mean(&|p| p.modal_energy)
+        } else {
+            0.0
+        }
+    });
     let mut notes: Vec<String> = Vec::new();
     let (density, bulk_energy) = if check {
         // the branches that carry the dissipation are checked in the time domain; those that
@@ -478,6 +495,7 @@ pub fn solve(
         diagnostics.warn(w);
     }
     Ok(MicroResult {
+        sub_band_mu,
         mu_hys,
         mu_energy,
         mu_energy_friction,

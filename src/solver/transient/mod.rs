@@ -535,6 +535,7 @@ pub(crate) fn solve(
         observer(&p);
     }
     Ok(MicroResult {
+        sub_band_mu: None,
         mu_hys,
         mu_energy,
         mu_energy_friction,
