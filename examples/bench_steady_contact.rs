@@ -6,7 +6,8 @@
 //! above 8 mm, rms height 0.2 mm) with `2^p` samples, band-limited to 8 samples per shortest
 //! wavelength, meshed with one surface element per sample (`elements_per_wavelength` = 8 per
 //! shortest wavelength), the small-strain steady solver, the preset compound. Prints per size:
-//! surface nodes, element rows, nodes in contact, wall time of the whole solve, contact iterations (inner
+//! surface nodes, element rows, nodes in contact, wall time of the whole solve (and of the
+//! error estimate's solve at half the elements in it), the `discretisation_error`, contact iterations (inner
 //! conjugate-gradient iterations) and projection steps, the contact certificate (largest
 //! relative residual), `mu_hys`, the energy gap `mu_energy / mu_hys - 1`, `A/A0`, and the peak memory (VmHWM) of the run.
 
@@ -52,9 +53,9 @@ fn main() {
     }
     let mat = rfx::material::presets::preset(&material).expect("a preset name");
     println!(
-        "| nodes | rows | contact nodes | wall (s) | inner its | projection steps | certificate | mu_hys | energy gap | A/A0 | peak memory (MB) |"
+        "| nodes | rows | contact nodes | wall (s) | of which the error check at half the elements (s) | discretisation_error | inner its | projection steps | certificate | mu_hys | energy gap | A/A0 | peak memory (MB) |"
     );
-    println!("|---|---|---|---|---|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     for p in sizes {
         let n = 1usize << p;
         let length = 0.032;
@@ -90,10 +91,14 @@ fn main() {
         let cancel = AtomicBool::new(false);
         match solve(&problem, &mut |_| {}, &cancel) {
             Ok(r) => println!(
-                "| 2^{p} | {} | {} | {:.2} | {} | {} | {:.1e} | {:.5e} | {:+.1e} | {:.4} | {:.0} |",
+                "| 2^{p} | {} | {} | {:.2} | {:.2} | {} | {} | {} | {:.1e} | {:.5e} | {:+.1e} | {:.4} | {:.0} |",
                 r.mesh.ny,
                 r.pressure.iter().filter(|(_, p)| *p > 0.0).count(),
                 r.stats.wall_seconds,
+                r.stats.levels.first().map_or(0.0, |l| l[3]),
+                r.diagnostics
+                    .discretisation_error
+                    .map_or("-".into(), |e| format!("{:.2} %", 100.0 * e)),
                 r.stats.newton_iterations,
                 r.stats.projection_steps,
                 r.diagnostics.contact_residual.unwrap_or(f64::NAN),

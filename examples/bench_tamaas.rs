@@ -177,7 +177,7 @@ fn default_settings(
     for (p, t) in pressures.iter().zip(tm) {
         let text = format!(
             "[surface]\nkind = \"file\"\npath = \"line.csv\"\n\n[material]\nshear_modulus = {g:e}\n\
-             bulk_modulus = {k:e}\n\n[conditions]\npressure = {p:e}\nvelocities = [1.0e-3]\n\n\
+             bulk_modulus = {k:e}\n\n[conditions]\npressure = {p:e}\nvelocities = [1.0e-3]\ntemperature = 20.0\nwet = true\n\n\
              [numerics]\nmodel = \"small_strain\"\n",
             g = material.shear_modulus,
             k = material.bulk_modulus,

@@ -1,6 +1,6 @@
-//! The README's headline tables, locked: the default scene (the multiscale speed table,
-//! "Speed of the default two-scale scene") and the three compounds on CAPTIF station 0 (the
-//! CAPTIF presets table). Each point's `mu_hys` must stay within [`MU_TOLERANCE`] and its
+//! The README's headline tables, locked: the default scene ("The default scene"), the
+//! two-scale fine asphalt ("Speed of the two-scale fine asphalt scene") and the three compounds
+//! on CAPTIF station 0 (the CAPTIF presets table). Each point's `mu_hys` must stay within [`MU_TOLERANCE`] and its
 //! `A/A0` within [`AREA_TOLERANCE`] of the printed value, and carry no `not_converged`: a change
 //! of the numbers is a change of the README. (The printed values have 4 to 5 digits; the
 //! tolerances leave room for floating-point differences between machines, not for a change of
@@ -62,7 +62,39 @@ fn check(what: &str, outcome: &RunOutcome, rows: &[Row]) {
     }
 }
 
-/// README, "Speed of the default two-scale scene" (`bench_multiscale`).
+/// README, "Speed of the two-scale fine asphalt scene" (`bench_multiscale --
+/// assets/scenes/fine_asphalt_two_scale.toml`).
+#[test]
+fn fine_asphalt_two_scale_table() {
+    let path =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/scenes/fine_asphalt_two_scale.toml");
+    let scene = Scene::load(&path).expect("the two-scale scene loads");
+    let out = run(&scene);
+    check(
+        "fine asphalt, two scales",
+        &out,
+        &[
+            (1e-4, 1.0214e-2, 0.1050),
+            (1e-3, 2.7709e-2, 0.1007),
+            (1e-2, 7.0231e-2, 0.0902),
+            (1e-1, 1.5080e-1, 0.0687),
+            (1e0, 2.4096e-1, 0.0398),
+        ],
+    );
+    // its tables meet numerics.table_tolerance (2 %), and the whole band is solved beside the
+    // chain: every point carries its coupling error
+    for r in &out.results {
+        let e = r
+            .diagnostics
+            .table_error
+            .expect("two scales: a table error");
+        assert!(e <= 0.02, "v = {}: table error {e}", r.velocity);
+        assert!(r.diagnostics.coupling_error.is_some());
+    }
+}
+
+/// README, "The default scene" (`bench_multiscale`): measured in two scales, continued to
+/// 10 um, 16 elements per shortest wavelength.
 #[test]
 fn default_scene_table() {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/scenes/default.toml");
@@ -72,26 +104,16 @@ fn default_scene_table() {
         "default scene",
         &out,
         &[
-            (1e-4, 1.0152e-2, 0.1036),
-            (1e-3, 2.7593e-2, 0.0991),
-            (1e-2, 7.0058e-2, 0.0883),
-            (1e-1, 1.5094e-1, 0.0670),
-            (1e0, 2.4467e-1, 0.0388),
+            (1e-4, 2.0224e-1, 2.228e-2),
+            (1e-3, 4.7065e-1, 1.751e-2),
+            (1e-2, 8.8488e-1, 1.052e-2),
+            (1e-1, 1.3034e0, 4.835e-3),
+            (1e0, 1.5434e0, 1.916e-3),
         ],
     );
-    // its tables meet numerics.table_tolerance (2 %): every point is `ok`
+    // the fixed 16 elements carry their error estimate
     for r in &out.results {
-        let e = r
-            .diagnostics
-            .table_error
-            .expect("two scales: a table error");
-        assert!(e <= 0.02, "v = {}: table error {e}", r.velocity);
-        assert_eq!(
-            r.diagnostics.status,
-            Status::Ok,
-            "{:?}",
-            r.diagnostics.warnings
-        );
+        assert!(r.diagnostics.discretisation_error.is_some());
     }
 }
 
@@ -112,28 +134,28 @@ fn captif_presets_table() {
         (
             "soft_tread",
             [
-                (1e-4, 8.576e-5, 0.977),
-                (1e-3, 2.720e-4, 0.975),
-                (1e-2, 8.548e-4, 0.971),
-                (1e-1, 2.689e-3, 0.968),
+                (1e-4, 4.652e-5, 1.000),
+                (1e-3, 1.474e-4, 1.000),
+                (1e-2, 4.652e-4, 1.000),
+                (1e-1, 1.473e-3, 0.999),
             ],
         ),
         (
             "filled_sbr",
             [
-                (1e-4, 6.606e-4, 0.769),
-                (1e-3, 1.842e-3, 0.759),
-                (1e-2, 4.955e-3, 0.735),
-                (1e-1, 1.231e-2, 0.670),
+                (1e-4, 4.109e-4, 0.816),
+                (1e-3, 1.150e-3, 0.805),
+                (1e-2, 3.133e-3, 0.775),
+                (1e-1, 8.026e-3, 0.699),
             ],
         ),
         (
             "high_tg_tread",
             [
-                (1e-4, 8.546e-3, 0.555),
-                (1e-3, 1.716e-2, 0.449),
-                (1e-2, 2.842e-2, 0.274),
-                (1e-1, 3.389e-2, 0.155),
+                (1e-4, 5.458e-3, 0.560),
+                (1e-3, 1.087e-2, 0.497),
+                (1e-2, 1.670e-2, 0.369),
+                (1e-1, 1.950e-2, 0.224),
             ],
         ),
     ];

@@ -52,12 +52,36 @@ impl Chain<'_> {
         for (index, table) in tables.iter().enumerate() {
             let Some(t) = table else { continue };
             let number = self.number(index);
+            // the resolution warnings of a table's runs, one per scale: how many, the worst
+            let mut coarse: Vec<(f64, f64)> = Vec::new();
             for p in t.points() {
+                let mut part = p.diagnostics.clone();
+                part.warnings.retain(|w| {
+                    let resolution = w.starts_with(solver::resolution::WARNING_PREFIX);
+                    if resolution {
+                        coarse.push((
+                            p.pressure,
+                            p.diagnostics.discretisation_error.unwrap_or(0.0),
+                        ));
+                    }
+                    !resolution
+                });
                 merge_prefixed(
                     &mut d,
-                    &p.diagnostics,
+                    &part,
                     &format!("scale {number} at p = {:.3e} Pa: ", p.pressure),
                 );
+            }
+            if let Some(&(pw, worst)) = coarse.iter().max_by(|a, b| a.1.total_cmp(&b.1)) {
+                d.warn(format!(
+                    "scale {number}: resolution: the error estimate exceeds numerics.tolerance \
+                     = {} % in {} of its {} table runs, at most {:.2} % (p = {pw:.3e} Pa); \
+                     raise numerics.elements_per_wavelength or lower numerics.tolerance",
+                    100.0 * self.scene.numerics.tolerance(),
+                    coarse.len(),
+                    t.points().len(),
+                    100.0 * worst
+                ));
             }
             let local = t
                 .points()

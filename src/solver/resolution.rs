@@ -28,6 +28,9 @@ use std::time::Instant;
 
 use super::problem::{FaceSolve, MAX_FACE_NODES, MicroProblem, MicroResult, Progress, SolverError};
 
+/// How a resolution warning begins (the chain gathers its table runs' into one per scale).
+pub const WARNING_PREFIX: &str = "resolution: estimated error";
+
 /// The coarsest level tried (elements per shortest wavelength).
 pub const FIRST_LEVEL: usize = 16;
 
