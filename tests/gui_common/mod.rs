@@ -111,6 +111,7 @@ pub fn synthetic_block(nx: usize, ny: usize, length: f64) -> MicroResult {
         .collect();
     let gap = vec![0.0; pressure.len()];
     MicroResult {
+        sub_band_mu: None,
         mu_hys: 0.1,
         mu_energy: 0.1,
         mu_energy_friction: 0.0,
