@@ -233,13 +233,24 @@ pub fn steady_contact(
             Ok(c) => return Ok(c),
             Err(PivotFail::Cancelled) => return Err("cancelled".into()),
             Err(PivotFail::Stalled(why)) if n <= MAX_DENSE => {
-                // the certain method of a small face: a path-following interior point
-                let mut c = interior_point(comp, heights, load, cancel)?;
-                c.warnings.push(format!(
-                    "steady contact: block principal pivoting stopped ({why}); solved by the \
-                     interior-point method instead"
-                ));
-                return Ok(c);
+                // the fast certain method of a small face: a path-following interior point;
+                // where its certificate fails (ill-conditioned faces: glassy-to-rubbery ratios
+                // near 1000), the projection method, whose contraction is proven
+                match interior_point(comp, heights, load, cancel) {
+                    Ok(mut c) => {
+                        c.warnings.push(format!(
+                            "steady contact: block principal pivoting stopped ({why}); solved by \
+                             the interior-point method instead"
+                        ));
+                        return Ok(c);
+                    }
+                    Err(e) if e == "cancelled" => return Err(e),
+                    Err(e) => warnings.push(format!(
+                        "steady contact: block principal pivoting stopped ({why}) and the \
+                         interior-point method failed ({e}); solved by the projection method \
+                         instead"
+                    )),
+                }
             }
             Err(PivotFail::Stalled(why)) => warnings.push(format!(
                 "steady contact: block principal pivoting stopped ({why}); solved by the \
