@@ -545,3 +545,64 @@ fn accuracy_target_is_the_resolution_control() {
     h.run_steps(3);
     assert_eq!(h.state().doc.numerics.tolerance(), 0.01);
 }
+
+/// Measured friction from the explorer: the Conditions panel's button loads a CSV (through the
+/// file dialog, scripted here), the scene gets its `[measured]` table, and the friction plot
+/// (and so its export) carries the dry and the wet points as two labelled series, a point
+/// measured at another temperature shifted by the material's WLF factor. A bad file names its
+/// line and leaves the scene as it was.
+#[test]
+fn measured_friction_is_drawn_dry_and_wet_apart() {
+    let dir = tempfile::tempdir().unwrap();
+    let good = dir.path().join("road_mu.csv");
+    std::fs::write(
+        &good,
+        "velocity,mu,condition,temperature\n1e-3,0.9,dry,\n1e-2,1.1,dry,40\n1e-2,0.5,wet,\n",
+    )
+    .unwrap();
+    let bad = dir.path().join("bad_mu.csv");
+    std::fs::write(&bad, "velocity,mu\n1e-3,0.9\n1e-2,lots\n").unwrap();
+    let a = RfxApp::new(Picker::Scripted(VecDeque::from([
+        bad.clone(),
+        good.clone(),
+    ])));
+    let mut h = harness(a);
+    h.state_mut().tab = Tab::Conditions;
+    h.run_steps(2);
+    let before = h.state().doc.measured.clone();
+    h.get_by_label("Measured friction…").click();
+    h.run_steps(4);
+    {
+        let app = h.state();
+        let e = app.last_error().expect("the bad file is refused");
+        assert!(e.contains("bad_mu.csv") && e.contains("line 3"), "{e}");
+        assert_eq!(app.doc.measured, before);
+        assert!(app.results.measured.is_empty());
+    }
+    h.get_by_label("Measured friction…").click();
+    h.run_steps(4);
+    let app = h.state();
+    assert!(app.scene.is_ok(), "{:?}", app.scene.as_ref().err());
+    let curves = app.results.friction_curves();
+    let dry = curves
+        .iter()
+        .find(|c| c.label == "measured μ, dry (road_mu.csv)")
+        .expect("the dry series");
+    let wet = curves
+        .iter()
+        .find(|c| c.label == "measured μ, wet (road_mu.csv)")
+        .expect("the wet series");
+    assert_eq!(dry.points.len(), 2);
+    assert_eq!(wet.points.len(), 1);
+    assert_eq!(dry.width, 0.0, "points, not a line");
+    // at the scene temperature: as measured; at 40 C: shifted by a_T(40) / a_T(T_scene)
+    let scene = app.scene.as_ref().unwrap();
+    let m = &scene.material;
+    let t = scene.conditions.temperature;
+    assert!((dry.points[0].x / 1e-3 - 1.0).abs() < 1e-12);
+    let shifted = 1e-2 * m.shift_factor(40.0) / m.shift_factor(t);
+    assert!((dry.points[1].x / shifted - 1.0).abs() < 1e-12);
+    assert!((shifted / 1e-2 - 1.0).abs() > 0.1, "the shift is visible");
+    assert_eq!(dry.points[1].y, 1.1);
+    assert_eq!(wet.points[0].y, 0.5);
+}

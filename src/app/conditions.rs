@@ -144,6 +144,26 @@ impl ConditionsPanel {
         {
             out.changed = true;
         }
+        ui.horizontal(|ui| {
+            if ui
+                .button("Measured friction…")
+                .on_hover_text(
+                    "A CSV with a header: velocity (m/s), mu, and optionally temperature (°C) \
+                     and condition (dry | wet); drawn over the computed friction, each point \
+                     shifted to the scene temperature by the material's WLF factor",
+                )
+                .clicked()
+            {
+                out.request = Some(super::files::FileTarget::Measured);
+            }
+            if let Some(m) = &doc.measured {
+                ui.label(egui::RichText::new(&m.path).small());
+                if ui.small_button("remove").clicked() {
+                    doc.measured = None;
+                    out.changed = true;
+                }
+            }
+        });
 
         heading(ui, "Numerics");
         ui.horizontal(|ui| {

@@ -40,6 +40,7 @@ pub struct Curve {
     pub run: String,
     pub color: Color32,
     pub dash: Dash,
+    /// Line width; 0: no line, the points drawn as open squares (measured data).
     pub width: f32,
     /// Draw a status marker at every point.
     pub markers: bool,
@@ -146,6 +147,16 @@ impl Prepared {
                         .color(c.color.gamma_multiply(0.35))
                         .width(c.width),
                 );
+            } else if c.width == 0.0 {
+                // measured points: open squares, no line, no status
+                pu.points(
+                    Points::new(c.label.clone(), PlotPoints::new(c.line.clone()))
+                        .color(c.color)
+                        .shape(MarkerShape::Square)
+                        .filled(false)
+                        .radius(c.radius),
+                );
+                continue;
             } else if c.line.len() > 1 {
                 pu.line(
                     Line::new(c.label.clone(), PlotPoints::new(c.line.clone()))

@@ -24,6 +24,9 @@ pub enum FileTarget {
     Profile,
     /// A DMA master curve (CSV of f, E', E'') to fit.
     MasterCurve,
+    /// A measured friction curve (CSV: velocity, mu, optional temperature and condition),
+    /// drawn over the computed friction.
+    Measured,
     /// A scene TOML to open.
     OpenScene,
     /// Where to save the scene TOML.
@@ -39,6 +42,7 @@ impl FileTarget {
         match self {
             FileTarget::Profile => "Load road profile",
             FileTarget::MasterCurve => "Import master curve (CSV: f [Hz], E' [Pa], E'' [Pa])",
+            FileTarget::Measured => "Load measured friction (CSV: velocity [m/s], mu)",
             FileTarget::OpenScene => "Open scene",
             FileTarget::SaveScene => "Save scene",
             FileTarget::ExportFolder => "Export all data into folder",
@@ -170,7 +174,7 @@ impl Files {
                                 .add_filter("profiles", &["csv", "dat", "txt"])
                                 .add_filter("all files", &["*"])
                                 .pick_file(),
-                            FileTarget::MasterCurve => d
+                            FileTarget::MasterCurve | FileTarget::Measured => d
                                 .add_filter("CSV", &["csv", "txt"])
                                 .add_filter("all files", &["*"])
                                 .pick_file(),

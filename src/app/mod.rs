@@ -223,6 +223,7 @@ impl RfxApp {
         let text = self.doc.to_toml();
         self.scene = Scene::from_toml(&text, &self.origin).map_err(|e| e.to_string());
         self.results.scene_changed(&text);
+        self.results.set_measured(self.scene.as_ref().ok());
     }
 
     pub fn info(&mut self, text: String) {
@@ -442,6 +443,31 @@ impl RfxApp {
                 }
                 Err(e) => self.error(e),
             },
+            FileTarget::Measured => {
+                // checked before it enters the scene: a bad file names its line and changes
+                // nothing
+                match crate::measured::MeasuredFriction::load(path) {
+                    Err(e) => self.error(e.to_string()),
+                    Ok(m) => {
+                        self.doc.measured = Some(crate::scene::MeasuredFile {
+                            path: path.display().to_string(),
+                        });
+                        self.touch();
+                        self.revalidate();
+                        match &self.scene {
+                            Ok(_) => self.info(format!(
+                                "loaded measured friction {} ({} points)",
+                                path.display(),
+                                m.points.len()
+                            )),
+                            Err(e) => {
+                                let e = e.clone();
+                                self.error(e);
+                            }
+                        }
+                    }
+                }
+            }
             FileTarget::OpenScene => self.open_scene(path),
             FileTarget::SaveScene => self.save_scene(path),
             FileTarget::ExportFolder => self.export_all(path),

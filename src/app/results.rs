@@ -1,5 +1,7 @@
 //! Live results: friction against velocity growing point by point (with the analytic overlay,
-//! the whole-band check and earlier runs for comparison, each point marked with its status),
+//! the whole-band check, the scene's measured friction (`[measured]`, dry and wet apart, at the
+//! scene temperature by WLF) and earlier runs for comparison, each point marked with its
+//! status),
 //! the real contact area against velocity, `mu(t)` or `A/A0(t)` of the running point, and the
 //! micro block of a finished point.
 //!
@@ -138,6 +140,19 @@ pub struct ResultsPanel {
     pub run_doc: Option<String>,
     /// The current run is also the last entry of `history` (drawn once, as the current run).
     archived: bool,
+    /// The scene's measured friction, one series per condition (drawn whether or not a run is
+    /// shown).
+    pub measured: Vec<MeasuredSeries>,
+    /// Why the scene's measured friction is not drawn, if it is not.
+    pub measured_error: Option<String>,
+}
+
+/// A measured friction series: the points of one condition, at the scene temperature.
+#[derive(Debug, Clone)]
+pub struct MeasuredSeries {
+    pub label: String,
+    pub condition: crate::measured::Condition,
+    pub points: Vec<crate::measured::ShiftedPoint>,
 }
 
 impl Default for ResultsPanel {
@@ -164,6 +179,8 @@ impl Default for ResultsPanel {
             log_colour: true,
             run_doc: None,
             archived: false,
+            measured: Vec::new(),
+            measured_error: None,
         }
     }
 }
@@ -184,6 +201,9 @@ const HYS: Color32 = Color32::from_rgb(86, 180, 233);
 const ADH: Color32 = Color32::from_rgb(90, 200, 120);
 const TOTAL: Color32 = Color32::from_gray(235);
 const WHOLE: Color32 = Color32::from_rgb(204, 121, 167);
+/// Measured friction: dry near black, wet in the blue of water.
+const MEASURED_DRY: Color32 = Color32::from_gray(40);
+const MEASURED_WET: Color32 = Color32::from_rgb(0, 114, 178);
 const PERSSON: Color32 = Color32::from_gray(165);
 const EXACT: Color32 = Color32::from_rgb(230, 90, 60);
 
@@ -317,6 +337,41 @@ impl ResultsPanel {
     /// document they were computed for.
     pub fn scene_changed(&mut self, doc: &str) {
         self.stale = self.run_doc.as_deref().is_some_and(|d| d != doc);
+    }
+
+    /// The measured friction of `scene` (`[measured]`), shifted to its temperature with its
+    /// material's WLF factor, one series per condition; none without a scene or a table.
+    pub fn set_measured(&mut self, scene: Option<&Scene>) {
+        self.measured.clear();
+        self.measured_error = None;
+        let Some(scene) = scene else { return };
+        let Some(m) = &scene.measured else { return };
+        let file = m.path.file_name().map_or_else(
+            || m.path.display().to_string(),
+            |f| f.to_string_lossy().into_owned(),
+        );
+        match m.shifted(&scene.material, scene.conditions.temperature) {
+            Err(e) => self.measured_error = Some(e.to_string()),
+            Ok(points) => {
+                for condition in [
+                    crate::measured::Condition::Dry,
+                    crate::measured::Condition::Wet,
+                ] {
+                    let pts: Vec<_> = points
+                        .iter()
+                        .filter(|p| p.point.condition == condition)
+                        .copied()
+                        .collect();
+                    if !pts.is_empty() {
+                        self.measured.push(MeasuredSeries {
+                            label: format!("measured μ, {} ({file})", condition.name()),
+                            condition,
+                            points: pts,
+                        });
+                    }
+                }
+            }
+        }
     }
 
     /// The run ended; a complete run joins the comparison (without its fields).
@@ -686,6 +741,48 @@ impl ResultsPanel {
                 }
             }
         }
+        for m in &self.measured {
+            let color = match m.condition {
+                crate::measured::Condition::Dry => MEASURED_DRY,
+                crate::measured::Condition::Wet => MEASURED_WET,
+            };
+            out.push(Curve {
+                label: m.label.clone(),
+                quantity: format!("mu_measured_{}", m.condition.name()),
+                run: "measured".into(),
+                color,
+                dash: Dash::Solid,
+                width: 0.0,
+                markers: true,
+                marker_radius: 4.0,
+                band: false,
+                points: m
+                    .points
+                    .iter()
+                    .map(|p| CurvePoint {
+                        x: p.velocity,
+                        y: p.point.mu,
+                        status: None,
+                        hover: Some(format!(
+                            "{}: μ = {} at v = {} m/s{} (file line {})",
+                            m.label,
+                            sig(p.point.mu, 4),
+                            sig(p.velocity, 4),
+                            match p.point.temperature {
+                                Some(t) if (p.velocity / p.point.velocity - 1.0).abs() > 1e-12 => {
+                                    format!(
+                                        ", measured at {} m/s and {t} °C, shifted by WLF",
+                                        sig(p.point.velocity, 4)
+                                    )
+                                }
+                                _ => String::new(),
+                            },
+                            p.point.line
+                        )),
+                    })
+                    .collect(),
+            });
+        }
         out
     }
 
@@ -871,6 +968,9 @@ impl ResultsPanel {
                 self.archived = false;
             }
         });
+        if let Some(e) = &self.measured_error {
+            ui.colored_label(ERROR_COLOR, format!("measured friction not drawn: {e}"));
+        }
         let curves = self.friction_curves();
         let h = (total_h * 0.34).max(150.0);
         ui.horizontal(|ui| {

@@ -756,7 +756,7 @@ fn validate_extension(
         return Err(cx.err(
             "scales.extend_to",
             format!(
-                "{to} m is not below the shortest measured wavelength {from} m                  (scales.shortest_wavelength): nothing to continue"
+                "{to} m is not below the shortest measured wavelength {from} m (scales.shortest_wavelength): nothing to continue"
             ),
         ));
     }
