@@ -201,9 +201,9 @@ const HYS: Color32 = Color32::from_rgb(86, 180, 233);
 const ADH: Color32 = Color32::from_rgb(90, 200, 120);
 const TOTAL: Color32 = Color32::from_gray(235);
 const WHOLE: Color32 = Color32::from_rgb(204, 121, 167);
-/// Measured friction: dry near black, wet in the blue of water.
-const MEASURED_DRY: Color32 = Color32::from_gray(40);
-const MEASURED_WET: Color32 = Color32::from_rgb(0, 114, 178);
+/// Measured friction: dry near white (on the dark plot), wet in the blue of water.
+const MEASURED_DRY: Color32 = Color32::from_gray(235);
+const MEASURED_WET: Color32 = Color32::from_rgb(86, 160, 255);
 const PERSSON: Color32 = Color32::from_gray(165);
 const EXACT: Color32 = Color32::from_rgb(230, 90, 60);
 
