@@ -619,3 +619,63 @@ fn convergence_study_cancels() {
     assert!(c.study.is_none());
     assert!(c.status.contains("cancelled"), "{}", c.status);
 }
+
+/// A continued scene (the default: continued to 10 um) draws its PSD fit, the continuation and
+/// its extent on the PSD plot; dragging the extent's line to longer wavelengths sets
+/// `scales.extend_to` there.
+#[test]
+fn continuation_extent_drags_on_the_psd() {
+    let mut h = harness(RfxApp::new(Picker::Scripted(VecDeque::new())));
+    h.run_steps(2);
+    let before = h
+        .state()
+        .doc
+        .scales
+        .extend_to
+        .expect("the default scene is continued");
+    h.get_by_label(
+        "drag the dashed lines: cut-offs (orange), λmin (red), the continuation's end (blue)",
+    )
+    .scroll_to_me();
+    h.run_steps(3);
+    let start = h
+        .state()
+        .surface
+        .line_screen
+        .iter()
+        .find(|(i, _)| *i == rfx::app::surface_panel::EXTEND_LINE)
+        .map(|(_, p)| *p)
+        .expect("the continuation's extent is drawn");
+    h.event(egui::Event::PointerMoved(start));
+    h.step();
+    h.event(egui::Event::PointerButton {
+        pos: start,
+        button: egui::PointerButton::Primary,
+        pressed: true,
+        modifiers: Default::default(),
+    });
+    h.step();
+    for k in 1..=6 {
+        h.event(egui::Event::PointerMoved(
+            start - egui::vec2(10.0 * k as f32, 0.0),
+        ));
+        h.step();
+    }
+    h.event(egui::Event::PointerButton {
+        pos: start - egui::vec2(60.0, 0.0),
+        button: egui::PointerButton::Primary,
+        pressed: false,
+        modifiers: Default::default(),
+    });
+    h.run_steps(3);
+    let after = h.state().doc.scales.extend_to.expect("still continued");
+    assert!(
+        after > before * 1.1,
+        "extent moved to a longer wavelength: {before:e} -> {after:e}"
+    );
+    assert!(
+        h.state().scene.is_ok(),
+        "{:?}",
+        h.state().scene.as_ref().err()
+    );
+}

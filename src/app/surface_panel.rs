@@ -24,6 +24,8 @@ use crate::surface::{self, Profile, Psd};
 const MAX_DRAWN: usize = 4000;
 /// Bins of log q the PSD is drawn in (its smallest and largest value in each).
 const PSD_BINS: usize = 800;
+/// The continuation on the PSD plot (its law and its draggable extent).
+const CONTINUED: Color32 = Color32::from_rgb(86, 160, 255);
 
 /// Source choice in the panel.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -45,7 +47,28 @@ struct Derived {
     profile_pts: Vec<[f64; 2]>,
     psd_pts: Vec<[f64; 2]>,
     scale_pts: Vec<Vec<[f64; 2]>>,
+    /// A continued scene's PSD fit, continuation and noise floor, drawn (log10 q, log10 C1),
+    /// and the fitted `H`.
+    continuation: Option<ContinuationPts>,
 }
+
+/// What the PSD plot draws of a continuation ([`surface::continuation::psd_curves`]).
+struct ContinuationPts {
+    hurst: f64,
+    fit: Vec<[f64; 2]>,
+    continued: Vec<[f64; 2]>,
+    noise: Option<Vec<[f64; 2]>>,
+}
+
+fn log_pts(v: &[(f64, f64)]) -> Vec<[f64; 2]> {
+    v.iter()
+        .filter(|(q, c)| *q > 0.0 && *c > 0.0)
+        .map(|(q, c)| [q.log10(), c.log10()])
+        .collect()
+}
+
+/// Index of the continuation's extent among the PSD plot's draggable lines.
+pub const EXTEND_LINE: usize = usize::MAX - 1;
 
 pub struct SurfacePanel {
     pub source: Source,
@@ -70,8 +93,10 @@ pub struct SurfacePanel {
     /// Cut-off line being dragged in the PSD plot: index into `cutoffs`, or `usize::MAX` for
     /// lambda_min.
     dragging: Option<usize>,
-    /// Screen x of each draggable PSD line last frame (cut-offs in order, then lambda_min), for
-    /// tests that drag them.
+    /// The continuation's extent (m) while its line is dragged.
+    extend_drag: Option<f64>,
+    /// Screen x of each draggable PSD line last frame (cut-offs in order, then lambda_min, then
+    /// a continued scene's extent, [`EXTEND_LINE`]), for tests that drag them.
     pub line_screen: Vec<(usize, egui::Pos2)>,
     derived: Option<Derived>,
 }
@@ -171,6 +196,7 @@ impl SurfacePanel {
             scale_shown: 0,
             dragging: None,
             line_screen: Vec::new(),
+            extend_drag: None,
             derived: None,
         }
     }
@@ -291,6 +317,15 @@ impl SurfacePanel {
                 profile_pts,
                 psd_pts,
                 scale_pts,
+                continuation: scene.scales.extension.as_ref().map(|e| {
+                    let c = surface::continuation::psd_curves(p, &e.fit, e.from, e.to, 10);
+                    ContinuationPts {
+                        hurst: e.fit.hurst,
+                        fit: log_pts(&c.fit),
+                        continued: log_pts(&c.continuation),
+                        noise: c.noise_floor.map(|n| log_pts(&n)),
+                    }
+                }),
             });
         }
         self.derived.as_ref().expect("just set")
@@ -537,9 +572,14 @@ impl SurfacePanel {
             heading(ui, "PSD C1(q)");
             super::export_button(ui, "psd", &mut out.export);
             ui.label(
-                RichText::new("drag the dashed lines: cut-offs (orange), λmin (red)")
-                    .small()
-                    .italics(),
+                RichText::new(if scene.scales.extension.is_some() {
+                    "drag the dashed lines: cut-offs (orange), λmin (red), the continuation's \
+                     end (blue)"
+                } else {
+                    "drag the dashed lines: cut-offs (orange), λmin (red)"
+                })
+                .small()
+                .italics(),
             );
         });
         self.psd_plot(ui, doc, scene, &d.psd_pts, out);
@@ -633,9 +673,21 @@ impl SurfacePanel {
             .shortest_wavelength
             .unwrap_or_else(|| surface::default_shortest_wavelength(scene.profile.dx));
         lines.push((usize::MAX, (2.0 * std::f64::consts::PI / lmin).log10()));
+        let cont = self.derived.as_ref().and_then(|d| {
+            d.continuation
+                .as_ref()
+                .map(|c| (c.hurst, c.fit.clone(), c.continued.clone(), c.noise.clone()))
+        });
+        if let Some(e) = &scene.scales.extension {
+            let to = self.extend_drag.unwrap_or(e.to);
+            lines.push((EXTEND_LINE, (2.0 * std::f64::consts::PI / to).log10()));
+        }
 
         let dragging = self.dragging;
         let mut extent = pts.clone();
+        if let Some((_, fit, continued, _)) = &cont {
+            extent.extend(fit.iter().chain(continued));
+        }
         extent.extend(
             lines
                 .iter()
@@ -656,9 +708,31 @@ impl SurfacePanel {
                 );
             }
             pu.line(Line::new("C1(q)", PlotPoints::new(pts)).color(Color32::LIGHT_GREEN));
+            if let Some((hurst, fit, continued, noise)) = cont {
+                pu.line(
+                    Line::new(format!("fitted law, H = {hurst:.2}"), PlotPoints::new(fit))
+                        .color(Color32::WHITE)
+                        .width(2.0),
+                );
+                pu.line(
+                    Line::new("continued (random phases)", PlotPoints::new(continued))
+                        .color(CONTINUED)
+                        .width(2.0)
+                        .style(egui_plot::LineStyle::dashed_dense()),
+                );
+                if let Some(n) = noise {
+                    pu.line(
+                        Line::new("noise floor", PlotPoints::new(n))
+                            .color(Color32::GRAY)
+                            .style(egui_plot::LineStyle::dotted_dense()),
+                    );
+                }
+            }
             for (i, x) in &drawn_lines {
                 let (name, color) = if *i == usize::MAX {
                     ("λmin".to_string(), Color32::RED)
+                } else if *i == EXTEND_LINE {
+                    ("continued to".to_string(), CONTINUED)
                 } else {
                     (format!("cut-off {}", i + 1), Color32::ORANGE)
                 };
@@ -705,12 +779,17 @@ impl SurfacePanel {
                 if i == usize::MAX {
                     self.use_shortest = true;
                     self.shortest.set_si(lambda);
+                } else if i == EXTEND_LINE {
+                    self.extend_drag = Some(lambda);
                 } else if let Some(f) = self.cutoffs.get_mut(i) {
                     f.set_si(lambda);
                 }
             }
             if r.drag_stopped() || !r.dragged() {
                 self.dragging = None;
+                if let Some(to) = self.extend_drag.take() {
+                    doc.scales.extend_to = Some(to);
+                }
                 self.apply_scales(doc);
                 out.changed = true;
             }
