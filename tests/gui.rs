@@ -646,6 +646,11 @@ fn continuation_extent_drags_on_the_psd() {
         .find(|(i, _)| *i == rfx::app::surface_panel::EXTEND_LINE)
         .map(|(_, p)| *p)
         .expect("the continuation's extent is drawn");
+    let [fit, continued, _] = h.state().surface.continuation_drawn;
+    assert!(
+        fit > 10 && continued > 10,
+        "fit {fit}, continued {continued} points drawn"
+    );
     h.event(egui::Event::PointerMoved(start));
     h.step();
     h.event(egui::Event::PointerButton {

@@ -95,6 +95,9 @@ pub struct SurfacePanel {
     dragging: Option<usize>,
     /// The continuation's extent (m) while its line is dragged.
     extend_drag: Option<f64>,
+    /// Points of the continuation's curves drawn last frame (fit, continued, noise floor), for
+    /// tests.
+    pub continuation_drawn: [usize; 3],
     /// Screen x of each draggable PSD line last frame (cut-offs in order, then lambda_min, then
     /// a continued scene's extent, [`EXTEND_LINE`]), for tests that drag them.
     pub line_screen: Vec<(usize, egui::Pos2)>,
@@ -197,6 +200,7 @@ impl SurfacePanel {
             dragging: None,
             line_screen: Vec::new(),
             extend_drag: None,
+            continuation_drawn: [0; 3],
             derived: None,
         }
     }
@@ -582,7 +586,7 @@ impl SurfacePanel {
                 .italics(),
             );
         });
-        self.psd_plot(ui, doc, scene, &d.psd_pts, out);
+        self.psd_plot(ui, doc, scene, &d.psd_pts, d.continuation.as_ref(), out);
 
         ui.horizontal(|ui| {
             heading(ui, "Profile");
@@ -655,6 +659,7 @@ impl SurfacePanel {
         doc: &mut SceneFile,
         scene: &Scene,
         pts: &[[f64; 2]],
+        continuation: Option<&ContinuationPts>,
         out: &mut PanelOutput,
     ) {
         let pts = pts.to_vec();
@@ -673,10 +678,10 @@ impl SurfacePanel {
             .shortest_wavelength
             .unwrap_or_else(|| surface::default_shortest_wavelength(scene.profile.dx));
         lines.push((usize::MAX, (2.0 * std::f64::consts::PI / lmin).log10()));
-        let cont = self.derived.as_ref().and_then(|d| {
-            d.continuation
-                .as_ref()
-                .map(|c| (c.hurst, c.fit.clone(), c.continued.clone(), c.noise.clone()))
+        let cont =
+            continuation.map(|c| (c.hurst, c.fit.clone(), c.continued.clone(), c.noise.clone()));
+        self.continuation_drawn = cont.as_ref().map_or([0; 3], |(_, f, c, n)| {
+            [f.len(), c.len(), n.as_ref().map_or(0, Vec::len)]
         });
         if let Some(e) = &scene.scales.extension {
             let to = self.extend_drag.unwrap_or(e.to);
