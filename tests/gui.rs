@@ -684,3 +684,32 @@ fn continuation_extent_drags_on_the_psd() {
         h.state().scene.as_ref().err()
     );
 }
+
+/// The file options of issue 15 in the surface panel: a record's periodicity (auto, periodic,
+/// not periodic) and whether its mean is removed go into the scene's `[surface] periodic` and
+/// `detrend`, and the scene stays valid.
+#[test]
+fn periodic_and_detrend_of_a_file_record() {
+    let mut h = harness(RfxApp::new(Picker::Scripted(VecDeque::new())));
+    h.run_steps(2);
+    assert_eq!(h.state().doc.surface.periodic, None);
+    h.get_by_label("not periodic").click();
+    h.run_steps(3);
+    assert_eq!(
+        h.state().doc.surface.periodic,
+        Some(rfx::surface::Periodic::No)
+    );
+    h.get_by_label("keep").click();
+    h.run_steps(3);
+    assert_eq!(h.state().doc.surface.detrend, Some(false));
+    assert!(
+        h.state().scene.is_ok(),
+        "{:?}",
+        h.state().scene.as_ref().err()
+    );
+    h.get_by_label("auto").click();
+    h.get_by_label("by periodicity").click();
+    h.run_steps(3);
+    assert_eq!(h.state().doc.surface.periodic, None);
+    assert_eq!(h.state().doc.surface.detrend, None);
+}

@@ -497,6 +497,49 @@ impl SurfacePanel {
                 doc.surface.invert = inv.then_some(true);
                 changed = true;
             }
+            ui.horizontal(|ui| {
+                ui.label("Periodic record");
+                let mut per = doc.surface.periodic.unwrap_or_default();
+                let before = per;
+                for (v, name, hover) in [
+                    (
+                        surface::Periodic::Auto,
+                        "auto",
+                        "decided from the record: periodic when its ends join within 3 rms \
+                         sample steps",
+                    ),
+                    (
+                        surface::Periodic::Yes,
+                        "periodic",
+                        "used as it is (no tilt removed)",
+                    ),
+                    (
+                        surface::Periodic::No,
+                        "not periodic",
+                        "end-matched: the line through its two end points removed, so that no \
+                         jump between its ends is solved",
+                    ),
+                ] {
+                    ui.radio_value(&mut per, v, name).on_hover_text(hover);
+                }
+                if per != before {
+                    doc.surface.periodic = (per != surface::Periodic::Auto).then_some(per);
+                    changed = true;
+                }
+            });
+            ui.horizontal(|ui| {
+                ui.label("Remove the mean");
+                let mut d = doc.surface.detrend;
+                let before = d;
+                ui.radio_value(&mut d, None, "by periodicity")
+                    .on_hover_text("removed from a non-periodic record, kept on a periodic one");
+                ui.radio_value(&mut d, Some(true), "remove");
+                ui.radio_value(&mut d, Some(false), "keep");
+                if d != before {
+                    doc.surface.detrend = d;
+                    changed = true;
+                }
+            });
             changed |= ui
                 .checkbox(&mut self.use_window, "Use a window of the record")
                 .changed();
