@@ -97,6 +97,15 @@ pub fn estimate(e: &[usize], q: &[f64]) -> Option<f64> {
     Some(d / (r.powf(p) - 1.0) / q[m - 1].abs())
 }
 
+/// The larger of the estimates of `mu_hys` (`mu`) and `A/A0` (`area`) at the levels `e`, or
+/// whichever exists.
+fn estimate_both(e: &[usize], mu: &[f64], area: &[f64]) -> Option<f64> {
+    match (estimate(e, mu), estimate(e, area)) {
+        (Some(a), Some(b)) => Some(a.max(b)),
+        (a, b) => a.or(b),
+    }
+}
+
 /// Whether `problem` is solved to its tolerance: a face solve without a fixed resolution.
 pub fn applies(problem: &MicroProblem) -> bool {
     problem.numerics.elements_per_wavelength.is_none()
@@ -132,12 +141,7 @@ pub fn solve_to_tolerance(
             r.stats.wall_seconds,
         ]);
         last = Some(r);
-        let em = estimate(&done, &mu);
-        let ea = estimate(&done, &area);
-        est = match (em, ea) {
-            (Some(a), Some(b)) => Some(a.max(b)),
-            (a, b) => a.or(b),
-        };
+        est = estimate_both(&done, &mu, &area);
         // three levels at least where the input holds them: two agree by coincidence too
         // (Westergaard's edge at 16 and 32 elements: 0.5 % apart, 3.3 % off)
         let enough = done.len() >= MIN_LEVELS.min(all.len());
@@ -203,12 +207,11 @@ pub fn solve_fixed(
     match face_solve(&coarse, &mut |_| {}, cancel) {
         Ok(c) => {
             let levels = [e / 2, e];
-            let em = estimate(&levels, &[c.mu_hys, r.mu_hys]);
-            let ea = estimate(&levels, &[c.contact_area_ratio, r.contact_area_ratio]);
-            let est = match (em, ea) {
-                (Some(a), Some(b)) => Some(a.max(b)),
-                (a, b) => a.or(b),
-            };
+            let est = estimate_both(
+                &levels,
+                &[c.mu_hys, r.mu_hys],
+                &[c.contact_area_ratio, r.contact_area_ratio],
+            );
             r.diagnostics.discretisation_error = est;
             let tol = problem.numerics.tolerance();
             if let Some(x) = est.filter(|x| *x > tol) {

@@ -343,12 +343,14 @@ pub fn solve(
     let mu_hys = mean(&|p| p.mu);
     let mu_energy_friction = mean(&|p| p.friction);
     let modal_density: Vec<f64> = (0..ny).map(|j| mean(&|p| p.density[j])).collect();
+    // the strain measure of each mode over the offsets (the energy check and the sub-band part)
+    let strain: Vec<f64> = (0..modes).map(|k| mean(&|p| p.strain[k])).collect();
     // on a scale with a finer one: the modal dissipation at wavelengths below the band
     let sub_band_mu = law.is_some().then(|| {
         let kc = l / problem.shortest_wavelength * (1.0 + 1e-9);
         let (mut sub, mut all) = (0.0, 0.0);
         for (k, f) in factors.iter().enumerate().take(modes) {
-            let w = f * mean(&|p| p.strain[k]);
+            let w = f * strain[k];
             all += w;
             if k as f64 > kc {
                 sub += w;
@@ -364,7 +366,6 @@ pub fn solve(
     let (density, bulk_energy) = if check {
         // the branches that carry the dissipation are checked in the time domain; those that
         // carry together at most `NEGLIGIBLE_SHARE` of it keep their modal share
-        let strain: Vec<f64> = (0..modes).map(|k| mean(&|p| p.strain[k])).collect();
         let powers = branch_powers(&strain, &branches, &omega);
         let total: f64 = powers.iter().sum();
         let keep = significant(&powers, NEGLIGIBLE_SHARE);

@@ -263,6 +263,14 @@ pub fn steady_contact(
     Ok(c)
 }
 
+/// The first column of the face's circulant compliance on `n` nodes: `(C f)_i = sum_j
+/// col[(i - j) mod n] f_j`, the dense methods' matrix entries.
+fn circulant_column(comp: &FaceCompliance, n: usize) -> Vec<f64> {
+    let mut e0 = vec![0.0; n];
+    e0[0] = 1.0;
+    comp.apply(&e0)
+}
+
 /// The symmetric part's contact solution (Polonsky-Keer), the start of a cold solve.
 fn symmetric_start(
     comp: &FaceCompliance,
@@ -385,10 +393,7 @@ fn pivoting(
     cancel: &AtomicBool,
 ) -> Result<SteadyContact, PivotFail> {
     let n = heights.len();
-    let mut e0 = vec![0.0; n];
-    e0[0] = 1.0;
-    // circulant: (C f)_i = sum_j col[(i - j) mod n] f_j
-    let col = comp.apply(&e0);
+    let col = circulant_column(comp, n);
     let gap_tol = tol * height_range(heights);
     let force_tol = 1e-10 * load / n as f64;
     let mut active = start.to_vec();
@@ -504,9 +509,7 @@ fn interior_point(
     cancel: &AtomicBool,
 ) -> Result<SteadyContact, String> {
     let n = heights.len();
-    let mut e0 = vec![0.0; n];
-    e0[0] = 1.0;
-    let col = comp.apply(&e0);
+    let col = circulant_column(comp, n);
     let cm = |r: usize, c: usize| col[(r + n - c) % n];
     let range = height_range(heights);
     // an interior start: uniform forces, the plate high enough for positive gaps
