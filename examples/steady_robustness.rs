@@ -7,8 +7,10 @@
 //! elements per wavelength; one SLS branch; `p0 < 0.05 K`), drawn from a ChaCha8 stream with a
 //! fixed seed. Every scene must return a result (a solver error is a failure), finite, with
 //! `mu_hys >= 0`, `mu_energy >= 0`, `0 <= A/A0 <= 1`, a contact certificate at most 1e-9, and an
-//! energy gap below 10 % where the contact spans 8 elements (above 1 % with a warning). Prints
-//! the counts of each failure, of the contact methods' fallbacks (the warnings), and the time.
+//! energy gap above 1 % only with a warning. Where the contact spans 8 elements or more, a gap
+//! above 10 % must be the mesh's: the scene is solved again at twice and four times the
+//! elements and the gap must fall, to a quarter or less at four times. Prints the counts of each failure, of the contact methods' fallbacks
+//! (the warnings), and the time; `replay=...` (printed with every failure) runs one scene.
 
 use std::f64::consts::PI;
 use std::sync::atomic::AtomicBool;
@@ -23,10 +25,23 @@ use rfx::surface::Profile;
 fn main() {
     let mut n = 10_000usize;
     let mut seed = 20u64;
+    // `replay=slope,log_p,log_v,g_ratio,log_tau,log_k,epw`: the one scene a failure printed
+    let mut replay: Option<Vec<f64>> = None;
     for kv in std::env::args().skip(1) {
         match kv.split_once('=') {
             Some(("n", v)) => n = v.parse().unwrap_or(n),
             Some(("seed", v)) => seed = v.parse().unwrap_or(seed),
+            Some(("replay", v)) => {
+                let x: Vec<f64> = v.split(',').filter_map(|t| t.trim().parse().ok()).collect();
+                if x.len() != 7 {
+                    eprintln!(
+                        "replay needs 7 numbers: slope,log_p,log_v,g_ratio,log_tau,log_k,epw"
+                    );
+                    std::process::exit(2);
+                }
+                n = 1;
+                replay = Some(x);
+            }
             _ => eprintln!("ignored argument {kv}"),
         }
     }
@@ -37,16 +52,23 @@ fn main() {
     let mut bad: Vec<String> = Vec::new();
     let (mut fallbacks, mut warned_gap, mut resolved) = (0usize, 0usize, 0usize);
     let mut worst_residual = 0.0f64;
+    // energy gaps above 10 % on resolved contacts that halve when the mesh doubles
+    let mut mesh_gaps: Vec<String> = Vec::new();
     let mut worst_gap_resolved = 0.0f64;
     let mut slowest = 0.0f64;
     while run < n {
-        let slope = rng.random_range(0.01..0.5);
-        let log_p = rng.random_range(-3.0..1.3);
-        let log_v = rng.random_range(-6.0..1.0);
-        let g_ratio = rng.random_range(1.5..1000.0);
-        let log_tau = rng.random_range(-6.0..0.0);
-        let log_k = rng.random_range(2.0..5.0);
-        let epw: usize = rng.random_range(16..64);
+        let (slope, log_p, log_v, g_ratio, log_tau, log_k, epw) = match &replay {
+            Some(x) => (x[0], x[1], x[2], x[3], x[4], x[5], x[6] as usize),
+            None => (
+                rng.random_range(0.01..0.5),
+                rng.random_range(-3.0..1.3),
+                rng.random_range(-6.0..1.0),
+                rng.random_range(1.5..1000.0),
+                rng.random_range(-6.0..0.0),
+                rng.random_range(2.0..5.0),
+                rng.random_range(16..64),
+            ),
+        };
         let g_eq = 1.0e6;
         let material = Material {
             name: "random".into(),
@@ -70,8 +92,8 @@ fn main() {
         run += 1;
         let case = format!(
             "slope {slope:.3}, p0/p* {:.3e}, v {:.2e}, G_g/G {g_ratio:.1}, tau {:.2e}, K/G {:.2e}, \
-             {epw} elements (exact: slope {slope:?}, log_p {log_p:?}, log_v {log_v:?}, \
-             g_ratio {g_ratio:?}, log_tau {log_tau:?}, log_k {log_k:?})",
+             {epw} elements (replay={slope:?},{log_p:?},{log_v:?},{g_ratio:?},{log_tau:?},\
+             {log_k:?},{epw})",
             10f64.powf(log_p),
             10f64.powf(log_v),
             10f64.powf(log_tau),
@@ -132,7 +154,31 @@ fn main() {
                 resolved += 1;
                 worst_gap_resolved = worst_gap_resolved.max(gap.abs());
                 if gap.abs() >= 0.1 {
-                    why.push(format!("energy gap {gap:+.3e} on a resolved contact"));
+                    // a large gap on a resolved contact must be the mesh's: it falls when the
+                    // mesh is refined, to at most a quarter at four times the elements, or the
+                    // check fails
+                    let gap_at = |factor: usize| {
+                        let mut finer = problem.clone();
+                        finer.numerics.elements_per_wavelength = Some(factor * epw);
+                        solve(&finer, &mut |_| {}, &AtomicBool::new(false))
+                            .map(|f| f.mu_energy / f.mu_hys - 1.0)
+                    };
+                    match (gap_at(2), gap_at(4)) {
+                        (Ok(g2), Ok(g4))
+                            if g2.abs() < gap.abs() && g4.abs() <= 0.25 * gap.abs() =>
+                        {
+                            mesh_gaps.push(format!(
+                                "{gap:+.3} at {epw}, {g2:+.3} at {}, {g4:+.3} at {}",
+                                2 * epw,
+                                4 * epw
+                            ));
+                        }
+                        (Ok(g2), Ok(g4)) => why.push(format!(
+                            "energy gap {gap:+.3e} on a resolved contact, {g2:+.3e} at twice \
+                             and {g4:+.3e} at four times the elements"
+                        )),
+                        (Err(e), _) | (_, Err(e)) => why.push(format!("at a finer mesh: {e}")),
+                    }
                 }
             }
             if gap.abs() > 0.01 {
@@ -149,16 +195,23 @@ fn main() {
     }
     let wall = start.elapsed().as_secs_f64();
     println!(
-        "| scenes | seed | solver errors | failed checks | contact fallbacks | energy gaps above 1 % (all warned) | resolved contacts: largest energy gap | largest contact residual | slowest scene (s) | wall (s) |"
+        "| scenes | seed | solver errors | failed checks | contact fallbacks | energy gaps above 1 % (all warned) | resolved contacts: largest energy gap | of them above 10 %, a quarter or less at four times the elements | largest contact residual | slowest scene (s) | wall (s) |"
     );
-    println!("|---|---|---|---|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|");
     println!(
-        "| {run} ({skipped} drawn past p0 < 0.05 K) | {seed} | {} | {} | {fallbacks} | {warned_gap} | {worst_gap_resolved:.2e} ({resolved} scenes) | {worst_residual:.1e} | {slowest:.2} | {wall:.0} |",
+        "| {run} ({skipped} drawn past p0 < 0.05 K) | {seed} | {} | {} | {fallbacks} | {warned_gap} | {worst_gap_resolved:.2e} ({resolved} scenes) | {} | {worst_residual:.1e} | {slowest:.2} | {wall:.0} |",
         errors.len(),
-        bad.len()
+        bad.len(),
+        mesh_gaps.len()
     );
     for e in errors.iter().chain(&bad).take(20) {
         println!("  {e}");
+    }
+    if !mesh_gaps.is_empty() {
+        println!(
+            "  energy gaps above 10 % against the mesh: {}",
+            mesh_gaps.join("; ")
+        );
     }
     if !errors.is_empty() || !bad.is_empty() {
         std::process::exit(1);

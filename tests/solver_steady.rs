@@ -331,6 +331,102 @@ fn face_past_the_node_limit_is_a_clean_error() {
     }
 }
 
+/// A scene of the random space below: a sinusoid of wavelength 1 mm and the given slope, an
+/// SLS of `G_eq` 1 MPa, `p0` as a multiple `10^log_p` of the full-contact pressure.
+fn random_space_problem(
+    slope: f64,
+    log_p: f64,
+    log_v: f64,
+    g_ratio: f64,
+    log_tau: f64,
+    log_k: f64,
+    epw: usize,
+) -> MicroProblem {
+    let g_eq = 1.0e6;
+    let material = Material {
+        name: "random".into(),
+        shear_modulus: g_eq,
+        bulk_modulus: g_eq * 10f64.powf(log_k),
+        branches: vec![Branch {
+            shear_modulus: g_eq * (g_ratio - 1.0),
+            relaxation_time: 10f64.powf(log_tau),
+        }],
+        wlf: Wlf::default(),
+        adhesion: None,
+    };
+    let lambda = 1.0e-3;
+    let h0 = slope * lambda / (2.0 * PI);
+    let ps = PI * material.plane_strain_modulus(0.0, 20.0).re * h0 / lambda;
+    MicroProblem {
+        profile: Profile::sinusoid(h0, lambda, 128),
+        material,
+        temperature: 20.0,
+        pressure: 10f64.powf(log_p) * ps,
+        velocity: 10f64.powf(log_v),
+        shortest_wavelength: lambda,
+        numerics: small(ElasticSolver::Condensed, epw, None),
+        local_law: None,
+    }
+}
+
+/// Glassy compounds (`G_g / G_eq` 639 and 920) pressed almost into full contact: the edge
+/// nodes of the contact end with both force and gap tiny, a force of 1e-9 of the mean moving
+/// by 1e-3 of it for a gap of 1e-6 of the heights. Before, the pivoting stopped at its budget,
+/// the interior point's set failed its certificate and the projection method's inner solve hit
+/// its cap: a solver error (the only ones in 40 000 scenes of `examples/steady_robustness.rs`,
+/// seeds 20 and 21). Now solved and certified.
+#[test]
+fn glassy_near_full_contacts_are_solved() {
+    for (case, p) in [
+        (
+            "seed 20",
+            random_space_problem(
+                0.364645047164666,
+                0.4569793781890854,
+                -5.954722674141275,
+                639.323097881587,
+                -0.2165366931049295,
+                3.077064962748585,
+                56,
+            ),
+        ),
+        (
+            "seed 21",
+            random_space_problem(
+                0.20931995348748858,
+                0.5438272366269397,
+                -1.9794459393021189,
+                920.3114831411046,
+                -4.2493164293306895,
+                3.2175751545301017,
+                51,
+            ),
+        ),
+    ] {
+        let r = solve(&p, &mut |_| {}, &AtomicBool::new(false))
+            .unwrap_or_else(|e| panic!("{case}: {e}"));
+        let residual = r
+            .diagnostics
+            .contact_residual
+            .expect("a steady result is certified");
+        println!(
+            "{case}: mu_hys {:.5e}, mu_energy {:.5e}, A/A0 {:.4}, certificate {residual:.1e}, \
+             warnings {:?}",
+            r.mu_hys, r.mu_energy, r.contact_area_ratio, r.diagnostics.warnings
+        );
+        assert!(residual <= 1e-9, "{case}: certificate {residual:.1e}");
+        assert!(r.mu_hys > 0.0 && r.mu_energy > 0.0, "{case}");
+        assert!(
+            r.contact_area_ratio > 0.8 && r.contact_area_ratio < 1.0,
+            "{case}"
+        );
+        assert!(
+            (r.mu_energy / r.mu_hys - 1.0).abs() < 0.01,
+            "{case}: energy gap"
+        );
+    }
+}
+
 /// Seed of the random scenes: the same cases every run (CI included); a failing case found
 /// with another seed is kept in `tests/solver_steady.regressions` and replayed first.
 const PROPTEST_SEED: u64 = 0x5eed_0014;
@@ -363,33 +459,10 @@ proptest::proptest! {
         log_k in 2.0f64..5.0,
         epw in 16usize..64,
     ) {
-        let g_eq = 1.0e6;
-        let material = Material {
-            name: "random".into(),
-            shear_modulus: g_eq,
-            bulk_modulus: g_eq * 10f64.powf(log_k),
-            branches: vec![Branch {
-                shear_modulus: g_eq * (g_ratio - 1.0),
-                relaxation_time: 10f64.powf(log_tau),
-            }],
-            wlf: Wlf::default(),
-            adhesion: None,
-        };
-        let lambda = 1.0e-3;
+        let problem = random_space_problem(slope, log_p, log_v, g_ratio, log_tau, log_k, epw);
+        proptest::prop_assume!(problem.pressure < 0.05 * problem.material.bulk_modulus);
+        let (lambda, p0) = (problem.shortest_wavelength, problem.pressure);
         let h0 = slope * lambda / (2.0 * PI);
-        let ps = PI * material.plane_strain_modulus(0.0, 20.0).re * h0 / lambda;
-        let p0 = 10f64.powf(log_p) * ps;
-        proptest::prop_assume!(p0 < 0.05 * material.bulk_modulus);
-        let problem = MicroProblem {
-            profile: Profile::sinusoid(h0, lambda, 128),
-            material,
-            temperature: 20.0,
-            pressure: p0,
-            velocity: 10f64.powf(log_v),
-            shortest_wavelength: lambda,
-            numerics: small(ElasticSolver::Condensed, epw, None),
-            local_law: None,
-        };
         match solve(&problem, &mut |_| {}, &AtomicBool::new(false)) {
             Ok(r) => {
                 proptest::prop_assert!(r.stats.steady_state);

@@ -34,7 +34,8 @@
 //! to [`MAX_DENSE`] nodes, on faces of any size); a pivoting run that exceeds its iteration budget
 //! or fails its certificate hands over to a certain method, and the result says so in its
 //! warnings: on a face of at most [`MAX_DENSE`] nodes a dense primal-dual interior-point method
-//! (globally convergent for this strictly monotone problem), otherwise the projection method.
+//! (globally convergent for this strictly monotone problem; the pivoting finishes from its
+//! contact set), otherwise the projection method.
 //! A full contact is solved by Fourier division.
 //!
 //! **Certificate.** Every solution is checked against the nonsymmetric problem itself
@@ -236,7 +237,7 @@ pub fn steady_contact(
                 // the fast certain method of a small face: a path-following interior point;
                 // where its certificate fails (ill-conditioned faces: glassy-to-rubbery ratios
                 // near 1000), the projection method, whose contraction is proven
-                match interior_point(comp, heights, load, cancel) {
+                match interior_point(comp, heights, load, tol, cancel) {
                     Ok(mut c) => {
                         c.warnings.push(format!(
                             "steady contact: block principal pivoting stopped ({why}); solved by \
@@ -258,7 +259,13 @@ pub fn steady_contact(
             )),
         }
     }
-    let mut c = projection(comp, heights, load, start, tol, cancel)?;
+    let mut c = projection(comp, heights, load, start, tol, cancel).map_err(|e| {
+        if warnings.is_empty() || e == "cancelled" {
+            e
+        } else {
+            format!("{e} (after: {})", warnings.join("; "))
+        }
+    })?;
     c.warnings.splice(0..0, warnings);
     Ok(c)
 }
@@ -405,7 +412,14 @@ fn pivoting(
     }
     let mut best = usize::MAX;
     let mut tries = 3;
-    let max_iterations = 3 * n + 50;
+    // Murty's single-pivot rule is finite for this P-matrix problem: on a small face (cheap
+    // iterations) it is given room to finish (`3 n + 50` left 37 of 2987 random small faces
+    // unsolved, `100 n + 50` none of 10 000 in `examples/steady_robustness.rs`)
+    let max_iterations = if n <= MAX_DENSE {
+        100 * n + 50
+    } else {
+        3 * n + 50
+    };
     for it in 1..=max_iterations {
         if cancel.load(Ordering::Relaxed) {
             return Err(PivotFail::Cancelled);
@@ -501,11 +515,12 @@ fn pivoting(
 /// start): unknowns `F > 0`, gaps `s > 0` and the approach `w`, Newton steps on
 /// `s = C F + w - h`, `sum F = load`, `F_i s_i = sigma mu` with a dense LU of the condensed
 /// `(n + 1)` system, steps kept inside by the fraction-to-boundary rule. Once `mu` is small
-/// the contact set (`F_i > s_i`) is solved exactly and certified.
+/// the pivoting finishes from its contact set (`F_i > s_i`), solved exactly and certified.
 fn interior_point(
     comp: &FaceCompliance,
     heights: &[f64],
     load: f64,
+    tol: f64,
     cancel: &AtomicBool,
 ) -> Result<SteadyContact, String> {
     let n = heights.len();
@@ -573,39 +588,22 @@ fn interior_point(
         }
         w += alpha * dw;
     }
-    // the contact set of the central path's end, solved exactly
+    // the contact set of the central path's end, solved exactly; on a glassy compound a
+    // node at the edge of the contact can end with both its force and its gap tiny (a force
+    // of 1e-9 of the mean moves by 1e-3 of it for a gap of 1e-6 of the heights), so the set is
+    // finished by pivoting from there, which flips such nodes in a few dense solves
     let active: Vec<bool> = (0..n).map(|i| f[i] > s[i]).collect();
-    let idx: Vec<usize> = (0..n).filter(|i| active[*i]).collect();
-    let m = idx.len();
-    let a = Mat::<f64>::from_fn(m + 1, m + 1, |r, c| match (r < m, c < m) {
-        (true, true) => cm(idx[r], idx[c]),
-        (false, false) => 0.0,
-        _ => 1.0,
-    });
-    let mut b = Mat::<f64>::from_fn(m + 1, 1, |r, _| if r < m { heights[idx[r]] } else { load });
-    a.partial_piv_lu().solve_in_place(&mut b);
-    let mut force = vec![0.0; n];
-    for (r, i) in idx.iter().enumerate() {
-        force[*i] = b[(r, 0)];
+    let m = active.iter().filter(|a| **a).count();
+    match pivoting(comp, heights, load, &active, tol, cancel) {
+        Ok(mut c) => {
+            c.method = ContactMethod::InteriorPoint;
+            Ok(c)
+        }
+        Err(PivotFail::Cancelled) => Err("cancelled".into()),
+        Err(PivotFail::Stalled(why)) => Err(format!(
+            "interior point: pivoting from its contact set of {m} nodes stopped ({why})"
+        )),
     }
-    let u = comp.apply(&force);
-    let (gap, approach, residuals) = certify(&u, heights, load, &force);
-    if residuals.max() > CERTIFICATE {
-        return Err(format!(
-            "interior point: the contact set of {m} nodes solves to a residual of {:.1e}",
-            residuals.max()
-        ));
-    }
-    Ok(SteadyContact {
-        force,
-        gap,
-        approach,
-        iterations: 0,
-        projection_steps: 0,
-        method: ContactMethod::InteriorPoint,
-        residuals,
-        warnings: Vec::new(),
-    })
 }
 
 /// Nonnegative forces of total `load`: negatives dropped, the rest rescaled.
