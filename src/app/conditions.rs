@@ -8,7 +8,7 @@ use egui::Ui;
 use super::PanelOutput;
 use super::teaching::log_velocities;
 use super::widgets::{NumField, format_number, heading};
-use crate::scene::SceneFile;
+use crate::scene::{Scene, SceneFile};
 use crate::solver::{Model, Quality};
 
 pub struct ConditionsPanel {
@@ -100,7 +100,13 @@ impl ConditionsPanel {
         true
     }
 
-    pub fn ui(&mut self, ui: &mut Ui, doc: &mut SceneFile) -> PanelOutput {
+    pub fn ui(
+        &mut self,
+        ui: &mut Ui,
+        doc: &mut SceneFile,
+        scene: Option<&Scene>,
+        fit: &super::fit_panel::FitPanel,
+    ) -> PanelOutput {
         let mut out = PanelOutput::default();
         heading(ui, "Operating conditions");
         if self.pressure.ui(ui)
@@ -164,6 +170,9 @@ impl ConditionsPanel {
                 }
             }
         });
+        if doc.measured.is_some() {
+            out.fit = fit.ui(ui, scene);
+        }
 
         heading(ui, "Numerics");
         ui.horizontal(|ui| {

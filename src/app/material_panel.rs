@@ -192,6 +192,16 @@ impl MaterialPanel {
         };
     }
 
+    /// Fill the adhesion law's fields with `tau0`, `v0`, `c` (SI) and write them into the
+    /// document, the override of the compound's law ticked (what the fit does).
+    pub fn set_adhesion(&mut self, doc: &mut SceneFile, tau0: f64, v0: f64, c: f64) {
+        self.override_adhesion = true;
+        self.tau0.set_si(tau0);
+        self.v0.set_si(v0);
+        self.c.set_si(c);
+        self.apply_adhesion(doc);
+    }
+
     /// Import a master curve (f, E', E'') and fit a Prony series with the library; the fit
     /// becomes the custom material. Returns a summary line.
     pub fn import_master_curve(
@@ -234,6 +244,7 @@ impl MaterialPanel {
         doc: &mut SceneFile,
         scene: Option<&Scene>,
         _generation: u64,
+        fit: &super::fit_panel::FitPanel,
     ) -> PanelOutput {
         let mut out = PanelOutput::default();
         heading(ui, "Rubber compound");
@@ -374,6 +385,7 @@ impl MaterialPanel {
                 out.changed = true;
             }
         }
+        out.fit = fit.ui(ui, scene);
 
         let Some(scene) = scene else {
             ui.colored_label(ERROR_COLOR, "the scene is invalid: see the tool bar");

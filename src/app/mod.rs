@@ -22,6 +22,7 @@ pub mod convergence_view;
 pub mod curves;
 pub mod export;
 pub mod files;
+pub mod fit_panel;
 pub mod lesson_panel;
 pub mod material_panel;
 pub mod micro_view;
@@ -121,6 +122,8 @@ pub struct RfxApp {
     pub results: results::ResultsPanel,
     /// The "Convergence" window (error against run time of the current scene).
     pub convergence: convergence_view::ConvergencePanel,
+    /// The adhesion law fitted to the measured friction ("Fit adhesion to measured").
+    pub fit: fit_panel::FitPanel,
     pub files: Files,
     pub run: Option<RunHandle>,
     pub notices: Vec<Notice>,
@@ -152,6 +155,7 @@ impl RfxApp {
             conditions: conditions::ConditionsPanel::new(&doc),
             results: results::ResultsPanel::default(),
             convergence: convergence_view::ConvergencePanel::default(),
+            fit: fit_panel::FitPanel::default(),
             files: Files::new(picker),
             run: None,
             notices: Vec::new(),
@@ -174,6 +178,7 @@ impl RfxApp {
     pub fn set_doc(&mut self, doc: SceneFile, origin: PathBuf) {
         self.cancel_run();
         self.run = None;
+        self.fit.reset();
         self.surface = surface_panel::SurfacePanel::new(&doc);
         self.material = material_panel::MaterialPanel::new(&doc);
         self.conditions = conditions::ConditionsPanel::new(&doc);
@@ -305,6 +310,61 @@ impl RfxApp {
             Err(e) => {
                 let msg = format!("cannot run the convergence study: {e}");
                 self.error(msg);
+            }
+        }
+    }
+
+    /// Fit the adhesion law to the scene's measured friction on its own job
+    /// ([`fit_panel`], what `rfx fit-adhesion` computes); the fields are filled when it ends.
+    pub fn start_fit(&mut self, ctx: &egui::Context) {
+        self.revalidate();
+        if self.fit.is_running() {
+            return;
+        }
+        if let Err(why) = fit_panel::availability(self.scene.as_ref().ok()) {
+            self.error(format!("cannot fit the adhesion law: {why}"));
+            return;
+        }
+        if let Some(e) = self.first_field_error() {
+            self.error(format!("cannot fit the adhesion law: {e}"));
+            return;
+        }
+        let Ok(scene) = self.scene.clone() else {
+            return;
+        };
+        if let Some(m) = &scene.measured {
+            let n = crate::sweep::fit::fit_velocities(&scene, m).map_or(0, |v| v.len());
+            self.info(format!(
+                "fitting the adhesion law to {}: the scene at its {n} dry velocities",
+                m.path.display()
+            ));
+        }
+        self.fit.start(scene, &self.doc, ctx);
+    }
+
+    /// Take in the fit's messages; a finished fit fills the adhesion fields (as typing them
+    /// would: the document is edited and re-validated, the results marked stale).
+    fn drain_fit(&mut self) {
+        let before = self.fit.outcome.clone();
+        if let Some(fit) = self.fit.drain(&self.doc) {
+            self.material
+                .set_adhesion(&mut self.doc, fit.tau0, fit.v0, fit.c);
+            self.touch();
+            self.revalidate();
+            self.info(format!(
+                "fitted adhesion law written into the fields: {}",
+                fit_panel::report_lines(&fit)[1..].join("; ")
+            ));
+        } else if self.fit.outcome != before {
+            match &self.fit.outcome {
+                Some(fit_panel::FitOutcome::Failed(e)) => {
+                    let e = format!("no adhesion fit: {e}");
+                    self.error(e);
+                }
+                Some(fit_panel::FitOutcome::Cancelled) => {
+                    self.info("adhesion fit cancelled".into())
+                }
+                _ => {}
             }
         }
     }
@@ -531,13 +591,14 @@ impl RfxApp {
         }
         self.handle_files();
         self.drain_worker();
+        self.drain_fit();
         self.files.ui(&ctx);
         self.revalidate();
         if self.autostart {
             self.autostart = false;
             self.start_run(&ctx);
         }
-        if self.is_running() {
+        if self.is_running() || self.fit.is_running() {
             // Keep the elapsed-time display ticking between solver messages.
             ctx.request_repaint_after(std::time::Duration::from_millis(250));
         }
@@ -740,15 +801,24 @@ impl RfxApp {
         });
         ui.separator();
         let ctx = ui.ctx().clone();
+        let mut fit_start = false;
         egui::ScrollArea::vertical()
             .auto_shrink([false, false])
             .show(ui, |ui| {
                 let scene = self.scene.as_ref().ok();
                 let out = match self.tab {
                     Tab::Surface => self.surface.ui(ui, &mut self.doc, scene, self.generation),
-                    Tab::Material => self.material.ui(ui, &mut self.doc, scene, self.generation),
-                    Tab::Conditions => self.conditions.ui(ui, &mut self.doc),
+                    Tab::Material => {
+                        self.material
+                            .ui(ui, &mut self.doc, scene, self.generation, &self.fit)
+                    }
+                    Tab::Conditions => self.conditions.ui(ui, &mut self.doc, scene, &self.fit),
                 };
+                match out.fit {
+                    Some(fit_panel::FitAction::Start) => fit_start = true,
+                    Some(fit_panel::FitAction::Cancel) => self.fit.cancel(),
+                    None => {}
+                }
                 if out.changed {
                     self.touch();
                 }
@@ -765,6 +835,9 @@ impl RfxApp {
                     self.info(n);
                 }
             });
+        if fit_start {
+            self.start_fit(&ctx);
+        }
     }
 }
 
@@ -781,6 +854,8 @@ pub struct PanelOutput {
     pub error: Option<String>,
     /// Something the user should know (logged as information).
     pub note: Option<String>,
+    /// Start or cancel the adhesion fit ([`fit_panel`]).
+    pub fit: Option<fit_panel::FitAction>,
 }
 
 /// Seconds as read: `0.046 s`, `3.2 s`, `74 s`.

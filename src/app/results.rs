@@ -478,7 +478,8 @@ impl ResultsPanel {
             | WorkerMsg::Cancelled
             | WorkerMsg::Notice(_)
             | WorkerMsg::ConvergenceLevel(_)
-            | WorkerMsg::ConvergenceDone(_) => {}
+            | WorkerMsg::ConvergenceDone(_)
+            | WorkerMsg::FitDone(_) => {}
         }
     }
 

@@ -18,7 +18,8 @@ use crate::multiscale::{Chain, ChainError};
 use crate::scene::Scene;
 
 use crate::solver::{MicroResult, Progress};
-use crate::sweep::VelocityResult;
+use crate::sweep::fit::{AdhesionFit, FitError};
+use crate::sweep::{SweepEvent, VelocityResult};
 use crate::theory::TheoryPoint;
 
 /// Everything a run can tell the UI.
@@ -47,6 +48,8 @@ pub enum WorkerMsg {
     ConvergenceLevel(Box<crate::convergence::Level>),
     /// A convergence study finished: every level with its Richardson estimates.
     ConvergenceDone(Box<crate::convergence::Study>),
+    /// The adhesion law fitted to the measured friction ([`start_fit`]).
+    FitDone(Box<AdhesionFit>),
     /// All points finished.
     Finished { wall_seconds: f64 },
     /// The run stopped on an error (the message names what failed).
@@ -312,6 +315,55 @@ pub fn start_convergence(scene: Scene, ctx: egui::Context) -> RunHandle {
                 },
             )?;
             rep.send(WorkerMsg::ConvergenceDone(Box::new(st)));
+            Ok(())
+        },
+    )
+}
+
+/// Start the fit of the adhesion law to the scene's measured friction on the solver thread:
+/// [`crate::sweep::fit::run_fit`], what `rfx fit-adhesion` runs (the scene computed at the dry
+/// points' shifted velocities, then the weighted least squares). The sweep's events arrive as
+/// `Started`, `Progress` and `PointDone` (without fields), the fit as [`WorkerMsg::FitDone`]; a
+/// refused fit (too few points, no peak, ...) or a solver error ends as `Failed` with the
+/// message, cancelling stops the sweep between solver steps.
+pub fn start_fit(scene: Scene, ctx: egui::Context) -> RunHandle {
+    RunHandle::spawn(
+        move || ctx.request_repaint(),
+        move |rep| {
+            let Some(measured) = scene.measured.clone() else {
+                return Err(JobStop::Failed(
+                    "the scene has no measured friction to fit the adhesion law to".into(),
+                ));
+            };
+            let observer = |e: &SweepEvent| {
+                rep.send(match e {
+                    SweepEvent::Started { points } => WorkerMsg::Started { points: *points },
+                    SweepEvent::Progress {
+                        index,
+                        velocity,
+                        scale,
+                        progress,
+                    } => WorkerMsg::Progress {
+                        index: *index,
+                        velocity: *velocity,
+                        scale: *scale,
+                        progress: progress.clone(),
+                    },
+                    SweepEvent::PointDone(r) => WorkerMsg::PointDone {
+                        result: r.clone(),
+                        fields: None,
+                    },
+                });
+            };
+            let fit = crate::sweep::fit::run_fit(&scene, &measured, &observer, rep.cancel_flag())
+                .map_err(|e| match e {
+                FitError::Cancelled => JobStop::Cancelled,
+                FitError::Input(m) | FitError::Data(m) => JobStop::Failed(m),
+                FitError::Solver(m) => JobStop::Failed(format!(
+                    "the computation at the measured velocities failed: {m}"
+                )),
+            })?;
+            rep.send(WorkerMsg::FitDone(Box::new(fit)));
             Ok(())
         },
     )
