@@ -201,6 +201,9 @@ impl Solver<'_> {
         let mut force_fresh = !self.reuse;
         let mut settled = 0usize;
         let mut total = 0usize;
+        // how often each node's contact status changed (the message of a contact set that
+        // never settles names the node that changed most)
+        let mut flips = vec![0u32; self.mesh.nx];
         loop {
             if settled >= self.max_it || total >= 2 * self.max_it {
                 break;
@@ -229,6 +232,11 @@ impl Solver<'_> {
             });
             let n2 = self.r.iter().map(|v| v * v).sum::<f64>().sqrt();
             let same = prev_active.as_ref() == Some(&active);
+            if let Some(pa) = prev_active.as_ref().filter(|pa| pa.len() == active.len()) {
+                for (c, (a, b)) in flips.iter_mut().zip(pa.iter().zip(&active)) {
+                    *c += u32::from(a != b);
+                }
+            }
             let grew = !ninf.is_finite() || prev.as_ref().is_some_and(|p| n2 > p.2);
             if grew && let Some((xp, dx, _, was_fresh)) = &prev {
                 if !*was_fresh {
@@ -341,8 +349,38 @@ impl Solver<'_> {
         }
         self.lu_active = None;
         Err(NewtonFail::Failed(format!(
-            "{total} iterations ({settled} with a settled contact set), relative residual {last:.3e}"
+            "{total} iterations ({settled} with a settled contact set), relative residual \
+             {last:.3e}{}",
+            self.unsettled_context(&x, s, &flips)
         )))
+    }
+
+    /// Where a contact set that never settled kept changing: the node whose contact status
+    /// changed most often in the failed iteration (at least [`UNSETTLED_FLIPS`] times), its
+    /// position in the profile's abscissa and the road slope there, and how many nodes kept
+    /// changing. Empty when no node changed that often.
+    fn unsettled_context(&self, x: &[f64], s: f64, flips: &[u32]) -> String {
+        let Some((i, &n)) = flips.iter().enumerate().max_by_key(|(_, c)| **c) else {
+            return String::new();
+        };
+        if n < UNSETTLED_FLIPS {
+            return String::new();
+        }
+        let l = self.mesh.length;
+        let (px, _) = self.contact_terms(x, i, s);
+        let xr = (px - s).rem_euclid(l);
+        let slope = self.road.eval(xr).1;
+        let others = flips.iter().filter(|c| **c >= UNSETTLED_FLIPS).count() - 1;
+        format!(
+            "; the contact set never settled: the node at x = {:.6} m (road slope {slope:+.2}) \
+             changed its contact status {n} times{}",
+            self.x0 + xr,
+            if others > 0 {
+                format!(", {others} more nodes {UNSETTLED_FLIPS} times or more")
+            } else {
+                String::new()
+            }
+        )
     }
 
     /// The dof a value of dof `d` moves to when the state is shifted by `k` node columns along
@@ -597,3 +635,7 @@ impl Solver<'_> {
         self.fric = Some(fr);
     }
 }
+
+/// Changes of a node's contact status within one Newton iteration beyond which a failed step
+/// names the node (a contact set that never settles there).
+const UNSETTLED_FLIPS: u32 = 3;
