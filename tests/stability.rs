@@ -223,6 +223,56 @@ fn wide_relaxation_spectrum() {
     }
 }
 
+/// The wide-spectrum rows' energy gaps of 1e3 are the time step's, not a defect of the
+/// energy check: the contact patch (`A/A0` about 0.08) passes a material point within about
+/// one and a half of the 16 steps per wavelength, so the pressure asymmetry that carries
+/// `mu_hys` is not resolved in time, while the dissipation is less sensitive. Refining only
+/// the time step closes the gap at every speed of the rows (measured: -8.8 % at 64 steps and
+/// +0.5 % at 256 at 1e-6 m/s; +46 % and +1.8 % at 1e-2; +14 % and -6.5 % at 1e1), with
+/// `mu_hys` rising from 1e-7 to the dissipation's value.
+#[test]
+fn wide_spectrum_gap_closes_with_the_time_step() {
+    let m = spectrum(1.0e-12, 1.0e6, 1000.0);
+    let h0 = 1.0e-5;
+    let p0 = 2.0 * p_star(&m, h0);
+    for v in [1.0e-6, 1.0e-2, 1.0e1] {
+        let gaps: Vec<(f64, f64)> = [64usize, 256]
+            .iter()
+            .map(|&steps| {
+                let n = Numerics {
+                    steps_per_wavelength: Some(steps),
+                    ..small()
+                };
+                let r = solve(
+                    &problem(m.clone(), h0, p0, v, n),
+                    &mut |_| {},
+                    &AtomicBool::new(false),
+                )
+                .unwrap_or_else(|e| panic!("v = {v:.0e}, {steps} steps: {e}"));
+                let gap = r.mu_energy / r.mu_hys - 1.0;
+                println!(
+                    "wide spectrum, v = {v:.0e} m/s, {steps} steps per wavelength: mu_hys \
+                     {:.4e}, mu_energy {:.4e}, gap {gap:+.3e}, A/A0 {:.4}",
+                    r.mu_hys, r.mu_energy, r.contact_area_ratio
+                );
+                assert!(r.mu_hys > 0.0, "v = {v:.0e}, {steps} steps");
+                (gap, r.mu_energy)
+            })
+            .collect();
+        let (g64, g256) = (gaps[0].0, gaps[1].0);
+        assert!(
+            g256.abs() < 0.1,
+            "v = {v:.0e}: gap {g256:+.3e} at 256 steps"
+        );
+        assert!(
+            g256.abs() < g64.abs(),
+            "v = {v:.0e}: {g64:+.3e} -> {g256:+.3e}"
+        );
+        // the dissipation itself moves little with the step
+        assert!((gaps[1].1 / gaps[0].1 - 1.0).abs() < 0.15, "v = {v:.0e}");
+    }
+}
+
 #[test]
 fn velocity_extremes() {
     let m = sls();
