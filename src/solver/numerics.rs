@@ -81,6 +81,11 @@ pub struct Numerics {
     /// `mu_hys` and `A/A0` are all it gives; not a scene key.
     #[serde(skip)]
     pub skip_energy_check: bool,
+    /// Leave out the steady solver's drawn fields (the deformed block and the instantaneous
+    /// dissipation of the micro view; the result's mesh is then empty): set for the coarse
+    /// level that estimates a fixed resolution's error, which nobody draws; not a scene key.
+    #[serde(skip)]
+    pub skip_fields: bool,
     /// Surface elements per shortest wavelength (horizontal element size `lambda_min / n`).
     /// Set: a fixed resolution (no error estimate). Unset: the face solvers choose it from
     /// `tolerance`; the time-stepped solver takes draft 32, standard 64, fine 128 (see

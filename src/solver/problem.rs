@@ -394,6 +394,21 @@ pub(crate) fn block_mesh(problem: &MicroProblem, face: bool) -> Result<BlockMesh
 }
 
 impl DeformedMesh {
+    /// No block: the result of a run whose fields nobody draws
+    /// ([`super::Numerics::skip_fields`]).
+    pub(crate) fn empty() -> DeformedMesh {
+        DeformedMesh {
+            nx: 0,
+            ny: 0,
+            nodes: Vec::new(),
+            reference: Vec::new(),
+            quads: Vec::new(),
+            dissipation: Vec::new(),
+            dissipation_now: Vec::new(),
+            road: Vec::new(),
+        }
+    }
+
     /// The block `mesh` (bottom face at height `y0`) displaced by `displacement(i, j)` of node
     /// column `i = 0 ..= nx` (the last one the first's periodic copy), row `j`, with the road
     /// shifted by `s`, with the period-mean and the instantaneous dissipation densities.

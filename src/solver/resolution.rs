@@ -203,6 +203,7 @@ pub fn solve_fixed(
     let mut coarse = problem.clone();
     coarse.numerics.elements_per_wavelength = Some(e / 2);
     coarse.numerics.skip_energy_check = true;
+    coarse.numerics.skip_fields = true;
     // a coarse level that fails says nothing about the fixed one: no estimate, and why
     match face_solve(&coarse, &mut |_| {}, cancel) {
         Ok(c) => {

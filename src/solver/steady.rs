@@ -428,26 +428,40 @@ pub fn solve(
         .iter()
         .map(|r| r[..drawn_modes.min(r.len())].to_vec())
         .collect();
-    let (field, now) = drawn_fields(&geos, &keep, nx, cols, &branches, &omega);
-    let dissipation = (0..ny)
-        .flat_map(|j| std::iter::repeat_n(density[j], cols))
-        .collect();
-    let drawn = BlockMesh {
-        nx: cols,
-        ..mesh.clone()
+    let deformed = if num.skip_fields {
+        DeformedMesh::empty()
+    } else {
+        // the instantaneous dissipation of the branches that carry it: those that carry
+        // together at most `NEGLIGIBLE_SHARE` of the mean dissipation are left out of the
+        // drawing (each costs three inverse transforms per element row)
+        let powers = branch_powers(&strain, &branches, &omega);
+        let drawn_branches: Vec<(f64, f64)> = significant(&powers, NEGLIGIBLE_SHARE)
+            .iter()
+            .zip(&branches)
+            .filter(|(k, _)| **k)
+            .map(|(_, b)| *b)
+            .collect();
+        let (field, now) = drawn_fields(&geos, &keep, nx, cols, &drawn_branches, &omega);
+        let dissipation = (0..ny)
+            .flat_map(|j| std::iter::repeat_n(density[j], cols))
+            .collect();
+        let drawn = BlockMesh {
+            nx: cols,
+            ..mesh.clone()
+        };
+        DeformedMesh::build(
+            &drawn,
+            first.y0,
+            &road,
+            0.0,
+            |i, j| {
+                let u = field[j * cols + i % cols];
+                [u[0], u[1] + c.approach]
+            },
+            dissipation,
+            now,
+        )
     };
-    let deformed = DeformedMesh::build(
-        &drawn,
-        first.y0,
-        &road,
-        0.0,
-        |i, j| {
-            let u = field[j * cols + i % cols];
-            [u[0], u[1] + c.approach]
-        },
-        dissipation,
-        now,
-    );
     // one node passage: the state repeats after every whole node spacing
     let mut timeseries: Vec<Sample> = points
         .iter()
