@@ -86,6 +86,12 @@ pub struct Numerics {
     /// level that estimates a fixed resolution's error, which nobody draws; not a scene key.
     #[serde(skip)]
     pub skip_fields: bool,
+    /// The contact pressure `(x, p)` of the same problem solved at another resolution (the
+    /// resolution study's level before), from which the steady solver starts its first road
+    /// offset's contact instead of the symmetric part's solution; every solution is still
+    /// certified on its own. Set by [`super::resolution`]; not a scene key.
+    #[serde(skip)]
+    pub start_pressure: Option<std::sync::Arc<Vec<(f64, f64)>>>,
     /// Surface elements per shortest wavelength (horizontal element size `lambda_min / n`).
     /// Set: a fixed resolution (no error estimate). Unset: the face solvers choose it from
     /// `tolerance`; the time-stepped solver takes draft 32, standard 64, fine 128 (see

@@ -23,6 +23,7 @@
 //! interpolation between samples), and every face at `MAX_FACE_NODES` nodes. An estimate still
 //! above the tolerance there is a warning naming the figure and the limit.
 
+use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 
@@ -130,6 +131,10 @@ pub fn solve_to_tolerance(
     for &e in &all {
         let mut p = problem.clone();
         p.numerics.elements_per_wavelength = Some(e);
+        // each level's contact starts from the level before (a steady solve's pressure)
+        if let Some(prev) = last.as_ref().filter(|r| r.stats.steady_state) {
+            p.numerics.start_pressure = Some(Arc::new(prev.pressure.clone()));
+        }
         let r = face_solve(&p, observer, cancel)?;
         done.push(e);
         mu.push(r.mu_hys);
@@ -193,19 +198,31 @@ pub fn solve_fixed(
     face_solve: FaceSolve,
 ) -> Result<MicroResult, SolverError> {
     let start = Instant::now();
-    let mut r = face_solve(problem, observer, cancel)?;
-    let Some(e) = problem.numerics.elements_per_wavelength else {
-        return Ok(r);
+    let Some(e) = problem
+        .numerics
+        .elements_per_wavelength
+        .filter(|e| *e >= 2 * MIN_FIXED_CHECK)
+    else {
+        return face_solve(problem, observer, cancel);
     };
-    if e < 2 * MIN_FIXED_CHECK {
-        return Ok(r);
-    }
     let mut coarse = problem.clone();
     coarse.numerics.elements_per_wavelength = Some(e / 2);
     coarse.numerics.skip_energy_check = true;
     coarse.numerics.skip_fields = true;
-    // a coarse level that fails says nothing about the fixed one: no estimate, and why
-    match face_solve(&coarse, &mut |_| {}, cancel) {
+    // the coarse level first: the fixed level's contact starts from its pressure; a coarse
+    // level that fails says nothing about the fixed one: no estimate, and why
+    let checked = face_solve(&coarse, &mut |_| {}, cancel);
+    if let Err(SolverError::Cancelled) = checked {
+        return Err(SolverError::Cancelled);
+    }
+    let mut fixed = problem.clone();
+    if let Ok(c) = &checked
+        && c.stats.steady_state
+    {
+        fixed.numerics.start_pressure = Some(Arc::new(c.pressure.clone()));
+    }
+    let mut r = face_solve(&fixed, observer, cancel)?;
+    match checked {
         Ok(c) => {
             let levels = [e / 2, e];
             let est = estimate_both(

@@ -101,6 +101,38 @@ const NEGLIGIBLE_SHARE: f64 = 1e-3;
 
 /// Which of `values` (non-negative shares) are kept: the smallest are left out while their sum
 /// stays within `share` of the total.
+/// Node forces (N/m) on the nodes `xs` (spacing `h`, period `l`) from a contact pressure
+/// `(x, p)` sampled at other nodes of the same period (another resolution's solution), by
+/// periodic linear interpolation; `None` when it holds no positive pressure.
+fn pressure_start(p: &[(f64, f64)], xs: &[f64], l: f64, h: f64) -> Option<Vec<f64>> {
+    let n = p.len();
+    if n < 2 || !p.iter().any(|(_, v)| *v > 0.0) {
+        return None;
+    }
+    let f = xs
+        .iter()
+        .map(|&x| {
+            let x = x.rem_euclid(l);
+            // the last sample at or before x (periodically: the last one of the period)
+            let k = p.partition_point(|(px, _)| *px <= x);
+            let (a, b) = if k == 0 {
+                ((p[n - 1].0 - l, p[n - 1].1), p[0])
+            } else if k == n {
+                (p[n - 1], (p[0].0 + l, p[0].1))
+            } else {
+                (p[k - 1], p[k])
+            };
+            let t = if b.0 > a.0 {
+                (x - a.0) / (b.0 - a.0)
+            } else {
+                0.0
+            };
+            ((1.0 - t) * a.1 + t * b.1).max(0.0) * h
+        })
+        .collect::<Vec<f64>>();
+    f.iter().any(|v| *v > 0.0).then_some(f)
+}
+
 fn significant(values: &[f64], share: f64) -> Vec<bool> {
     let total: f64 = values.iter().sum();
     let mut order: Vec<usize> = (0..values.len()).collect();
@@ -209,12 +241,21 @@ pub fn solve(
         let heights: Vec<f64> = zs.iter().map(|z| z - y0).collect();
         // the last offset's forces, moved with the road (the steady state travels with it)
         // (linear interpolation: a patch grows by one node at most)
-        let mut current = set.take().map(|f| {
-            let w = 1.0 / OFFSETS as f64;
-            (0..nx)
-                .map(|i| (1.0 - w) * f[i] + w * f[(i + nx - 1) % nx])
-                .collect::<Vec<f64>>()
-        });
+        let mut current = match set.take() {
+            Some(f) => {
+                let w = 1.0 / OFFSETS as f64;
+                Some(
+                    (0..nx)
+                        .map(|i| (1.0 - w) * f[i] + w * f[(i + nx - 1) % nx])
+                        .collect::<Vec<f64>>(),
+                )
+            }
+            // the first offset: from another resolution's pressure where one is given
+            None => num
+                .start_pressure
+                .as_deref()
+                .and_then(|p| pressure_start(p, &xs, l, h)),
+        };
         let mut fx = vec![0.0; nx];
         let mut rounds = 0;
         let contact = loop {
@@ -545,6 +586,19 @@ mod tests {
 
     /// The smallest shares are left out while their sum stays within the share, the others
     /// kept, whatever their order.
+    /// The start of a finer level from a coarser one's pressure: linear between the coarse
+    /// nodes, periodic across the window's end, times the fine node spacing.
+    #[test]
+    fn pressure_start_interpolates_periodically() {
+        let l = 1.0;
+        let coarse = vec![(0.0, 4.0), (0.25, 0.0), (0.5, 0.0), (0.75, 2.0)];
+        let xs: Vec<f64> = (0..8).map(|i| i as f64 * 0.125).collect();
+        let f = super::pressure_start(&coarse, &xs, l, 0.125).expect("a start");
+        let p: Vec<f64> = f.iter().map(|v| v / 0.125).collect();
+        assert_eq!(p, vec![4.0, 2.0, 0.0, 0.0, 0.0, 1.0, 2.0, 3.0]);
+        assert!(super::pressure_start(&[(0.0, 0.0), (0.5, 0.0)], &xs, l, 0.125).is_none());
+    }
+
     #[test]
     fn significant_leaves_out_the_smallest_within_the_share() {
         let v = [5e-4, 0.6, 4e-4, 0.3, 2e-4, 0.0989];
