@@ -158,6 +158,7 @@ fn frame_time_with_a_solution_of_2_pow_18_surface_nodes_drawn() {
         app.results.receive(WorkerMsg::PointDone {
             result: Box::new(p),
             fields: Some(Box::new(block)),
+            whole_band: None,
         });
         let view = app.results.fields.values().next().expect("the block view");
         counts = Some((view.group(), view.drawn_counts()));

@@ -58,6 +58,7 @@ fn with_three_statuses(app: &mut RfxApp) {
         app.results.receive(WorkerMsg::PointDone {
             result: Box::new(p),
             fields,
+            whole_band: None,
         });
     }
     app.results.finish(true);

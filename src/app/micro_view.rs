@@ -38,10 +38,13 @@ pub const MAX_EXPORTED_ELEMENTS: usize = 250_000;
 pub struct MicroMeta {
     /// Sliding velocity (m/s).
     pub velocity: f64,
-    /// Scale number (1 = finest).
+    /// Scale number (1 = finest); of the whole band, the coarsest scale's (its window).
     pub scale: usize,
     /// Nominal pressure of this scale's run (Pa).
     pub pressure: f64,
+    /// The whole band in one steady solve on the coarsest window, not a scale of the chain
+    /// (the exports' `scale` column then says `whole band`).
+    pub whole_band: bool,
 }
 
 /// The drawn (decimated) block.
@@ -70,6 +73,14 @@ pub struct MicroView {
     /// Window length L (m): x runs over [x0, x0 + L].
     pub length: f64,
     x0: f64,
+    /// Element columns `[i0, i1)` of a span view ([`MicroView::new_span`]); `None`: the
+    /// whole block.
+    columns: Option<(usize, usize)>,
+    /// A span of the block, not the whole of it.
+    span: bool,
+    /// Written in the corner of the block (what the view is, e.g. "whole band, one steady
+    /// solve").
+    pub caption: Option<String>,
     drawn: Drawn,
     /// The mesh built for (rect, log scale).
     cache: Option<(Rect, bool, Arc<Mesh>)>,
@@ -117,6 +128,24 @@ impl MicroView {
     /// The view of a finished run: its deformed mesh, dissipation and road at the end of the
     /// run, and the contact pressure, decimated for drawing.
     pub fn new(result: Arc<MicroResult>, meta: MicroMeta) -> MicroView {
+        Self::build(result, meta, None)
+    }
+
+    /// The view of the part of a run's block over `[x_start, x_start + length]` (m, reference
+    /// x): the element columns whose centres lie in it, decimated afresh (at most
+    /// [`MAX_COLUMNS`] of them drawn), the road and `p(x)` over the same span. The drawn span
+    /// is whole element columns (its ends within half an element of the asked ones); the
+    /// exports hold the span only. A span past the block is moved inside it.
+    pub fn new_span(
+        result: Arc<MicroResult>,
+        meta: MicroMeta,
+        x_start: f64,
+        length: f64,
+    ) -> MicroView {
+        Self::build(result, meta, Some((x_start, length)))
+    }
+
+    fn build(result: Arc<MicroResult>, meta: MicroMeta, span: Option<(f64, f64)>) -> MicroView {
         let m = &result.mesh;
         let (rlo, rhi) = m
             .reference
@@ -124,7 +153,7 @@ impl MicroView {
             .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
                 (a.min(p[0]), b.max(p[0]))
             });
-        let (x0, length) = if rhi > rlo {
+        let (mut x0, mut length) = if rhi > rlo {
             (rlo, rhi - rlo)
         } else {
             (0.0, 0.0)
@@ -133,12 +162,50 @@ impl MicroView {
         let structured = m.nx > 0
             && m.ny > 0
             && m.nodes.len() == (m.nx + 1) * (m.ny + 1)
+            && m.reference.len() == m.nodes.len()
             && m.quads.len() == m.nx * m.ny
             && values.len() == m.quads.len();
+        // the span, inside the block
+        let span = span
+            .filter(|(_, l)| *l > 0.0 && length > 0.0)
+            .map(|(a, l)| {
+                let l = l.min(length);
+                let a = a.clamp(x0, x0 + length - l);
+                (a, a + l)
+            });
+        let mut columns = None;
         let mut drawn = if structured {
-            let cols = m.nx.min(MAX_COLUMNS);
+            // element columns [i0, i1): those whose centres lie in the span
+            let xr = |i: usize| m.reference[i][0];
+            let (i0, i1) = match span {
+                None => (0, m.nx),
+                Some((a, b)) => {
+                    let centre = |i: usize| 0.5 * (xr(i) + xr(i + 1));
+                    let first = |x: f64| {
+                        let (mut lo, mut hi) = (0, m.nx);
+                        while lo < hi {
+                            let mid = (lo + hi) / 2;
+                            if centre(mid) < x {
+                                lo = mid + 1;
+                            } else {
+                                hi = mid;
+                            }
+                        }
+                        lo
+                    };
+                    let (i0, i1) = (first(a), first(b));
+                    let i1 = i1.max(i0 + 1).min(m.nx);
+                    let i0 = i0.min(i1 - 1);
+                    x0 = xr(i0);
+                    length = xr(i1) - xr(i0);
+                    columns = Some((i0, i1));
+                    (i0, i1)
+                }
+            };
+            let n = i1 - i0;
+            let cols = n.min(MAX_COLUMNS);
             let rows = m.ny.min(MAX_ROWS);
-            let cb: Vec<usize> = (0..=cols).map(|c| c * m.nx / cols).collect();
+            let cb: Vec<usize> = (0..=cols).map(|c| i0 + c * n / cols).collect();
             let rb: Vec<usize> = (0..=rows).map(|r| r * m.ny / rows).collect();
             let mut nodes = Vec::with_capacity((cols + 1) * (rows + 1));
             for &j in &rb {
@@ -165,7 +232,7 @@ impl MicroView {
             Drawn {
                 cols,
                 rows,
-                group: m.nx.div_ceil(cols),
+                group: n.div_ceil(cols),
                 nodes,
                 quads: None,
                 value,
@@ -173,12 +240,30 @@ impl MicroView {
                 pressure: Vec::new(),
             }
         } else {
-            // not the structured block: every quad (or every k-th, past 60000)
-            let k = m.quads.len().div_ceil(60_000).max(1);
-            let quads: Vec<[usize; 4]> = m.quads.iter().step_by(k).copied().collect();
-            let value = (0..m.quads.len())
+            // not the structured block: every quad (of the span; every k-th past 60000)
+            let inside: Vec<usize> = match span {
+                None => (0..m.quads.len()).collect(),
+                Some((a, b)) => {
+                    x0 = a;
+                    length = b - a;
+                    (0..m.quads.len())
+                        .filter(|&e| {
+                            let x = m.quads[e]
+                                .iter()
+                                .map(|&n| m.reference.get(n).map_or(f64::NAN, |p| p[0]))
+                                .sum::<f64>()
+                                / 4.0;
+                            x >= a && x < b
+                        })
+                        .collect()
+                }
+            };
+            let k = inside.len().div_ceil(60_000).max(1);
+            let quads: Vec<[usize; 4]> = inside.iter().step_by(k).map(|&e| m.quads[e]).collect();
+            let value = inside
+                .iter()
                 .step_by(k)
-                .map(|e| values.get(e).copied().unwrap_or(f64::NAN))
+                .map(|&e| values.get(e).copied().unwrap_or(f64::NAN))
                 .collect();
             Drawn {
                 cols: quads.len(),
@@ -191,15 +276,83 @@ impl MicroView {
                 pressure: Vec::new(),
             }
         };
-        drawn.road = envelope(&m.road, MAX_COLUMNS, |p| p[1]);
-        drawn.pressure = envelope(&result.pressure, MAX_COLUMNS, |p| p.1);
+        match span {
+            None => {
+                drawn.road = envelope(&m.road, MAX_COLUMNS, |p| p[1]);
+                drawn.pressure = envelope(&result.pressure, MAX_COLUMNS, |p| p.1);
+            }
+            Some(_) => {
+                // the road a little past the ends (the block's painter clips it), p(x) inside
+                let (a, b) = (x0, x0 + length);
+                let margin = 0.02 * length;
+                let road: Vec<[f64; 2]> = m
+                    .road
+                    .iter()
+                    .filter(|p| p[0] >= a - margin && p[0] <= b + margin)
+                    .copied()
+                    .collect();
+                let pressure: Vec<(f64, f64)> = result
+                    .pressure
+                    .iter()
+                    .filter(|p| p.0 >= a && p.0 <= b)
+                    .copied()
+                    .collect();
+                drawn.road = envelope(&road, MAX_COLUMNS, |p| p[1]);
+                drawn.pressure = envelope(&pressure, MAX_COLUMNS, |p| p.1);
+            }
+        }
         MicroView {
             result: result.clone(),
             meta,
             length,
             x0,
+            columns,
+            span: span.is_some(),
+            caption: None,
             drawn,
             cache: None,
+        }
+    }
+
+    /// The x range drawn (m): the whole block, or a span view's whole element columns.
+    pub fn x_range(&self) -> (f64, f64) {
+        (self.x0, self.x0 + self.length)
+    }
+
+    /// Whether this is a span of the block ([`MicroView::new_span`]).
+    pub fn is_span(&self) -> bool {
+        self.span
+    }
+
+    /// Element columns `[i0, i1)` of the block a structured span view draws.
+    pub fn column_range(&self) -> Option<(usize, usize)> {
+        self.columns
+    }
+
+    /// Smallest and largest x (m) of the drawn nodes (deformed) and pressure points.
+    pub fn drawn_x_extent(&self) -> (f64, f64) {
+        self.drawn
+            .nodes
+            .iter()
+            .filter(|_| self.drawn.quads.is_none())
+            .map(|p| p[0])
+            .chain(self.drawn.pressure.iter().map(|p| p.0))
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+                (a.min(x), b.max(x))
+            })
+    }
+
+    /// Whether reference x lies in the drawn range (the exports of a span view).
+    fn in_range(&self, x: f64) -> bool {
+        !self.span || (x >= self.x0 && x <= self.x0 + self.length)
+    }
+
+    /// The exports' `scale` cell: the scale number, or `whole band`.
+    fn scale_cell(&self) -> Cell {
+        if self.meta.whole_band {
+            Cell::from("whole band")
+        } else {
+            Cell::Num(self.meta.scale as f64)
         }
     }
 
@@ -525,6 +678,15 @@ impl MicroView {
             font.clone(),
             text,
         );
+        if let Some(c) = &self.caption {
+            painter.text(
+                pos2(plot.max.x - 6.0, plot.min.y + 4.0),
+                Align2::RIGHT_TOP,
+                c,
+                FontId::proportional(13.0),
+                text,
+            );
+        }
         if stale {
             painter.text(
                 pos2(plot.min.x + 6.0, plot.min.y + 4.0),
@@ -612,13 +774,16 @@ impl MicroView {
             ],
         );
         for (k, (x, p)) in r.pressure.iter().enumerate() {
-            t.push(vec![
-                self.meta.velocity,
-                self.meta.scale as f64,
-                self.meta.pressure,
-                *x,
-                *p,
-                r.gap.get(k).copied().unwrap_or(f64::NAN),
+            if !self.in_range(*x) {
+                continue;
+            }
+            t.push_cells(vec![
+                Cell::Num(self.meta.velocity),
+                self.scale_cell(),
+                Cell::Num(self.meta.pressure),
+                Cell::Num(*x),
+                Cell::Num(*p),
+                Cell::Num(r.gap.get(k).copied().unwrap_or(f64::NAN)),
             ]);
         }
         t
@@ -647,7 +812,7 @@ impl MicroView {
         );
         let meta = [
             Cell::Num(self.meta.velocity),
-            Cell::Num(self.meta.scale as f64),
+            self.scale_cell(),
             Cell::Num(self.meta.pressure),
         ];
         let centroid = |q: &[usize; 4], nodes: &[[f64; 2]]| {
@@ -660,8 +825,22 @@ impl MicroView {
             (x, y)
         };
         let now = element_values(r);
-        if m.quads.len() <= MAX_EXPORTED_ELEMENTS {
+        // a span view's elements: those of its columns (structured) or with their reference
+        // centroid in its range
+        let inside = |e: usize| match self.columns {
+            Some((i0, i1)) => (i0..i1).contains(&(e % m.nx.max(1))),
+            None => self.in_range(centroid(&m.quads[e], &m.reference).0),
+        };
+        let count = if self.span {
+            (0..m.quads.len()).filter(|&e| inside(e)).count()
+        } else {
+            m.quads.len()
+        };
+        if count <= MAX_EXPORTED_ELEMENTS {
             for (e, q) in m.quads.iter().enumerate() {
+                if self.span && !inside(e) {
+                    continue;
+                }
                 let (x, y) = centroid(q, &m.nodes);
                 let (col, row) = if m.nx > 0 {
                     (e % m.nx, e / m.nx)
@@ -739,6 +918,113 @@ pub fn colour_ticks(dmax: f64, log: bool) -> Vec<(f64, String)> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::results::Diagnostics;
+    use crate::solver::{DeformedMesh, Stats};
+
+    /// A structured block of `nx` columns and `ny` rows over `[0, length]`, with the contact
+    /// pressure at every surface node and the dissipation of element column `i` equal to `i`.
+    fn block(nx: usize, ny: usize, length: f64) -> MicroResult {
+        let dx = length / nx as f64;
+        let mut nodes = Vec::new();
+        for j in 0..=ny {
+            for i in 0..=nx {
+                nodes.push([i as f64 * dx, j as f64 * 1e-4]);
+            }
+        }
+        let mut quads = Vec::new();
+        let mut dissipation = Vec::new();
+        for j in 0..ny {
+            for i in 0..nx {
+                let n0 = j * (nx + 1) + i;
+                quads.push([n0, n0 + 1, n0 + nx + 2, n0 + nx + 1]);
+                dissipation.push(i as f64);
+            }
+        }
+        let pressure: Vec<(f64, f64)> = (0..nx).map(|i| (i as f64 * dx, 1e5)).collect();
+        MicroResult {
+            sub_band_mu: None,
+            mu_hys: 0.1,
+            mu_energy: 0.1,
+            mu_energy_friction: 0.0,
+            contact_area_ratio: 0.4,
+            fine_contact_area_ratio: None,
+            local_pressure_quantiles: [0.0; 5],
+            period_mu: vec![0.1],
+            periodic_error: 0.0,
+            hold_time: 0.0,
+            block_height: ny as f64 * 1e-4,
+            timeseries: Vec::new(),
+            gap: vec![0.0; pressure.len()],
+            pressure,
+            mesh: DeformedMesh {
+                nx,
+                ny,
+                reference: nodes.clone(),
+                nodes,
+                quads,
+                dissipation: dissipation.clone(),
+                dissipation_now: dissipation,
+                road: (0..=4 * nx).map(|k| [k as f64 * dx / 4.0, 0.0]).collect(),
+            },
+            stats: Stats::default(),
+            diagnostics: Diagnostics::default(),
+        }
+    }
+
+    const META: MicroMeta = MicroMeta {
+        velocity: 1e-2,
+        scale: 2,
+        pressure: 4e4,
+        whole_band: true,
+    };
+
+    #[test]
+    fn a_span_is_decimated_afresh_over_its_own_element_columns() {
+        let (nx, ny, l) = (4000, 4, 8e-3);
+        let r = Arc::new(block(nx, ny, l));
+        let full = MicroView::new(r.clone(), META);
+        assert_eq!(full.group(), 4, "4000 columns drawn as 1200, of 3 or 4");
+        assert_eq!(full.drawn_counts().0, MAX_COLUMNS * ny);
+        assert!(!full.is_span());
+        // 1 mm of 8 mm: the 500 element columns 1500..2000, every one drawn
+        let v = MicroView::new_span(r.clone(), META, 3e-3, 1e-3);
+        assert!(v.is_span());
+        assert_eq!(v.column_range(), Some((1500, 2000)));
+        assert_eq!(v.group(), 1);
+        assert_eq!(v.drawn_counts().0, 500 * ny);
+        let (a, b) = v.x_range();
+        assert!(
+            (a - 3e-3).abs() < 1e-12 && (b - 4e-3).abs() < 1e-12,
+            "{a} {b}"
+        );
+        let (lo, hi) = v.drawn_x_extent();
+        assert!(lo >= a - 1e-12 && hi <= b + 1e-12, "drawn {lo} .. {hi}");
+        // the drawn columns are those elements: the mean dissipation of column c is 1500 + c
+        assert_eq!(v.drawn.value[0], 1500.0);
+        assert_eq!(v.drawn.value[499], 1999.0);
+        // p(x) and the road over the span only
+        assert!(v.drawn.pressure.iter().all(|p| p.0 >= a && p.0 <= b));
+        assert_eq!(v.drawn.pressure.len(), 501);
+        // the exports hold the span
+        assert_eq!(v.pressure_table().rows.len(), 501);
+        let d = v.dissipation_table();
+        assert_eq!(d.rows.len(), 500 * ny);
+        let csv = d.to_csv();
+        assert!(
+            csv.lines().nth(1).unwrap().contains("whole band"),
+            "{csv:.300}"
+        );
+        // a longer span than MAX_COLUMNS columns is decimated again
+        let v = MicroView::new_span(r.clone(), META, 1e-3, 3e-3);
+        assert_eq!(v.column_range(), Some((500, 2000)));
+        assert_eq!(v.group(), 2);
+        assert_eq!(v.drawn_counts().0, MAX_COLUMNS * ny);
+        // a span past the end is moved inside the block
+        let v = MicroView::new_span(r, META, 7.5e-3, 1e-3);
+        assert_eq!(v.column_range(), Some((3500, 4000)));
+        let (a, b) = v.x_range();
+        assert!((a - 7e-3).abs() < 1e-12 && (b - l).abs() < 1e-12);
+    }
 
     #[test]
     fn colour_bar_has_several_labelled_ticks() {

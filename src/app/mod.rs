@@ -30,6 +30,7 @@ pub mod results;
 pub mod samples;
 pub mod surface_panel;
 pub mod teaching;
+pub mod whole_band_view;
 pub mod widgets;
 pub mod worker;
 

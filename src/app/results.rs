@@ -21,9 +21,10 @@ use egui_plot::{LineStyle, PlotPoints};
 use super::curves::{self, Curve, CurvePoint};
 use super::export::{Cell, Table};
 use super::micro_view::{MicroMeta, MicroView};
+use super::whole_band_view::{SpanChoice, WholeBandView};
 use super::widgets::{
-    Ax, Dash, ERROR_COLOR, LegendEntry, WARN_COLOR, fmt_pressure, format_number, heading, legend,
-    non_degenerate, plot, show_plot, sig, with_hover_texts,
+    Ax, Dash, ERROR_COLOR, LegendEntry, WARN_COLOR, fmt_len, fmt_pressure, format_number, heading,
+    legend, non_degenerate, plot, show_plot, sig, with_hover_texts,
 };
 use super::worker::WorkerMsg;
 use crate::results::{Diagnostics, Status};
@@ -121,6 +122,14 @@ pub struct ResultsPanel {
     /// The scale shown in the block view (PHYSICS.md numbering, 1 = finest); `None`: the finest
     /// the point has.
     pub scale: Option<usize>,
+    /// The whole band's views of each finished point where it was solved beside the chain
+    /// (velocity index -> view).
+    pub whole_band: BTreeMap<usize, WholeBandView>,
+    /// The block view shows the whole band (one steady solve), not a scale of the chain.
+    pub show_whole_band: bool,
+    /// The whole band's view spans the window of this finer scale (its number); `None`: the
+    /// whole window.
+    pub whole_band_span: Option<usize>,
     /// Scales of the current run's scene.
     pub n_scales: usize,
     /// The current run's scene is solved for its steady state (small strain): its time series
@@ -170,6 +179,9 @@ impl Default for ResultsPanel {
             active: false,
             fields: BTreeMap::new(),
             scale: None,
+            whole_band: BTreeMap::new(),
+            show_whole_band: false,
+            whole_band_span: None,
             n_scales: 1,
             steady: false,
             mu_axis: AxisMode::Auto,
@@ -299,6 +311,7 @@ impl ResultsPanel {
         self.running.clear();
         self.theory.clear();
         self.fields.clear();
+        self.whole_band.clear();
         self.shown = None;
         self.stale = false;
         self.run_doc = Some(doc);
@@ -326,6 +339,7 @@ impl ResultsPanel {
         self.running.clear();
         self.theory.clear();
         self.fields.clear();
+        self.whole_band.clear();
         self.shown = None;
         self.total = 0;
         self.active = false;
@@ -446,13 +460,35 @@ impl ResultsPanel {
                 });
                 self.shown = Some(index);
             }
-            WorkerMsg::PointDone { result, fields } => {
+            WorkerMsg::PointDone {
+                result,
+                fields,
+                whole_band,
+            } => {
                 self.running.remove(&result.index);
+                if let (Some(w), Some(top)) = (whole_band, result.scales.first()) {
+                    let shortest = result
+                        .scales
+                        .iter()
+                        .map(|s| s.shortest_wavelength)
+                        .fold(f64::INFINITY, f64::min);
+                    self.whole_band.insert(
+                        result.index,
+                        WholeBandView::new(
+                            Arc::from(w),
+                            result.velocity,
+                            top.scale,
+                            result.pressure,
+                            (top.window_length, shortest),
+                        ),
+                    );
+                }
                 if let (Some(f), Some(top)) = (fields, result.scales.first()) {
                     let meta = MicroMeta {
                         velocity: result.velocity,
                         scale: top.scale,
                         pressure: result.pressure,
+                        whole_band: false,
                     };
                     self.fields.insert(
                         (result.index, top.scale),
@@ -465,6 +501,7 @@ impl ResultsPanel {
                             velocity: result.velocity,
                             scale: sc.scale,
                             pressure: sc.pressure,
+                            whole_band: false,
                         };
                         self.fields
                             .insert((result.index, sc.scale), MicroView::new(f.clone(), meta));
@@ -1203,6 +1240,41 @@ impl ResultsPanel {
         self.stale_mark(ui, resp.response.rect);
     }
 
+    /// The finer scales' windows of the shown point, offered as spans of the whole band's
+    /// view (finest first).
+    pub fn span_choices(&self) -> Vec<SpanChoice> {
+        let Some(p) = self.shown_point() else {
+            return Vec::new();
+        };
+        let window = p.scales.first().map_or(0.0, |s| s.window_length);
+        let mut out: Vec<SpanChoice> = p
+            .scales
+            .iter()
+            .skip(1)
+            .filter(|s| s.window_length > 0.0 && s.window_length < window)
+            .map(|s| SpanChoice {
+                scale: s.scale,
+                length: s.window_length,
+            })
+            .collect();
+        out.sort_by_key(|c| c.scale);
+        out
+    }
+
+    /// The span of the whole band's view chosen (of the shown point's finer scales).
+    fn span_choice(&self) -> Option<SpanChoice> {
+        let s = self.whole_band_span?;
+        self.span_choices().into_iter().find(|c| c.scale == s)
+    }
+
+    /// Whether the block view shows the whole band (chosen, and the shown point has it).
+    pub fn whole_band_shown(&self) -> bool {
+        self.show_whole_band
+            && self
+                .shown_point()
+                .is_some_and(|p| self.whole_band.contains_key(&p.index))
+    }
+
     fn block_ui(&mut self, ui: &mut Ui, export: &mut Option<&'static str>) {
         let shown = self.shown_point().map(|p| (p.index, p.velocity));
         // the scales this point has views of, finest first
@@ -1218,9 +1290,37 @@ impl ResultsPanel {
             .scale
             .filter(|s| scales.contains(s))
             .or(scales.first().copied());
+        let whole = self.whole_band_shown();
+        let whole_label = shown
+            .and_then(|(i, _)| self.whole_band.get(&i))
+            .map(|w| w.entry_label());
+        let choices = self.span_choices();
+        let span = self.span_choice();
+        // the whole band's view of the chosen span, built (once per span) before its title
+        let span_text = match (whole, shown) {
+            (true, Some((i, _))) => self.whole_band.get_mut(&i).map(|w| {
+                let (x0, x1) = w.view(span).x_range();
+                match span {
+                    Some(c) => format!(
+                        " over {} at x = {} … {} (scale {}'s window)",
+                        fmt_len(x1 - x0),
+                        fmt_len(x0),
+                        fmt_len(x1),
+                        c.scale
+                    ),
+                    None => format!(" over the whole {} window", fmt_len(x1 - x0)),
+                }
+            }),
+            _ => None,
+        };
         ui.horizontal(|ui| {
-            let title = match (shown, chosen) {
-                (Some((_, v)), Some(s)) => format!(
+            let title = match (shown, chosen, &span_text) {
+                (Some((_, v)), _, Some(t)) => format!(
+                    "Block of the whole band, one steady solve, at v = {} m/s{t}: dissipation \
+                     density, road, contact pressure",
+                    format_number(v)
+                ),
+                (Some((_, v)), Some(s), None) => format!(
                     "Block of scale {s} at v = {} m/s: dissipation density, road, contact pressure",
                     format_number(v)
                 ),
@@ -1252,9 +1352,7 @@ impl ResultsPanel {
                         }
                     });
             }
-            if scales.len() > 1
-                && let Some(c) = chosen
-            {
+            if scales.len() > 1 || whole_label.is_some() {
                 let point = self.shown_point();
                 let label = |s: usize| {
                     let sr = point.and_then(|p| p.scales.iter().find(|x| x.scale == s));
@@ -1268,23 +1366,89 @@ impl ResultsPanel {
                         None => format!("scale {s}"),
                     }
                 };
+                let selected = match (&whole_label, chosen) {
+                    (Some(w), _) if whole => w.clone(),
+                    (_, Some(c)) => label(c),
+                    _ => String::new(),
+                };
                 let mut pick = None;
+                let mut pick_whole = false;
                 egui::ComboBox::new("micro_scale", "scale")
-                    .selected_text(label(c))
+                    .selected_text(selected)
                     .show_ui(ui, |ui| {
                         for &s in &scales {
-                            if ui.selectable_label(s == c, label(s)).clicked() {
+                            if ui
+                                .selectable_label(!whole && Some(s) == chosen, label(s))
+                                .clicked()
+                            {
                                 pick = Some(s);
                             }
+                        }
+                        if let Some(w) = &whole_label
+                            && ui
+                                .selectable_label(whole, w)
+                                .on_hover_text(
+                                    "the whole band solved at once on the coarsest window \
+                                     (beside the chain, for its coupling error)",
+                                )
+                                .clicked()
+                        {
+                            pick_whole = true;
                         }
                     });
                 if pick.is_some() {
                     self.scale = pick;
+                    self.show_whole_band = false;
+                }
+                if pick_whole {
+                    self.show_whole_band = true;
                 }
             }
         });
+        if whole && let Some((i, _)) = shown {
+            ui.horizontal(|ui| {
+                let window = self
+                    .whole_band
+                    .get(&i)
+                    .map_or(0.0, |w| w.full.x_range().1 - w.full.x_range().0);
+                let text = |c: Option<SpanChoice>| match c {
+                    None => format!("whole window ({})", fmt_len(window)),
+                    Some(c) => format!("scale {}'s window ({})", c.scale, fmt_len(c.length)),
+                };
+                let mut pick = None;
+                egui::ComboBox::new("whole_band_span", "span")
+                    .selected_text(text(span))
+                    .show_ui(ui, |ui| {
+                        for c in std::iter::once(None).chain(choices.iter().copied().map(Some)) {
+                            if ui.selectable_label(c == span, text(c)).clicked() {
+                                pick = Some(c.map(|c| c.scale));
+                            }
+                        }
+                    })
+                    .response
+                    .on_hover_text(
+                        "the whole band over the length of a finer scale's window, to set \
+                         beside that scale's own block",
+                    );
+                if let Some(p) = pick {
+                    self.whole_band_span = p;
+                }
+                if let (Some(c), Some(w)) = (self.span_choice(), self.whole_band.get_mut(&i)) {
+                    w.place_ui(ui, c.length);
+                }
+            });
+            if let Some(note) = self.whole_band.get(&i).and_then(|w| w.resolution_note()) {
+                ui.label(RichText::new(note).small().weak());
+            }
+        }
         let (log, stale) = (self.log_colour, self.stale);
-        match shown.and_then(|(i, _)| chosen.and_then(|s| self.fields.get_mut(&(i, s)))) {
+        let span = self.span_choice();
+        let view = match shown {
+            Some((i, _)) if whole => self.whole_band.get_mut(&i).map(|w| w.view(span)),
+            Some((i, _)) => chosen.and_then(|s| self.fields.get_mut(&(i, s))),
+            None => None,
+        };
+        match view {
             Some(view) => {
                 let h = ui.available_height().max(130.0);
                 view.ui(ui, h, log, stale);
@@ -1298,6 +1462,12 @@ impl ResultsPanel {
     /// The block view on screen, if any.
     pub fn shown_view(&self) -> Option<&MicroView> {
         let p = self.shown_point()?;
+        if self.whole_band_shown() {
+            return self
+                .whole_band
+                .get(&p.index)
+                .map(|w| w.shown(self.span_choice()));
+        }
         let scales: Vec<usize> = self
             .fields
             .range((p.index, 0)..=(p.index, usize::MAX))

@@ -37,10 +37,12 @@ pub enum WorkerMsg {
         progress: Progress,
     },
     /// A velocity point finished, with the coarsest scale's fields (mesh, dissipation) when the
-    /// chain kept them.
+    /// chain kept them, and the whole band's (one steady solve on the coarsest window) where it
+    /// was solved beside the chain.
     PointDone {
         result: Box<VelocityResult>,
         fields: Option<Box<MicroResult>>,
+        whole_band: Option<Box<MicroResult>>,
     },
     /// Something to tell the user that does not stop the run.
     Notice(String),
@@ -281,6 +283,7 @@ pub fn start_run(scene: Scene, ctx: egui::Context) -> RunHandle {
                         }
                     })?;
                 let fields = point.fields.take();
+                let whole_band = point.whole_band_fields.take();
                 let result = VelocityResult::new(
                     &scene,
                     index,
@@ -291,6 +294,7 @@ pub fn start_run(scene: Scene, ctx: egui::Context) -> RunHandle {
                 rep.send(WorkerMsg::PointDone {
                     result: Box::new(result),
                     fields,
+                    whole_band,
                 });
             }
             Ok(())
@@ -352,6 +356,7 @@ pub fn start_fit(scene: Scene, ctx: egui::Context) -> RunHandle {
                     SweepEvent::PointDone(r) => WorkerMsg::PointDone {
                         result: r.clone(),
                         fields: None,
+                        whole_band: None,
                     },
                 });
             };
