@@ -164,14 +164,14 @@ impl WholeBandView {
             self.centre = Some(centre_mm * 1e-3);
         }
         if ui
-            .add_enabled(start > a, egui::Button::new("◀ span"))
+            .add_enabled(start > a, egui::Button::new("previous span"))
             .on_hover_text("the span before this one")
             .clicked()
         {
             self.centre = Some((start - half).max(a + half));
         }
         if ui
-            .add_enabled(start + length < b, egui::Button::new("span ▶"))
+            .add_enabled(start + length < b, egui::Button::new("next span"))
             .on_hover_text("the span after this one")
             .clicked()
         {
