@@ -18,6 +18,12 @@
 //! warning above the tolerance. Two levels can agree by coincidence, so this estimate is the
 //! weaker one; the fixed level's result is returned unchanged.
 //!
+//! Warm starts: each level's steady contact starts from the level before (its pressure,
+//! interpolated: `Numerics::start_pressure`), and a fixed resolution's check at `n / 2` is
+//! solved first and starts the fixed level; only the coarsest level starts from the symmetric
+//! part's solution. Every solution is certified on its own, so the results are those of cold
+//! starts (to the certificate); the cold start of a large face was its most expensive solve.
+//!
 //! The levels stop at the finest mesh the input can carry: a sampled profile (a file, the
 //! generator) at one surface element per sample of its source (finer meshes resolve only the
 //! interpolation between samples), and every face at `MAX_FACE_NODES` nodes. An estimate still
