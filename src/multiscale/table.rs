@@ -31,6 +31,12 @@ pub struct TablePoint {
     pub fine_contact_area_ratio: f64,
     /// Local pressure quantiles of the run ([`solver::LOCAL_PRESSURE_FRACTIONS`]).
     pub local_pressure_quantiles: [f64; 5],
+    /// Mean separation (m) of the deformed face from the road, the mean of the run's nodal
+    /// gaps [`solver::MicroResult::gap`]: `-d u_mean / dp` is the normal compliance of this
+    /// scale's contact layer (the effective-modulus coupling of
+    /// `examples/coupling_corrected.rs`). Not written to the result files.
+    #[serde(skip)]
+    pub mean_gap: f64,
     pub newton_iterations: usize,
     pub cutbacks: usize,
     pub wall_seconds: f64,
@@ -78,6 +84,7 @@ impl Chain<'_> {
             contact_area_ratio: r.contact_area_ratio,
             fine_contact_area_ratio: r.fine_contact_area_ratio.unwrap_or(r.contact_area_ratio),
             local_pressure_quantiles: r.local_pressure_quantiles,
+            mean_gap: r.gap.iter().sum::<f64>() / r.gap.len().max(1) as f64,
             newton_iterations: r.stats.newton_iterations,
             cutbacks: r.stats.cutbacks,
             wall_seconds: r.stats.wall_seconds,

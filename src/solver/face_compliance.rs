@@ -308,6 +308,19 @@ impl FaceCompliance {
         inv2(&s)
     }
 
+    /// The face seen through a linear contact layer of nodal compliance `d` (m per N/m, `>= 0`)
+    /// in series: a node's vertical force `F_i` compresses the layer by `d F_i`, so the vertical
+    /// operator becomes `C + d I`, i.e. every mode's response `c(k) + d` (the layer is local: the
+    /// same for all wavelengths). The horizontal forces' vertical response and the block's own
+    /// face and row modes are the block's: the layer changes where the road meets the face,
+    /// not how the block deforms under given forces.
+    pub fn with_interface(mut self, d: f64) -> FaceCompliance {
+        for c in &mut self.c {
+            c.re += d;
+        }
+        self
+    }
+
     /// Vertical face compliance of mode `k` (m per N/m).
     pub fn mode(&self, k: usize) -> f64 {
         self.c[k].re
@@ -518,5 +531,50 @@ impl FaceCompliance {
     /// The clamped node row of mode `k`'s elimination.
     pub fn mode_top(&self, k: usize) -> usize {
         self.top[k]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The layer adds `d F` to the face's vertical displacements, `d` to every mode's
+    /// compliance, and lowers the skew ratio to `max |Im c| / (Re c + d)`; the symmetric
+    /// inverse is that of the sum.
+    #[test]
+    fn interface_layer_adds_a_local_compliance() {
+        let mesh = BlockMesh::new(1e-2, 1e-2, 32, 1.15);
+        let g = |k: usize| C64::new(1e6, 3e5 * (k as f64).min(4.0));
+        let plain = FaceCompliance::viscoelastic(&mesh, 1e9, &g).expect("block");
+        let d = 0.5 * plain.mode(3);
+        let layered = FaceCompliance::viscoelastic(&mesh, 1e9, &g)
+            .expect("block")
+            .with_interface(d);
+        let f: Vec<f64> = (0..32)
+            .map(|i| 1.0 + (i as f64 * 0.7).sin() + 0.3 * (i as f64 * 2.1).cos())
+            .collect();
+        let (a, b) = (plain.apply(&f), layered.apply(&f));
+        let scale = a.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        for i in 0..32 {
+            assert!((b[i] - a[i] - d * f[i]).abs() <= 1e-12 * scale, "node {i}");
+        }
+        for k in 0..=16 {
+            assert!((layered.mode(k) - plain.mode(k) - d).abs() <= 1e-12 * plain.mode(k));
+            let c = plain.mode_response(k);
+            assert_eq!(layered.mode_response(k).im, c.im);
+        }
+        let skew = (0..16)
+            .map(|k| {
+                let c = plain.mode_response(k);
+                (c.im / (c.re + d)).abs()
+            })
+            .fold(0.0, f64::max);
+        assert!((layered.skew_ratio() - skew).abs() <= 1e-12 * skew);
+        assert!(layered.skew_ratio() < plain.skew_ratio());
+        // S^-1 (S F) = F with the layer's symmetric part
+        let back = layered.apply_symmetric_inverse(&layered.apply_symmetric(&f));
+        for i in 0..32 {
+            assert!((back[i] - f[i]).abs() <= 1e-10, "node {i}");
+        }
     }
 }

@@ -81,6 +81,15 @@ pub struct Numerics {
     /// `mu_hys` and `A/A0` are all it gives; not a scene key.
     #[serde(skip)]
     pub skip_energy_check: bool,
+    /// Normal compliance (m/Pa) of a contact layer between the block's face and the road, in
+    /// series with the block: a face node at the local pressure `p` stands `d p` further from
+    /// the road than the block's face alone (a linear Winkler layer; the steady solver's
+    /// contact operator gets `C + (d / h) I`, `h` the node spacing). The interfacial stiffness
+    /// `1 / d = -dp/d u_mean` of a finer roughness (the effective-modulus coupling of
+    /// `examples/coupling_corrected.rs`, docs/multiscale.md); read by the steady solver only,
+    /// not a scene key.
+    #[serde(skip)]
+    pub interface_compliance: Option<f64>,
     /// Surface elements per shortest wavelength (horizontal element size `lambda_min / n`).
     /// Set: a fixed resolution (no error estimate). Unset: the face solvers choose it from
     /// `tolerance`; the time-stepped solver takes draft 32, standard 64, fine 128 (see

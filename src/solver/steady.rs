@@ -163,8 +163,17 @@ pub fn solve(
     let omega = |k: usize| -2.0 * std::f64::consts::PI * k as f64 / l * v;
     let gstar = |k: usize| problem.material.complex_shear_modulus(omega(k), t);
     let trace = std::env::var_os("RFX_TRACE").is_some();
-    let comp = FaceCompliance::viscoelastic(&mesh, material.bulk_modulus, &gstar)
+    let mut comp = FaceCompliance::viscoelastic(&mesh, material.bulk_modulus, &gstar)
         .ok_or_else(|| SolverError::Invalid("degenerate element row".into()))?;
+    // a contact layer in series (numerics.interface_compliance, m/Pa): nodal force F = p h
+    if let Some(d) = problem.numerics.interface_compliance {
+        if !(d >= 0.0 && d.is_finite()) {
+            return Err(SolverError::Invalid(format!(
+                "interface compliance {d} m/Pa is not a finite value >= 0"
+            )));
+        }
+        comp = comp.with_interface(d / h);
+    }
     if trace {
         eprintln!(
             "steady: {nx} nodes x {ny} rows condensed in {:.3} s",
