@@ -420,3 +420,63 @@ proptest::proptest! {
         }
     }
 }
+
+/// A contact layer in series (`numerics.interface_compliance`, `d` m/Pa): on a sinusoid in
+/// full contact the face meets the road through `c + d`, `c = 2 / (E*(omega) q)` the block's
+/// compliance at the wavenumber `q`, so the pressure amplitude is `h0 / |c + d|` and `mu_hys`
+/// scales by `|c|^2 / |c + d|^2` (hand-computed from `mu p0 = q h0^2 |Im c| / (2 |c + d|^2)`).
+/// The nonlinear layer (`numerics.interface_layer`) given the same linear compression, solved
+/// by the fixed-point split, gives the same state in partial contact.
+#[test]
+fn interface_layer_in_series() {
+    let m = sls();
+    let v = 1.0e-3 / (2.0 * PI * 1.0e-3);
+    let q = 2.0 * PI / 1.0e-3;
+    let c = 2.0 / (m.plane_strain_modulus(q * v, 20.0) * q);
+    let d = c.norm();
+    let numerics = |layer: Option<f64>| Numerics {
+        interface_compliance: layer,
+        ..small(ElasticSolver::Condensed, 64, None)
+    };
+    // full contact (20 times the relaxed rubber's p*)
+    let plain = run(&sinusoid_problem(m.clone(), 20.0, v, numerics(None)));
+    let layered = run(&sinusoid_problem(m.clone(), 20.0, v, numerics(Some(d))));
+    assert_eq!(plain.contact_area_ratio, 1.0);
+    assert_eq!(layered.contact_area_ratio, 1.0);
+    let expected = c.norm_sqr() / (c + d).norm_sqr();
+    let ratio = layered.mu_hys / plain.mu_hys;
+    assert!(
+        (ratio / expected - 1.0).abs() < 1e-2,
+        "mu ratio {ratio:.6} against {expected:.6}"
+    );
+    assert!(expected < 0.6, "the layer must matter: {expected}");
+    // partial contact: the linear layer in the operator and the same layer split
+    let p_ratio = 0.4;
+    let linear = run(&sinusoid_problem(m.clone(), p_ratio, v, numerics(Some(d))));
+    let p_top = 1e3 * linear.local_pressure_quantiles[4];
+    let split = run(&sinusoid_problem(
+        m.clone(),
+        p_ratio,
+        v,
+        Numerics {
+            interface_layer: Some(vec![[0.0, 0.0], [p_top, d * p_top]]),
+            ..small(ElasticSolver::Condensed, 64, None)
+        },
+    ));
+    let none = run(&sinusoid_problem(m, p_ratio, v, numerics(None)));
+    assert!(linear.contact_area_ratio > 1.05 * none.contact_area_ratio);
+    assert!(
+        (split.mu_hys / linear.mu_hys - 1.0).abs() < 1e-6,
+        "mu_hys {} split, {} linear",
+        split.mu_hys,
+        linear.mu_hys
+    );
+    assert!((split.contact_area_ratio - linear.contact_area_ratio).abs() < 1e-9);
+    // a negative compliance is refused
+    let bad = solve(
+        &sinusoid_problem(sls(), p_ratio, v, numerics(Some(-d))),
+        &mut |_| {},
+        &AtomicBool::new(false),
+    );
+    assert!(bad.is_err());
+}

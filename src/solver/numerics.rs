@@ -90,6 +90,16 @@ pub struct Numerics {
     /// not a scene key.
     #[serde(skip)]
     pub interface_compliance: Option<f64>,
+    /// A nonlinear contact layer in series instead: points `[p, delta]` (Pa, m) of the layer's
+    /// compression `delta(p)` at the local pressure `p`, from `[0, 0]`, `p` increasing and
+    /// `delta` nondecreasing, piecewise linear between them and continued with the last
+    /// interval's slope. The steady solver splits it as `delta(p) = D p + (delta(p) - D p)`
+    /// with `D` half its largest slope: the linear part in the contact operator, the rest in
+    /// the heights, by fixed-point rounds (with the local law's): the remainder's slope is in
+    /// `[-D, D]`, so each round contracts the error by `D / (c_min + D) < 1`. Read by the
+    /// steady solver only, not a scene key.
+    #[serde(skip)]
+    pub interface_layer: Option<Vec<[f64; 2]>>,
     /// Surface elements per shortest wavelength (horizontal element size `lambda_min / n`).
     /// Set: a fixed resolution (no error estimate). Unset: the face solvers choose it from
     /// `tolerance`; the time-stepped solver takes draft 32, standard 64, fine 128 (see

@@ -174,6 +174,22 @@ pub fn solve(
         }
         comp = comp.with_interface(d / h);
     }
+    // a nonlinear layer: its linear part D p in the operator, the rest in the heights
+    let layer = match &problem.numerics.interface_layer {
+        Some(points) => {
+            if problem.numerics.interface_compliance.is_some() {
+                return Err(SolverError::Invalid(
+                    "both a linear and a nonlinear interface layer".into(),
+                ));
+            }
+            let layer = Layer::new(points).map_err(SolverError::Invalid)?;
+            comp = comp.with_interface(layer.linear / h);
+            Some(layer)
+        }
+        None => None,
+    };
+    // largest fixed-point rounds of the normal contact with the local law and the layer
+    let max_rounds = if layer.is_some() { 20_000 } else { 100 };
     if trace {
         eprintln!(
             "steady: {nx} nodes x {ny} rows condensed in {:.3} s",
@@ -225,15 +241,24 @@ pub fn solve(
                 .collect::<Vec<f64>>()
         });
         let mut fx = vec![0.0; nx];
+        // the nonlinear layer's remainder delta(p) - D p at the last round's pressures
+        let mut rest: Vec<f64> = match (&layer, &current) {
+            (Some(layer), Some(f)) => f.iter().map(|f| layer.rest(f / h)).collect(),
+            _ => vec![0.0; nx],
+        };
+        let range = heights.iter().copied().fold(0.0f64, |m, z| m.max(-z));
         let mut rounds = 0;
         let contact = loop {
             rounds += 1;
-            let shifted: Vec<f64> = if law.is_some() {
+            let mut shifted: Vec<f64> = if law.is_some() {
                 let d = comp.apply_x(&fx);
                 heights.iter().zip(&d).map(|(h, d)| h - d).collect()
             } else {
                 heights.clone()
             };
+            if layer.is_some() {
+                shifted.iter_mut().zip(&rest).for_each(|(z, r)| *z -= r);
+            }
             let t_contact = std::time::Instant::now();
             let c = steady_contact(&comp, &shifted, load, current.as_deref(), tol, cancel)
                 .map_err(&not_converged)?;
@@ -258,21 +283,42 @@ pub fn solve(
                 }
             }
             current = Some(c.force.clone());
-            let Some(law) = law else { break c };
-            let next: Vec<f64> = c.force.iter().map(|f| law.mu(f / h).0 * f * phi).collect();
-            let change = next
-                .iter()
-                .zip(&fx)
-                .map(|(a, b)| (a - b).abs())
-                .sum::<f64>()
-                / load;
-            fx = next;
-            if change <= tol.max(1e-12) {
+            if law.is_none() && layer.is_none() {
                 break c;
             }
-            if rounds >= 100 {
+            let mut change = 0.0f64;
+            if let Some(law) = law {
+                let next: Vec<f64> = c.force.iter().map(|f| law.mu(f / h).0 * f * phi).collect();
+                change = next
+                    .iter()
+                    .zip(&fx)
+                    .map(|(a, b)| (a - b).abs())
+                    .sum::<f64>()
+                    / load;
+                fx = next;
+            }
+            if let Some(layer) = &layer {
+                let next: Vec<f64> = c.force.iter().map(|f| layer.rest(f / h)).collect();
+                // relative to the heights' range, like the contact certificate's penetration
+                let moved = next
+                    .iter()
+                    .zip(&rest)
+                    .map(|(a, b)| (a - b).abs())
+                    .fold(0.0, f64::max)
+                    / range.max(f64::MIN_POSITIVE);
+                change = change.max(moved);
+                rest = next;
+            }
+            if change <= tol.max(1e-12) {
+                if trace && layer.is_some() {
+                    eprintln!("steady: offset {o}: layer and friction in {rounds} rounds");
+                }
+                break c;
+            }
+            if rounds >= max_rounds {
                 return Err(not_converged(format!(
-                    "friction coupling: 100 rounds, last change {change:.3e}"
+                    "friction and interface-layer coupling: {max_rounds} rounds, last change \
+                     {change:.3e}"
                 )));
             }
         };
@@ -523,6 +569,51 @@ pub fn solve(
         stats,
         diagnostics,
     })
+}
+
+/// A nonlinear contact layer `delta(p)` ([`Numerics::interface_layer`]) split into its linear
+/// part `linear p` (`linear` = half the largest slope, m/Pa) and the remainder.
+struct Layer {
+    points: Vec<[f64; 2]>,
+    linear: f64,
+}
+
+impl Layer {
+    fn new(points: &[[f64; 2]]) -> Result<Layer, String> {
+        if points.len() < 2 || points[0] != [0.0, 0.0] {
+            return Err("interface layer: at least two points, the first [0, 0]".into());
+        }
+        let mut slope = 0.0f64;
+        for w in points.windows(2) {
+            let (dp, dd) = (w[1][0] - w[0][0], w[1][1] - w[0][1]);
+            if !(dp > 0.0 && dd >= 0.0 && dp.is_finite() && dd.is_finite()) {
+                return Err(format!(
+                    "interface layer: pressures must increase and compressions not decrease \
+                     (at {:.4e} Pa)",
+                    w[1][0]
+                ));
+            }
+            slope = slope.max(dd / dp);
+        }
+        Ok(Layer {
+            points: points.to_vec(),
+            linear: 0.5 * slope,
+        })
+    }
+
+    /// `delta(p)` (m) at the local pressure `p >= 0`.
+    fn compression(&self, p: f64) -> f64 {
+        let ps = &self.points;
+        let n = ps.len();
+        let k = ps.partition_point(|q| q[0] <= p).clamp(1, n - 1) - 1;
+        let (a, b) = (ps[k], ps[k + 1]);
+        a[1] + (b[1] - a[1]) * (p - a[0]) / (b[0] - a[0])
+    }
+
+    /// `delta(p) - linear p`, the part in the heights.
+    fn rest(&self, p: f64) -> f64 {
+        self.compression(p.max(0.0)) - self.linear * p.max(0.0)
+    }
 }
 
 /// Power (W/m) of per-row dissipation densities over the whole window.
