@@ -18,6 +18,16 @@
 //! **Contact on the face**: see [`super::steady_contact`] (the linear complementarity problem
 //! of the steady state and its solution).
 //!
+//! **A contact layer in series (internal, the coupling investigation of issue 13).** With
+//! `numerics.interface_compliance = d` (m/Pa) a node at the local pressure `p` stands `d p`
+//! further from the road than the block's face: the contact operator is `C + (d / h) I`
+//! ([`FaceCompliance::with_interface`]). With `numerics.interface_layer` the layer's
+//! compression is a nondecreasing `delta(p)`, split into `D p` in the operator (`D` half its
+//! largest slope) and `delta(p) - D p` in the heights, found by fixed-point rounds with the
+//! local law's friction (each contracts by at least `D / (c_min + D)`). The layer is elastic
+//! and does no net work over a period: `F_x` and the dissipation below are the block's and the
+//! law's, unchanged.
+//!
 //! **Friction.** `mu_hys = F_x / F_z` with the road's force `F_x = -sum F_i du_i/dx`: its work
 //! rate over `v`, the contact forces on the face times the face's velocity `du/dt = -v du/dx`
 //! (spectral derivative of the face modes), the steady state's own time derivative. (The linear
@@ -316,9 +326,13 @@ pub fn solve(
                 break c;
             }
             if rounds >= max_rounds {
+                let what = if layer.is_some() {
+                    "friction and interface-layer coupling"
+                } else {
+                    "friction coupling"
+                };
                 return Err(not_converged(format!(
-                    "friction and interface-layer coupling: {max_rounds} rounds, last change \
-                     {change:.3e}"
+                    "{what}: {max_rounds} rounds, last change {change:.3e}"
                 )));
             }
         };
