@@ -92,6 +92,25 @@ pub struct Numerics {
     /// certified on its own. Set by [`super::resolution`]; not a scene key.
     #[serde(skip)]
     pub start_pressure: Option<std::sync::Arc<Vec<(f64, f64)>>>,
+    /// Normal compliance (m/Pa) of a contact layer between the block's face and the road, in
+    /// series with the block: a face node at the local pressure `p` stands `d p` further from
+    /// the road than the block's face alone (a linear Winkler layer; the steady solver's
+    /// contact operator gets `C + (d / h) I`, `h` the node spacing). The interfacial stiffness
+    /// `1 / d = -dp/d u_mean` of a finer roughness (the effective-modulus coupling of
+    /// `examples/coupling_corrected.rs`, docs/multiscale.md); read by the steady solver only,
+    /// not a scene key.
+    #[serde(skip)]
+    pub interface_compliance: Option<f64>,
+    /// A nonlinear contact layer in series instead: points `[p, delta]` (Pa, m) of the layer's
+    /// compression `delta(p)` at the local pressure `p`, from `[0, 0]`, `p` increasing and
+    /// `delta` nondecreasing, piecewise linear between them and continued with the last
+    /// interval's slope. The steady solver splits it as `delta(p) = D p + (delta(p) - D p)`
+    /// with `D` half its largest slope: the linear part in the contact operator, the rest in
+    /// the heights, by fixed-point rounds (with the local law's): the remainder's slope is in
+    /// `[-D, D]`, so each round contracts the error by `D / (c_min + D) < 1`. Read by the
+    /// steady solver only, not a scene key.
+    #[serde(skip)]
+    pub interface_layer: Option<Vec<[f64; 2]>>,
     /// Surface elements per shortest wavelength (horizontal element size `lambda_min / n`).
     /// Set: a fixed resolution (no error estimate). Unset: the face solvers choose it from
     /// `tolerance`; the time-stepped solver takes draft 32, standard 64, fine 128 (see

@@ -18,6 +18,16 @@
 //! **Contact on the face**: see [`super::steady_contact`] (the linear complementarity problem
 //! of the steady state and its solution).
 //!
+//! **A contact layer in series (internal, the coupling investigation of issue 13).** With
+//! `numerics.interface_compliance = d` (m/Pa) a node at the local pressure `p` stands `d p`
+//! further from the road than the block's face: the contact operator is `C + (d / h) I`
+//! ([`FaceCompliance::with_interface`]). With `numerics.interface_layer` the layer's
+//! compression is a nondecreasing `delta(p)`, split into `D p` in the operator (`D` half its
+//! largest slope) and `delta(p) - D p` in the heights, found by fixed-point rounds with the
+//! local law's friction (each contracts by at least `D / (c_min + D)`). The layer is elastic
+//! and does no net work over a period: `F_x` and the dissipation below are the block's and the
+//! law's, unchanged.
+//!
 //! **Friction.** `mu_hys = F_x / F_z` with the road's force `F_x = -sum F_i du_i/dx`: its work
 //! rate over `v`, the contact forces on the face times the face's velocity `du/dt = -v du/dx`
 //! (spectral derivative of the face modes), the steady state's own time derivative. (The linear
@@ -195,8 +205,33 @@ pub fn solve(
     let omega = |k: usize| -2.0 * std::f64::consts::PI * k as f64 / l * v;
     let gstar = |k: usize| problem.material.complex_shear_modulus(omega(k), t);
     let trace = std::env::var_os("RFX_TRACE").is_some();
-    let comp = FaceCompliance::viscoelastic(&mesh, material.bulk_modulus, &gstar)
+    let mut comp = FaceCompliance::viscoelastic(&mesh, material.bulk_modulus, &gstar)
         .ok_or_else(|| SolverError::Invalid("degenerate element row".into()))?;
+    // a contact layer in series (numerics.interface_compliance, m/Pa): nodal force F = p h
+    if let Some(d) = problem.numerics.interface_compliance {
+        if !(d >= 0.0 && d.is_finite()) {
+            return Err(SolverError::Invalid(format!(
+                "interface compliance {d} m/Pa is not a finite value >= 0"
+            )));
+        }
+        comp = comp.with_interface(d / h);
+    }
+    // a nonlinear layer: its linear part D p in the operator, the rest in the heights
+    let layer = match &problem.numerics.interface_layer {
+        Some(points) => {
+            if problem.numerics.interface_compliance.is_some() {
+                return Err(SolverError::Invalid(
+                    "both a linear and a nonlinear interface layer".into(),
+                ));
+            }
+            let layer = Layer::new(points).map_err(SolverError::Invalid)?;
+            comp = comp.with_interface(layer.linear / h);
+            Some(layer)
+        }
+        None => None,
+    };
+    // largest fixed-point rounds of the normal contact with the local law and the layer
+    let max_rounds = if layer.is_some() { 20_000 } else { 100 };
     if trace {
         eprintln!(
             "steady: {nx} nodes x {ny} rows condensed in {:.3} s",
@@ -257,15 +292,24 @@ pub fn solve(
                 .and_then(|p| pressure_start(p, &xs, l, h)),
         };
         let mut fx = vec![0.0; nx];
+        // the nonlinear layer's remainder delta(p) - D p at the last round's pressures
+        let mut rest: Vec<f64> = match (&layer, &current) {
+            (Some(layer), Some(f)) => f.iter().map(|f| layer.rest(f / h)).collect(),
+            _ => vec![0.0; nx],
+        };
+        let range = heights.iter().copied().fold(0.0f64, |m, z| m.max(-z));
         let mut rounds = 0;
         let contact = loop {
             rounds += 1;
-            let shifted: Vec<f64> = if law.is_some() {
+            let mut shifted: Vec<f64> = if law.is_some() {
                 let d = comp.apply_x(&fx);
                 heights.iter().zip(&d).map(|(h, d)| h - d).collect()
             } else {
                 heights.clone()
             };
+            if layer.is_some() {
+                shifted.iter_mut().zip(&rest).for_each(|(z, r)| *z -= r);
+            }
             let t_contact = std::time::Instant::now();
             let c = steady_contact(&comp, &shifted, load, current.as_deref(), tol, cancel)
                 .map_err(&not_converged)?;
@@ -290,21 +334,46 @@ pub fn solve(
                 }
             }
             current = Some(c.force.clone());
-            let Some(law) = law else { break c };
-            let next: Vec<f64> = c.force.iter().map(|f| law.mu(f / h).0 * f * phi).collect();
-            let change = next
-                .iter()
-                .zip(&fx)
-                .map(|(a, b)| (a - b).abs())
-                .sum::<f64>()
-                / load;
-            fx = next;
-            if change <= tol.max(1e-12) {
+            if law.is_none() && layer.is_none() {
                 break c;
             }
-            if rounds >= 100 {
+            let mut change = 0.0f64;
+            if let Some(law) = law {
+                let next: Vec<f64> = c.force.iter().map(|f| law.mu(f / h).0 * f * phi).collect();
+                change = next
+                    .iter()
+                    .zip(&fx)
+                    .map(|(a, b)| (a - b).abs())
+                    .sum::<f64>()
+                    / load;
+                fx = next;
+            }
+            if let Some(layer) = &layer {
+                let next: Vec<f64> = c.force.iter().map(|f| layer.rest(f / h)).collect();
+                // relative to the heights' range, like the contact certificate's penetration
+                let moved = next
+                    .iter()
+                    .zip(&rest)
+                    .map(|(a, b)| (a - b).abs())
+                    .fold(0.0, f64::max)
+                    / range.max(f64::MIN_POSITIVE);
+                change = change.max(moved);
+                rest = next;
+            }
+            if change <= tol.max(1e-12) {
+                if trace && layer.is_some() {
+                    eprintln!("steady: offset {o}: layer and friction in {rounds} rounds");
+                }
+                break c;
+            }
+            if rounds >= max_rounds {
+                let what = if layer.is_some() {
+                    "friction and interface-layer coupling"
+                } else {
+                    "friction coupling"
+                };
                 return Err(not_converged(format!(
-                    "friction coupling: 100 rounds, last change {change:.3e}"
+                    "{what}: {max_rounds} rounds, last change {change:.3e}"
                 )));
             }
         };
@@ -569,6 +638,51 @@ pub fn solve(
         stats,
         diagnostics,
     })
+}
+
+/// A nonlinear contact layer `delta(p)` ([`Numerics::interface_layer`]) split into its linear
+/// part `linear p` (`linear` = half the largest slope, m/Pa) and the remainder.
+struct Layer {
+    points: Vec<[f64; 2]>,
+    linear: f64,
+}
+
+impl Layer {
+    fn new(points: &[[f64; 2]]) -> Result<Layer, String> {
+        if points.len() < 2 || points[0] != [0.0, 0.0] {
+            return Err("interface layer: at least two points, the first [0, 0]".into());
+        }
+        let mut slope = 0.0f64;
+        for w in points.windows(2) {
+            let (dp, dd) = (w[1][0] - w[0][0], w[1][1] - w[0][1]);
+            if !(dp > 0.0 && dd >= 0.0 && dp.is_finite() && dd.is_finite()) {
+                return Err(format!(
+                    "interface layer: pressures must increase and compressions not decrease \
+                     (at {:.4e} Pa)",
+                    w[1][0]
+                ));
+            }
+            slope = slope.max(dd / dp);
+        }
+        Ok(Layer {
+            points: points.to_vec(),
+            linear: 0.5 * slope,
+        })
+    }
+
+    /// `delta(p)` (m) at the local pressure `p >= 0`.
+    fn compression(&self, p: f64) -> f64 {
+        let ps = &self.points;
+        let n = ps.len();
+        let k = ps.partition_point(|q| q[0] <= p).clamp(1, n - 1) - 1;
+        let (a, b) = (ps[k], ps[k + 1]);
+        a[1] + (b[1] - a[1]) * (p - a[0]) / (b[0] - a[0])
+    }
+
+    /// `delta(p) - linear p`, the part in the heights.
+    fn rest(&self, p: f64) -> f64 {
+        self.compression(p.max(0.0)) - self.linear * p.max(0.0)
+    }
 }
 
 /// Power (W/m) of per-row dissipation densities over the whole window.
