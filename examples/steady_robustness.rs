@@ -16,11 +16,13 @@ use std::f64::consts::PI;
 use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 
+#[path = "../tests/common/steady_space.rs"]
+mod steady_space;
+
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use rfx::material::{Branch, Material, Wlf};
-use rfx::solver::{ElasticSolver, MicroProblem, Model, Numerics, solve};
-use rfx::surface::Profile;
+use rfx::solver::solve;
+use steady_space::{LAMBDA, random_space_problem};
 
 fn main() {
     let mut n = 10_000usize;
@@ -69,23 +71,10 @@ fn main() {
                 rng.random_range(16..64),
             ),
         };
-        let g_eq = 1.0e6;
-        let material = Material {
-            name: "random".into(),
-            shear_modulus: g_eq,
-            bulk_modulus: g_eq * 10f64.powf(log_k),
-            branches: vec![Branch {
-                shear_modulus: g_eq * (g_ratio - 1.0),
-                relaxation_time: 10f64.powf(log_tau),
-            }],
-            wlf: Wlf::default(),
-            adhesion: None,
-        };
-        let lambda = 1.0e-3;
+        let problem = random_space_problem(slope, log_p, log_v, g_ratio, log_tau, log_k, epw);
+        let (lambda, p0) = (LAMBDA, problem.pressure);
         let h0 = slope * lambda / (2.0 * PI);
-        let ps = PI * material.plane_strain_modulus(0.0, 20.0).re * h0 / lambda;
-        let p0 = 10f64.powf(log_p) * ps;
-        if p0 >= 0.05 * material.bulk_modulus {
+        if p0 >= 0.05 * problem.material.bulk_modulus {
             skipped += 1;
             continue;
         }
@@ -99,21 +88,6 @@ fn main() {
             10f64.powf(log_tau),
             10f64.powf(log_k)
         );
-        let problem = MicroProblem {
-            profile: Profile::sinusoid(h0, lambda, 128),
-            material,
-            temperature: 20.0,
-            pressure: p0,
-            velocity: 10f64.powf(log_v),
-            shortest_wavelength: lambda,
-            numerics: Numerics {
-                model: Model::SmallStrain,
-                small_strain_solver: Some(ElasticSolver::Condensed),
-                elements_per_wavelength: Some(epw),
-                ..Numerics::default()
-            },
-            local_law: None,
-        };
         let t = Instant::now();
         let r = match solve(&problem, &mut |_| {}, &AtomicBool::new(false)) {
             Ok(r) => r,

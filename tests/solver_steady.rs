@@ -2,6 +2,8 @@
 //! transient FE solver, its mesh convergence on a rough window, the energy balance, and the
 //! local friction law of a coarser scale.
 
+mod common;
+
 use std::f64::consts::PI;
 use std::path::Path;
 use std::sync::Arc;
@@ -12,6 +14,8 @@ use rfx::multiscale::Chain;
 use rfx::scene::Scene;
 use rfx::solver::{ElasticSolver, LocalLaw, MicroProblem, MicroResult, Model, Numerics, solve};
 use rfx::surface::Profile;
+
+use common::steady_space::random_space_problem;
 
 /// Standard linear solid with its own parameters (loss peak near `omega tau = 3`).
 fn sls() -> Material {
@@ -328,44 +332,6 @@ fn face_past_the_node_limit_is_a_clean_error() {
         }
         Ok(r) => panic!("expected a refusal, got A/A0 = {}", r.contact_area_ratio),
         Err(e) => panic!("unexpected error {e}"),
-    }
-}
-
-/// A scene of the random space below: a sinusoid of wavelength 1 mm and the given slope, an
-/// SLS of `G_eq` 1 MPa, `p0` as a multiple `10^log_p` of the full-contact pressure.
-fn random_space_problem(
-    slope: f64,
-    log_p: f64,
-    log_v: f64,
-    g_ratio: f64,
-    log_tau: f64,
-    log_k: f64,
-    epw: usize,
-) -> MicroProblem {
-    let g_eq = 1.0e6;
-    let material = Material {
-        name: "random".into(),
-        shear_modulus: g_eq,
-        bulk_modulus: g_eq * 10f64.powf(log_k),
-        branches: vec![Branch {
-            shear_modulus: g_eq * (g_ratio - 1.0),
-            relaxation_time: 10f64.powf(log_tau),
-        }],
-        wlf: Wlf::default(),
-        adhesion: None,
-    };
-    let lambda = 1.0e-3;
-    let h0 = slope * lambda / (2.0 * PI);
-    let ps = PI * material.plane_strain_modulus(0.0, 20.0).re * h0 / lambda;
-    MicroProblem {
-        profile: Profile::sinusoid(h0, lambda, 128),
-        material,
-        temperature: 20.0,
-        pressure: 10f64.powf(log_p) * ps,
-        velocity: 10f64.powf(log_v),
-        shortest_wavelength: lambda,
-        numerics: small(ElasticSolver::Condensed, epw, None),
-        local_law: None,
     }
 }
 

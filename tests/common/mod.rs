@@ -1,5 +1,6 @@
 //! Helpers shared by integration tests (and, by `#[path]`, by examples).
 
+pub mod steady_space;
 pub mod tamaas;
 
 /// A test whose input is missing (shared road data, an external reference package): with the
