@@ -473,18 +473,19 @@ pub fn solve(
         }
     });
     let mut notes: Vec<String> = Vec::new();
+    // the branches that carry the dissipation; those that carry together at most
+    // `NEGLIGIBLE_SHARE` of it are left out of the time-domain check (they keep their modal
+    // share) and of the drawn instantaneous dissipation
+    let powers = branch_powers(&strain, &branches, &omega);
+    let carrying = significant(&powers, NEGLIGIBLE_SHARE);
+    let kept: Vec<(f64, f64)> = (0..branches.len())
+        .filter(|i| carrying[*i])
+        .map(|i| branches[i])
+        .collect();
     let (density, bulk_energy) = if check {
-        // the branches that carry the dissipation are checked in the time domain; those that
-        // carry together at most `NEGLIGIBLE_SHARE` of it keep their modal share
-        let powers = branch_powers(&strain, &branches, &omega);
         let total: f64 = powers.iter().sum();
-        let keep = significant(&powers, NEGLIGIBLE_SHARE);
-        let kept: Vec<(f64, f64)> = (0..branches.len())
-            .filter(|i| keep[*i])
-            .map(|i| branches[i])
-            .collect();
         let rest: f64 = (0..branches.len())
-            .filter(|i| !keep[*i])
+            .filter(|i| !carrying[*i])
             .map(|i| powers[i])
             .sum();
         let all: Vec<&[Vec<[C64; 2]>]> = points.iter().map(|p| &p.rows[..]).collect();
@@ -541,17 +542,9 @@ pub fn solve(
     let deformed = if num.skip_fields {
         DeformedMesh::empty()
     } else {
-        // the instantaneous dissipation of the branches that carry it: those that carry
-        // together at most `NEGLIGIBLE_SHARE` of the mean dissipation are left out of the
-        // drawing (each costs three inverse transforms per element row)
-        let powers = branch_powers(&strain, &branches, &omega);
-        let drawn_branches: Vec<(f64, f64)> = significant(&powers, NEGLIGIBLE_SHARE)
-            .iter()
-            .zip(&branches)
-            .filter(|(k, _)| **k)
-            .map(|(_, b)| *b)
-            .collect();
-        let (field, now) = drawn_fields(&geos, &keep, nx, cols, &drawn_branches, &omega);
+        // the instantaneous dissipation of the branches that carry it (each branch costs
+        // three inverse transforms per element row)
+        let (field, now) = drawn_fields(&geos, &keep, nx, cols, &kept, &omega);
         let dissipation = (0..ny)
             .flat_map(|j| std::iter::repeat_n(density[j], cols))
             .collect();
