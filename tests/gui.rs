@@ -71,6 +71,33 @@ fn step_until(
     false
 }
 
+/// Drags with the primary button from `start` by `dx` pixels along x, in six moves, and lets
+/// the app settle.
+fn drag(h: &mut Harness<'_, RfxApp>, start: egui::Pos2, dx: f32) {
+    h.event(egui::Event::PointerMoved(start));
+    h.step();
+    h.event(egui::Event::PointerButton {
+        pos: start,
+        button: egui::PointerButton::Primary,
+        pressed: true,
+        modifiers: Default::default(),
+    });
+    h.step();
+    for k in 1..=6 {
+        h.event(egui::Event::PointerMoved(
+            start + egui::vec2(dx * k as f32 / 6.0, 0.0),
+        ));
+        h.step();
+    }
+    h.event(egui::Event::PointerButton {
+        pos: start + egui::vec2(dx, 0.0),
+        button: egui::PointerButton::Primary,
+        pressed: false,
+        modifiers: Default::default(),
+    });
+    h.run_steps(3);
+}
+
 #[test]
 fn default_scene_opens_valid() {
     let mut h = harness(RfxApp::new(Picker::Scripted(VecDeque::new())));
@@ -331,29 +358,7 @@ fn move_cutoff_by_dragging() {
         .map(|(_, p)| *p)
         .expect("cut-off line drawn");
     // Drag the line 60 px to the right (higher q, shorter wavelength).
-    h.event(egui::Event::PointerMoved(start));
-    h.step();
-    h.event(egui::Event::PointerButton {
-        pos: start,
-        button: egui::PointerButton::Primary,
-        pressed: true,
-        modifiers: Default::default(),
-    });
-    h.step();
-    for k in 1..=6 {
-        h.event(egui::Event::PointerMoved(
-            start + egui::vec2(10.0 * k as f32, 0.0),
-        ));
-        h.step();
-    }
-    let end = start + egui::vec2(60.0, 0.0);
-    h.event(egui::Event::PointerButton {
-        pos: end,
-        button: egui::PointerButton::Primary,
-        pressed: false,
-        modifiers: Default::default(),
-    });
-    h.run_steps(3);
+    drag(&mut h, start, 60.0);
     let after = h.state().doc.scales.cutoffs.clone();
     assert_eq!(after.len(), 1);
     assert!(
@@ -651,28 +656,7 @@ fn continuation_extent_drags_on_the_psd() {
         fit > 10 && continued > 10,
         "fit {fit}, continued {continued} points drawn"
     );
-    h.event(egui::Event::PointerMoved(start));
-    h.step();
-    h.event(egui::Event::PointerButton {
-        pos: start,
-        button: egui::PointerButton::Primary,
-        pressed: true,
-        modifiers: Default::default(),
-    });
-    h.step();
-    for k in 1..=6 {
-        h.event(egui::Event::PointerMoved(
-            start - egui::vec2(10.0 * k as f32, 0.0),
-        ));
-        h.step();
-    }
-    h.event(egui::Event::PointerButton {
-        pos: start - egui::vec2(60.0, 0.0),
-        button: egui::PointerButton::Primary,
-        pressed: false,
-        modifiers: Default::default(),
-    });
-    h.run_steps(3);
+    drag(&mut h, start, -60.0);
     let after = h.state().doc.scales.extend_to.expect("still continued");
     assert!(
         after > before * 1.1,
