@@ -3,6 +3,9 @@
 //! (fixed seed, the test's own random numbers) give the law back; the CLI writes `fit.json`
 //! and the fitted scene, and refuses bad files and degenerate data with a message.
 
+mod common;
+
+use common::Normal;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -23,23 +26,6 @@ fn scene_text() -> String {
      [conditions]\npressure = 3.0e5\nvelocities = [1.0e-3]\ntemperature = 20.0\n\
      [numerics]\nmodel = \"small_strain\"\nelements_per_wavelength = 16\n"
         .to_string()
-}
-
-/// SplitMix64 and Box-Muller: the test's own normal deviates.
-struct Normal(u64);
-
-impl Normal {
-    fn uniform(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        (((z ^ (z >> 31)) >> 11) as f64 + 0.5) / (1u64 << 53) as f64
-    }
-    fn next(&mut self) -> f64 {
-        let (a, b) = (self.uniform(), self.uniform());
-        (-2.0 * a.ln()).sqrt() * (2.0 * std::f64::consts::PI * b).cos()
-    }
 }
 
 fn write(dir: &Path, name: &str, text: &str) -> PathBuf {

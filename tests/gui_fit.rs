@@ -9,8 +9,10 @@
 //! measured at another temperature (their velocity chosen so they shift onto the grid).
 #![cfg(feature = "gui")]
 
+mod common;
 mod gui_common;
 
+use common::Normal;
 use std::collections::VecDeque;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
@@ -38,23 +40,6 @@ fn scene_text() -> String {
          [conditions]\npressure = {PRESSURE:e}\nvelocities = [1.0e-3]\ntemperature = 20.0\n\
          [numerics]\nmodel = \"small_strain\"\nelements_per_wavelength = 16\n"
     )
-}
-
-/// SplitMix64 and Box-Muller: the test's own normal deviates.
-struct Normal(u64);
-
-impl Normal {
-    fn uniform(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        (((z ^ (z >> 31)) >> 11) as f64 + 0.5) / (1u64 << 53) as f64
-    }
-    fn next(&mut self) -> f64 {
-        let (a, b) = (self.uniform(), self.uniform());
-        (-2.0 * a.ln()).sqrt() * (2.0 * std::f64::consts::PI * b).cos()
-    }
 }
 
 /// Dry friction at 13 velocities over 6 decades: computed `mu_hys` plus the law, 2 % noise;

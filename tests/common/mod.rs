@@ -35,3 +35,23 @@ pub fn print_scales(r: &rfx::multiscale::PointResult) {
         );
     }
 }
+
+/// SplitMix64 and Box-Muller: the tests' own normal deviates (a fixed sequence per seed, for
+/// the synthetic measured data of the adhesion fits).
+#[allow(dead_code)]
+pub struct Normal(pub u64);
+
+#[allow(dead_code)]
+impl Normal {
+    pub fn uniform(&mut self) -> f64 {
+        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        (((z ^ (z >> 31)) >> 11) as f64 + 0.5) / (1u64 << 53) as f64
+    }
+    pub fn next(&mut self) -> f64 {
+        let (a, b) = (self.uniform(), self.uniform());
+        (-2.0 * a.ln()).sqrt() * (2.0 * std::f64::consts::PI * b).cos()
+    }
+}
