@@ -55,7 +55,7 @@ use super::problem::{
     DeformedMesh, FaceSetup, MicroProblem, MicroResult, Phase, Progress, Sample, SolverError,
     Stats, next_run, quantiles,
 };
-use super::steady_contact::{SteadyContact, steady_contact};
+use super::steady_contact::{ContactCache, SteadyContact, steady_contact};
 use super::steady_fields::{
     DRAW_COLUMNS, branch_powers, drawn_fields, modal_row_dissipation, mode_factors, row_geometry,
     time_domain_dissipation,
@@ -267,6 +267,8 @@ pub fn solve(
     let mut residual = 0.0f64;
     let mut contact_warnings: Vec<String> = Vec::new();
     let mut points: Vec<Offset> = Vec::with_capacity(OFFSETS);
+    // the pivoting's factors of the last contact set (the friction rounds reuse them)
+    let mut contact_cache = ContactCache::default();
     let run = next_run();
     for o in 0..OFFSETS {
         // the road advanced by o / OFFSETS of a node spacing
@@ -311,8 +313,16 @@ pub fn solve(
                 shifted.iter_mut().zip(&rest).for_each(|(z, r)| *z -= r);
             }
             let t_contact = std::time::Instant::now();
-            let c = steady_contact(&comp, &shifted, load, current.as_deref(), tol, cancel)
-                .map_err(&not_converged)?;
+            let c = steady_contact(
+                &comp,
+                &shifted,
+                load,
+                current.as_deref(),
+                tol,
+                cancel,
+                &mut contact_cache,
+            )
+            .map_err(&not_converged)?;
             let t_contact = t_contact.elapsed().as_secs_f64();
             iterations += c.iterations;
             projection_steps += c.projection_steps;

@@ -181,6 +181,20 @@ fn certify(u: &[f64], heights: &[f64], load: f64, f: &[f64]) -> (Vec<f64>, f64, 
 /// last road offset's; `None`: the solution of the symmetric part). `tol` is the inner
 /// tolerance scale of the iterations; every returned solution is certified to
 /// [`CERTIFICATE`].
+/// What the pivoting keeps between the contact solves of one face compliance (the friction
+/// rounds and road offsets of a steady solve): the face's circulant column and the LU of the
+/// last contact set, reused while the set is the same (a friction round changes only the
+/// heights, so its contact usually solves with the last round's factors). One cache per
+/// [`FaceCompliance`].
+#[derive(Default)]
+pub struct ContactCache {
+    col: Option<Vec<f64>>,
+    lu: Option<(Vec<usize>, faer::linalg::solvers::PartialPivLu<f64>)>,
+    /// Pivoting iterations that reused the last set's factors.
+    pub reused: usize,
+}
+
+#[allow(clippy::too_many_arguments)]
 pub fn steady_contact(
     comp: &FaceCompliance,
     heights: &[f64],
@@ -188,6 +202,7 @@ pub fn steady_contact(
     start: Option<&[f64]>,
     tol: f64,
     cancel: &AtomicBool,
+    cache: &mut ContactCache,
 ) -> Result<SteadyContact, String> {
     let n = heights.len();
     if n > MAX_NODES {
@@ -230,7 +245,7 @@ pub fn steady_contact(
     };
     let m = set.iter().filter(|a| **a).count();
     if m <= MAX_DENSE {
-        match pivoting(comp, heights, load, &set, tol, cancel) {
+        match pivoting(comp, heights, load, &set, tol, cancel, cache) {
             Ok(c) => return Ok(c),
             Err(PivotFail::Cancelled) => return Err("cancelled".into()),
             Err(PivotFail::Stalled(why)) if n <= MAX_DENSE => {
@@ -398,9 +413,14 @@ fn pivoting(
     start: &[bool],
     tol: f64,
     cancel: &AtomicBool,
+    cache: &mut ContactCache,
 ) -> Result<SteadyContact, PivotFail> {
     let n = heights.len();
-    let col = circulant_column(comp, n);
+    if cache.col.as_ref().is_none_or(|c| c.len() != n) {
+        cache.col = Some(circulant_column(comp, n));
+        cache.lu = None;
+    }
+    let col: &[f64] = cache.col.as_deref().unwrap_or_default();
     let gap_tol = tol * height_range(heights);
     let force_tol = 1e-10 * load / n as f64;
     let mut active = start.to_vec();
@@ -434,14 +454,25 @@ fn pivoting(
                     "a trial contact set of {m} nodes"
                 )));
             }
-            let a = Mat::<f64>::from_fn(m + 1, m + 1, |r, c| match (r < m, c < m) {
-                (true, true) => col[(idx[r] + n - idx[c]) % n],
-                (false, false) => 0.0,
-                _ => 1.0,
-            });
             let mut b =
                 Mat::<f64>::from_fn(m + 1, 1, |r, _| if r < m { heights[idx[r]] } else { load });
-            a.partial_piv_lu().solve_in_place(&mut b);
+            match &cache.lu {
+                // the same set as the last solve: the same matrix
+                Some((set, lu)) if *set == idx => {
+                    cache.reused += 1;
+                    lu.solve_in_place(&mut b);
+                }
+                _ => {
+                    let a = Mat::<f64>::from_fn(m + 1, m + 1, |r, c| match (r < m, c < m) {
+                        (true, true) => col[(idx[r] + n - idx[c]) % n],
+                        (false, false) => 0.0,
+                        _ => 1.0,
+                    });
+                    let lu = a.partial_piv_lu();
+                    lu.solve_in_place(&mut b);
+                    cache.lu = Some((idx.clone(), lu));
+                }
+            }
             let mut f = vec![0.0; n];
             for (r, i) in idx.iter().enumerate() {
                 f[*i] = b[(r, 0)];
@@ -594,7 +625,15 @@ fn interior_point(
     // finished by pivoting from there, which flips such nodes in a few dense solves
     let active: Vec<bool> = (0..n).map(|i| f[i] > s[i]).collect();
     let m = active.iter().filter(|a| **a).count();
-    match pivoting(comp, heights, load, &active, tol, cancel) {
+    match pivoting(
+        comp,
+        heights,
+        load,
+        &active,
+        tol,
+        cancel,
+        &mut ContactCache::default(),
+    ) {
         Ok(mut c) => {
             c.method = ContactMethod::InteriorPoint;
             Ok(c)
