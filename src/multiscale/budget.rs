@@ -11,6 +11,12 @@
 //!   refinement stopped (the run budget). A table run that failed (the solver's error, with the
 //!   scale, pressure and reason) leaves a hole in its table and makes the point
 //!   `not_converged`: the sweep goes on and writes it with the others.
+//! * `discretisation_error`: on a chain whose every run was checked at half its fixed elements
+//!   with the finer scales' check-level tables (`solver::resolution::solve_fixed`), the
+//!   coarsest run's estimate: the whole chain at half the elements against the whole chain, the
+//!   scales' errors added with their signs. Otherwise (a resolution refined to the tolerance,
+//!   a check that failed) the largest of the runs' own estimates, which overstates the point's
+//!   where the runs' errors partly cancel.
 //! * `energy_gap`: the point's own, `mu_energy / mu_hys - 1` of the coarsest scale (whose
 //!   `mu_energy` holds the finer scales' dissipation as the local law's work).
 //! * The small-strain model's limits (`solver::limits::small_strain_limits`) per scale: the
@@ -115,6 +121,9 @@ impl Chain<'_> {
             }
         }
         d.table_error = table_error;
+        if n > 1 && coarsest.stats.check.is_some_and(|c| c.chained) {
+            d.discretisation_error = coarsest.diagnostics.discretisation_error;
+        }
         d.energy_gap = limits::energy_gap(coarsest.mu_hys, coarsest.mu_energy);
         d
     }

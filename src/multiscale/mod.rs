@@ -354,6 +354,8 @@ impl<'a> Chain<'a> {
         }
         // 2. bottom-up tables
         let mut law: Option<Arc<LocalLaw>> = None;
+        // the same tables of the runs' check levels (the chain's error estimate)
+        let mut check_law: Option<Arc<LocalLaw>> = None;
         let mut tables: Vec<Option<Table>> = vec![None; n];
         for index in (1..n).rev() {
             let range = ranges[index].unwrap_or([p0, p0]);
@@ -363,16 +365,19 @@ impl<'a> Chain<'a> {
                 velocity,
                 range,
                 law.clone(),
+                check_law.clone(),
                 tolerance,
                 on_progress,
                 cancel,
             )?;
             law = Some(Arc::new(table.law(self.number(index))?));
+            check_law = table.check_law().map(Arc::new);
             tables[index] = Some(table);
         }
         // 3. the coarsest scale
         let number = self.number(0);
-        let problem = self.problem(0, p0, velocity, law);
+        let mut problem = self.problem(0, p0, velocity, law);
+        problem.numerics.check_law = check_law;
         let r = solver::solve(&problem, &mut |p: &Progress| on_progress(number, p), cancel)
             .map_err(|e| context(e, number, p0))?;
         let q = r.local_pressure_quantiles;

@@ -44,6 +44,10 @@ pub struct TablePoint {
     /// `multiscale::budget`).
     #[serde(skip)]
     pub diagnostics: crate::results::Diagnostics,
+    /// The run's check level (`solver::Stats::check`): the table at the check resolution
+    /// ([`Table::check_law`]).
+    #[serde(skip)]
+    pub check: Option<solver::CheckLevel>,
     /// The run's full result (fields for the views); only the table point nearest the scale's
     /// representative pressure keeps it in the velocity's result (see [`ScaleResult::fields`]).
     #[serde(skip)]
@@ -65,11 +69,13 @@ impl Chain<'_> {
         p: f64,
         velocity: f64,
         law: &Option<Arc<LocalLaw>>,
+        check_law: &Option<Arc<LocalLaw>>,
         on_progress: &(dyn Fn(usize, &Progress) + Sync),
         cancel: &AtomicBool,
     ) -> Result<TablePoint, ChainError> {
         let number = self.number(index);
-        let problem = self.problem(index, p, velocity, law.clone());
+        let mut problem = self.problem(index, p, velocity, law.clone());
+        problem.numerics.check_law = check_law.clone();
         let r: MicroResult = solver::solve(
             &problem,
             &mut |pr: &Progress| on_progress(number, pr),
@@ -89,6 +95,7 @@ impl Chain<'_> {
             cutbacks: r.stats.cutbacks,
             wall_seconds: r.stats.wall_seconds,
             diagnostics: r.diagnostics.clone(),
+            check: r.stats.check,
         }
         .with_fields(r))
     }
@@ -103,6 +110,7 @@ impl Chain<'_> {
         velocity: f64,
         range: [f64; 2],
         law: Option<Arc<LocalLaw>>,
+        check_law: Option<Arc<LocalLaw>>,
         tolerance: f64,
         on_progress: &(dyn Fn(usize, &Progress) + Sync),
         cancel: &AtomicBool,
@@ -119,7 +127,9 @@ impl Chain<'_> {
         let mut run = |ps: &[f64]| -> Result<Vec<Option<TablePoint>>, ChainError> {
             let out: Vec<Result<TablePoint, ChainError>> = ps
                 .par_iter()
-                .map(|&p| self.table_point(index, p, velocity, &law, on_progress, cancel))
+                .map(|&p| {
+                    self.table_point(index, p, velocity, &law, &check_law, on_progress, cancel)
+                })
                 .collect();
             let mut kept = Vec::with_capacity(out.len());
             for (r, &p) in out.into_iter().zip(ps) {
@@ -299,6 +309,32 @@ impl Table {
                 .collect(),
         )
         .map_err(|e| ChainError::Solver(format!("scale {number}: {e}")))
+    }
+
+    /// The table of the runs' check levels (`solver::Stats::check`) at the same pressures: the
+    /// coarser scale's law at its own check level, so that its error estimate is the chain's
+    /// (`solver::resolution::solve_fixed`). `None` unless every point has a check level that
+    /// was itself chained and whose values a law can hold (the coarser scale's estimate is
+    /// then its own run's alone).
+    pub(super) fn check_law(&self) -> Option<LocalLaw> {
+        let checks: Vec<solver::CheckLevel> = self
+            .points
+            .iter()
+            .map(|t| t.check.filter(|c| c.chained))
+            .collect::<Option<_>>()?;
+        if checks.iter().any(|c| {
+            !(c.mu_hys >= -crate::solver::limits::MU_FLOOR && c.mu_hys.is_finite())
+                || !(0.0..=1.0).contains(&c.fine_contact_area_ratio)
+        }) {
+            return None;
+        }
+        LocalLaw::new(
+            self.points.iter().map(|p| p.pressure).collect(),
+            // (only round-off below zero, as in `law`)
+            checks.iter().map(|c| c.mu_hys.max(0.0)).collect(),
+            checks.iter().map(|c| c.fine_contact_area_ratio).collect(),
+        )
+        .ok()
     }
 
     /// The table's points, sorted by pressure.

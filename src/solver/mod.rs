@@ -52,8 +52,8 @@ pub use element::element_force_tangent;
 pub use law::LocalLaw;
 pub use numerics::{ElasticSolver, Model, Numerics, Quality};
 pub use problem::{
-    DeformedMesh, LOCAL_PRESSURE_FRACTIONS, MicroProblem, MicroResult, Phase, Progress, Sample,
-    SolverError, Stats,
+    CheckLevel, DeformedMesh, LOCAL_PRESSURE_FRACTIONS, MicroProblem, MicroResult, Phase, Progress,
+    Sample, SolverError, Stats,
 };
 
 /// Runs the micro problem with the solver that applies to it: the condensed face for an

@@ -92,6 +92,13 @@ pub struct Numerics {
     /// certified on its own. Set by [`super::resolution`]; not a scene key.
     #[serde(skip)]
     pub start_pressure: Option<std::sync::Arc<Vec<(f64, f64)>>>,
+    /// The finer scales' local law at their own check resolution (a table of their runs'
+    /// coarse levels, see [`super::resolution::solve_fixed`]): the coarse level of a fixed
+    /// resolution's error estimate uses it instead of `local_law`, so that the estimate is the
+    /// whole chain's at half the elements against the whole chain at the fixed ones. Set by
+    /// the scale chain; not a scene key.
+    #[serde(skip)]
+    pub check_law: Option<std::sync::Arc<super::LocalLaw>>,
     /// Normal compliance (m/Pa) of a contact layer between the block's face and the road, in
     /// series with the block: a face node at the local pressure `p` stands `d p` further from
     /// the road than the block's face alone (a linear Winkler layer; the steady solver's

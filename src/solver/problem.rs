@@ -253,6 +253,24 @@ pub struct Stats {
     pub projection_steps: usize,
     /// Relative residual sequence (`|R|_inf / (p0 h)`) of each compression ramp step.
     pub compression_residuals: Vec<Vec<f64>>,
+    /// The coarse level of a fixed resolution's error estimate ([`super::resolution::solve_fixed`]);
+    /// `None` where none was solved.
+    #[serde(skip)]
+    pub check: Option<CheckLevel>,
+}
+
+/// The coarse level that estimates a fixed resolution's error
+/// ([`super::resolution::solve_fixed`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CheckLevel {
+    /// Surface elements per shortest wavelength of the check (half the fixed ones).
+    pub elements_per_wavelength: usize,
+    pub mu_hys: f64,
+    /// `A/A0` of this scale and all finer ones (this scale's own on the finest).
+    pub fine_contact_area_ratio: f64,
+    /// The check used the finer scales' own check-level law (`numerics.check_law`), or there is
+    /// no finer scale: its difference to the fixed level is the whole chain's below this scale.
+    pub chained: bool,
 }
 
 /// Result of one micro run.

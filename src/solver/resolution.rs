@@ -16,7 +16,12 @@
 //! solve at `n / 2` (from 4 elements up; it costs a quarter to a half of the fixed one) gives
 //! the two-level estimate at the assumed order, reported as `discretisation_error` with a
 //! warning above the tolerance. Two levels can agree by coincidence, so this estimate is the
-//! weaker one; the fixed level's result is returned unchanged.
+//! weaker one; the fixed level's result is returned unchanged. On a scale of the chain with a
+//! finer one, the check level's contact law is the finer scales' table of their own check
+//! levels (`Numerics::check_law`, where the scale chain gives it): the estimate then compares
+//! the whole chain below and at this scale at `n / 2` with the whole chain at `n`, so that the
+//! scales' errors add with their signs (the estimate of the point, see `multiscale::budget`),
+//! instead of each run's alone.
 //!
 //! Warm starts: each level's steady contact starts from the level before (its pressure,
 //! interpolated: `Numerics::start_pressure`), and a fixed resolution's check at `n / 2` is
@@ -215,6 +220,11 @@ pub fn solve_fixed(
     coarse.numerics.elements_per_wavelength = Some(e / 2);
     coarse.numerics.skip_energy_check = true;
     coarse.numerics.skip_fields = true;
+    // the finer scales at their check level too (the chain's estimate), where given
+    let chained = problem.local_law.is_none() || problem.numerics.check_law.is_some();
+    if let Some(law) = coarse.numerics.check_law.take() {
+        coarse.local_law = Some(law);
+    }
     // the coarse level first: the fixed level's contact starts from its pressure; a coarse
     // level that fails says nothing about the fixed one: no estimate, and why
     let checked = face_solve(&coarse, &mut |_| {}, cancel);
@@ -231,21 +241,29 @@ pub fn solve_fixed(
     match checked {
         Ok(c) => {
             let levels = [e / 2, e];
-            let est = estimate_both(
-                &levels,
-                &[c.mu_hys, r.mu_hys],
-                &[c.contact_area_ratio, r.contact_area_ratio],
-            );
+            // the area the result reports: this scale's and the finer ones' together
+            let area = |m: &MicroResult| m.fine_contact_area_ratio.unwrap_or(m.contact_area_ratio);
+            let est = estimate_both(&levels, &[c.mu_hys, r.mu_hys], &[area(&c), area(&r)]);
             r.diagnostics.discretisation_error = est;
+            r.stats.check = Some(super::CheckLevel {
+                elements_per_wavelength: e / 2,
+                mu_hys: c.mu_hys,
+                fine_contact_area_ratio: area(&c),
+                chained,
+            });
             let tol = problem.numerics.tolerance();
             if let Some(x) = est.filter(|x| *x > tol) {
+                let from = if problem.local_law.is_some() && chained {
+                    format!("{} elements, the finer scales' tables at theirs too", e / 2)
+                } else {
+                    format!("{} elements", e / 2)
+                };
                 r.diagnostics.warn(format!(
                     "resolution: estimated error {:.2} % above numerics.tolerance = {} % at the \
-                     fixed {e} elements per shortest wavelength (from {} elements; raise \
+                     fixed {e} elements per shortest wavelength (from {from}; raise \
                      numerics.elements_per_wavelength, or remove it to refine to the tolerance)",
                     100.0 * x,
                     100.0 * tol,
-                    e / 2
                 ));
             }
             r.stats.levels = vec![
