@@ -72,3 +72,47 @@ fn two_sinusoids_as_two_steady_scales_match_the_exact_sum() {
         assert!(r.contact_area_ratio > 0.999);
     }
 }
+
+/// The error estimate of a chain at a fixed resolution is the whole chain's: every scale's check
+/// level (half the elements) runs with the finer scales' tables of their own check levels, so
+/// the point's `discretisation_error` must agree with the two-level estimate from two separate
+/// runs of the whole scene, at `n` and at `n / 2` elements per shortest wavelength (the same
+/// order 1.5 as `solver::resolution`). The separate run at `n / 2` chooses its own table
+/// pressures and ranges, so the two agree to the tables' interpolation, not exactly (on this
+/// scene: 8.21 % against 8.16 %). The largest of the runs' own estimates, the point's figure
+/// before, was 18 % here, against a true error of 3.6 % (README, "The default scene's error
+/// estimate against a fine reference").
+#[test]
+fn chain_error_estimate_is_the_whole_chain_at_half_the_elements() {
+    let mut scene = Scene::load(Path::new("assets/scenes/default.toml")).unwrap();
+    scene.conditions.velocities = vec![1e-2];
+    let n = scene
+        .numerics
+        .elements_per_wavelength
+        .expect("the default scene fixes its resolution");
+    let run = |scene: &Scene| {
+        let chain = Chain::new(scene).unwrap();
+        chain
+            .solve_velocity(1e-2, &mut |_, _| {}, &AtomicBool::new(false))
+            .unwrap()
+    };
+    let fine = run(&scene);
+    let mut half = scene.clone();
+    half.numerics.elements_per_wavelength = Some(n / 2);
+    let coarse = run(&half);
+    let r = 2f64.powf(1.5) - 1.0;
+    let mu = (fine.mu_hys - coarse.mu_hys).abs() / r / fine.mu_hys;
+    let area =
+        (fine.contact_area_ratio - coarse.contact_area_ratio).abs() / r / fine.contact_area_ratio;
+    let separate = mu.max(area);
+    let reported = fine
+        .diagnostics
+        .discretisation_error
+        .expect("a fixed resolution carries its estimate");
+    println!("reported {reported:.4}, from two separate runs {separate:.4}");
+    assert!(
+        (reported / separate - 1.0).abs() < 0.1,
+        "reported {reported} against {separate} from the chains at {n} and {}",
+        n / 2
+    );
+}

@@ -111,9 +111,19 @@ fn default_scene_table() {
             (1e0, 1.5434e0, 1.916e-3),
         ],
     );
-    // the fixed 16 elements carry their error estimate
-    for r in &out.results {
-        assert!(r.diagnostics.discretisation_error.is_some());
+    // the fixed 16 elements carry their error estimate, the whole chain's at 8 against 16
+    // (README: 1.2 to 2.9 times the true error against the same scene at 64 elements)
+    let printed = [5.46e-2, 5.69e-2, 8.21e-2, 1.355e-1, 1.480e-1];
+    for (r, e) in out.results.iter().zip(printed) {
+        let d = r
+            .diagnostics
+            .discretisation_error
+            .expect("a fixed resolution carries its estimate");
+        assert!(
+            (d / e - 1.0).abs() < 0.02,
+            "v = {}: discretisation_error {d} against the README's {e}",
+            r.velocity
+        );
     }
 }
 
