@@ -91,9 +91,89 @@ fn modal_strain(
     })
 }
 
-/// `|e|^2 = e_xx^2 + e_yy^2 + e_zz^2 + 2 e_xy^2` of a modal deviator.
+/// `|e|^2 = e_xx^2 + e_yy^2 + e_zz^2 + 2 e_xy^2` of a modal deviator (the row form's
+/// reference, [`RowForm`]).
+#[cfg(test)]
 fn norm2(e: &[C64; 4]) -> f64 {
     e[0].norm_sqr() + e[1].norm_sqr() + e[2].norm_sqr() + 2.0 * e[3].norm_sqr()
+}
+
+/// The Gauss-weighted deviatoric strain norm of an element row as a Hermitian form in one
+/// mode's node-row displacements `z = [lower_x, lower_y, upper_x, upper_y]`: `sum_g w_g |e_g|^2
+/// = z^H (P0 + e^(i theta) P1 + e^(-i theta) P1^T) z` with `theta` the mode's phase step per
+/// column (the element's right nodes carry `e^(i theta)` times its left ones). The same sum as
+/// [`modal_strain`] and [`norm2`] at the four Gauss points, in one form per row (a fifth of the
+/// operations per mode).
+#[derive(Debug, Clone)]
+pub(crate) struct RowForm {
+    p0: [[f64; 4]; 4],
+    p1: [[f64; 4]; 4],
+}
+
+impl RowForm {
+    pub(crate) fn new(geo: &Geo) -> RowForm {
+        // |e|^2 = 2/3 (|a|^2 - Re(a conj d) + |d|^2) + |b + c|^2 / 2 for the gradient
+        // h = [H00, H01, H10, H11] = [a, b, c, d] (plane strain, e_zz = -tr / 3)
+        let third = 1.0 / 3.0;
+        let m = [
+            [2.0 * third, 0.0, 0.0, -third],
+            [0.0, 0.5, 0.5, 0.0],
+            [0.0, 0.5, 0.5, 0.0],
+            [-third, 0.0, 0.0, 2.0 * third],
+        ];
+        let mut p0 = [[0.0; 4]; 4];
+        let mut p1 = [[0.0; 4]; 4];
+        for g in 0..4 {
+            // h = (A + e^(i theta) B) z: H_ij = sum over the nodes of z[row, i] dN_a/dX_j
+            let mut a = [[0.0; 4]; 4];
+            let mut b = [[0.0; 4]; 4];
+            for (node, (ra, ca)) in ELEMENT_NODES.iter().enumerate() {
+                for i in 0..2 {
+                    for j in 0..2 {
+                        let target = if *ca == 0 { &mut a } else { &mut b };
+                        target[2 * i + j][2 * ra + i] += geo.dn[g][node][j];
+                    }
+                }
+            }
+            let ma = mul4(&m, &a);
+            let mb = mul4(&m, &b);
+            for r in 0..4 {
+                for c in 0..4 {
+                    let (mut s0, mut s1) = (0.0, 0.0);
+                    for q in 0..4 {
+                        s0 += a[q][r] * ma[q][c] + b[q][r] * mb[q][c];
+                        s1 += a[q][r] * mb[q][c];
+                    }
+                    p0[r][c] += geo.w[g] * s0;
+                    p1[r][c] += geo.w[g] * s1;
+                }
+            }
+        }
+        RowForm { p0, p1 }
+    }
+
+    /// `sum_g w_g |e_g|^2` of mode `k` of `nx` with node rows `lower`, `upper`.
+    #[inline]
+    pub(crate) fn value(&self, lower: &[C64; 2], upper: &[C64; 2], nx: usize, k: usize) -> f64 {
+        let z = [lower[0], lower[1], upper[0], upper[1]];
+        let theta = 2.0 * std::f64::consts::PI * k as f64 / nx as f64;
+        let mut q0 = 0.0;
+        let mut q1 = C64::new(0.0, 0.0);
+        for r in 0..4 {
+            let (mut y0, mut y1) = (C64::new(0.0, 0.0), C64::new(0.0, 0.0));
+            for c in 0..4 {
+                y0 += z[c] * self.p0[r][c];
+                y1 += z[c] * self.p1[r][c];
+            }
+            q0 += (z[r].conj() * y0).re;
+            q1 += z[r].conj() * y1;
+        }
+        q0 + 2.0 * (C64::from_polar(1.0, theta) * q1).re
+    }
+}
+
+fn mul4(x: &[[f64; 4]; 4], y: &[[f64; 4]; 4]) -> [[f64; 4]; 4] {
+    std::array::from_fn(|r| std::array::from_fn(|c| (0..4).map(|q| x[r][q] * y[q][c]).sum()))
 }
 
 /// The element geometry of every row (`None` for a degenerate row).
@@ -143,14 +223,14 @@ pub(crate) fn modal_row_dissipation(
     let norm = 2.0 / (nx as f64 * nx as f64);
     let mut power = vec![0.0; geos.len()];
     let mut strain = vec![0.0; modes];
+    let forms: Vec<Option<RowForm>> = geos.iter().map(|g| g.as_ref().map(RowForm::new)).collect();
     comp.for_each_mode(fs, fxs, |k, rows| {
         if k == 0 || Some(k) == nyquist {
             return;
         }
-        for (j, geo) in geos.iter().enumerate().take(rows.len() - 1) {
-            let Some(geo) = geo else { continue };
-            let e = modal_strain(geo, &rows[j], &rows[j + 1], nx, k);
-            let s: f64 = (0..4).map(|g| norm2(&e[g]) * geo.w[g]).sum::<f64>() * norm * nx as f64;
+        for (j, form) in forms.iter().enumerate().take(rows.len() - 1) {
+            let Some(form) = form else { continue };
+            let s = form.value(&rows[j], &rows[j + 1], nx, k) * norm * nx as f64;
             strain[k] += s;
             power[j] += factors[k] * s / nx as f64;
         }
@@ -433,6 +513,33 @@ pub(crate) fn drawn_fields(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The row form against the Gauss-point strains it stands for, on a graded (non-square)
+    /// element and random complex node rows of several modes.
+    #[test]
+    fn row_form_is_the_gauss_point_sum() {
+        let geo = Geo::new(&[[0.0, 0.0], [0.3, 0.0], [0.3, 0.55], [0.0, 0.55]]).unwrap();
+        let form = RowForm::new(&geo);
+        let mut seed = 7u64;
+        let mut next = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let nx = 37;
+        for k in [1usize, 5, 18] {
+            let lower = [C64::new(next(), next()), C64::new(next(), next())];
+            let upper = [C64::new(next(), next()), C64::new(next(), next())];
+            let e = modal_strain(&geo, &lower, &upper, nx, k);
+            let direct: f64 = (0..4).map(|g| norm2(&e[g]) * geo.w[g]).sum();
+            let formed = form.value(&lower, &upper, nx, k);
+            assert!(
+                (formed / direct - 1.0).abs() < 1e-12,
+                "mode {k}: {formed} against {direct}"
+            );
+        }
+    }
 
     /// The exact step integrals against fine quadrature, across the cancellation threshold.
     #[test]
