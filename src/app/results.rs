@@ -458,7 +458,9 @@ impl ResultsPanel {
                     mu: progress.mu,
                     area: progress.area,
                 });
-                self.shown = Some(index);
+                // with points solved side by side, the first running one is shown (not
+                // whichever sent the last message)
+                self.shown = self.running.keys().next().copied().or(Some(index));
             }
             WorkerMsg::PointDone {
                 result,

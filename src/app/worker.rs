@@ -16,6 +16,7 @@ use crossbeam_channel::{Receiver, Sender, TryRecvError};
 
 use crate::multiscale::{Chain, ChainError};
 use crate::scene::Scene;
+use rayon::prelude::*;
 
 use crate::solver::{MicroResult, Progress};
 use crate::sweep::fit::{AdhesionFit, FitError};
@@ -243,11 +244,12 @@ impl Drop for RunHandle {
 }
 
 /// Start a run of `scene` on the solver thread: the analytic reference curves first
-/// ([`crate::sweep::theory_points`]), then the velocity points one after the other, each through
-/// the library's scale chain ([`crate::multiscale::Chain::solve_velocity`]) with the adhesion of
+/// ([`crate::sweep::theory_points`]), then the velocity points, each through the library's
+/// scale chain ([`crate::multiscale::Chain::solve_velocity_sync`]) with the adhesion of
 /// [`crate::sweep::adhesive_friction`] on top — the same calls, in the same way, as
-/// [`crate::sweep::run_scene`], but in order of the velocity list (so the curve grows from one
-/// end and "the running point" is one point) and keeping each point's fields for the views.
+/// [`crate::sweep::run_scene`]: the first point alone (it arrives as soon as it can), the
+/// others side by side on the thread pool, each sent when it is done, keeping each point's
+/// fields for the views.
 pub fn start_run(scene: Scene, ctx: egui::Context) -> RunHandle {
     RunHandle::spawn(
         move || ctx.request_repaint(),
@@ -261,12 +263,13 @@ pub fn start_run(scene: Scene, ctx: egui::Context) -> RunHandle {
             rep.send(WorkerMsg::Started {
                 points: velocities.len(),
             });
-            for (index, &velocity) in velocities.iter().enumerate() {
+            let one = |index: usize| -> Result<(), JobStop> {
+                let velocity = velocities[index];
                 if rep.cancelled() {
                     return Err(JobStop::Cancelled);
                 }
                 let start = Instant::now();
-                let mut on_progress = |scale: usize, p: &Progress| {
+                let on_progress = |scale: usize, p: &Progress| {
                     rep.send(WorkerMsg::Progress {
                         index,
                         velocity,
@@ -275,7 +278,7 @@ pub fn start_run(scene: Scene, ctx: egui::Context) -> RunHandle {
                     });
                 };
                 let mut point = chain
-                    .solve_velocity(velocity, &mut on_progress, rep.cancel_flag())
+                    .solve_velocity_sync(velocity, &on_progress, rep.cancel_flag())
                     .map_err(|e| match e {
                         ChainError::Cancelled => JobStop::Cancelled,
                         ChainError::Solver(reason) => {
@@ -296,7 +299,16 @@ pub fn start_run(scene: Scene, ctx: egui::Context) -> RunHandle {
                     fields,
                     whole_band,
                 });
+                Ok(())
+            };
+            if velocities.is_empty() {
+                return Ok(());
             }
+            one(0)?;
+            (1..velocities.len())
+                .into_par_iter()
+                .map(one)
+                .collect::<Result<Vec<()>, JobStop>>()?;
             Ok(())
         },
     )
