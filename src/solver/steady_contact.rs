@@ -31,7 +31,7 @@
 //! **Small sets: block principal pivoting** (Judice and Pires 1994, with Murty's single-pivot
 //! rule as the safeguard), a dense LU of the contact set per iteration, where it is faster
 //! (expected contact sets, the warm start's or on a cold start the symmetric part's, of up
-//! to [`MAX_DENSE`] nodes, on faces of any size); a pivoting run that exceeds its iteration budget
+//! to [`MAX_DENSE`] nodes, up to [`dense_limit`] on larger faces); a pivoting run that exceeds its iteration budget
 //! or fails its certificate hands over to a certain method, and the result says so in its
 //! warnings: on a face of at most [`MAX_DENSE`] nodes a dense primal-dual interior-point method
 //! (globally convergent for this strictly monotone problem; the pivoting finishes from its
@@ -51,9 +51,26 @@ use num_complex::Complex64 as C64;
 use super::face_compliance::FaceCompliance;
 use super::polonsky_keer::polonsky_keer_preconditioned;
 
-/// Largest contact set solved by block principal pivoting (dense LU of the set): above it the
-/// matrix-free projection method is faster (`examples/bench_steady_contact.rs`).
+/// Largest contact set solved by block principal pivoting (dense LU of the set) on a face of
+/// up to 4096 nodes: above it the matrix-free projection method is faster
+/// (`examples/bench_steady_contact.rs`). Larger faces raise it ([`dense_limit`]).
 pub const MAX_DENSE: usize = 600;
+
+/// The most a larger face raises [`MAX_DENSE`] to (a dense LU of 1500 nodes: about 0.15 s).
+const MAX_DENSE_LARGE: usize = 1500;
+
+/// Largest contact set solved by block principal pivoting on a face of `n` nodes. A pivoting
+/// iteration costs a dense LU, `m^3 / 3`; the projection method a few hundred products of
+/// `O(n log n)`: the sizes where the two cost the same grow like `(n log n)^(1/3)`. On the
+/// default scene's whole band (32 000 nodes, 909 in contact) the pivoting took 0.10 s an offset
+/// (3 to 4 iterations) against 0.36 to 0.90 s for the projection method.
+pub fn dense_limit(n: usize) -> usize {
+    if n <= 4096 {
+        return MAX_DENSE;
+    }
+    let scale = (n as f64 * (n as f64).log2() / (4096.0 * 12.0)).cbrt();
+    ((MAX_DENSE as f64 * scale) as usize).min(MAX_DENSE_LARGE)
+}
 
 /// Largest relative residual ([`ContactResiduals::max`]) a solution may have.
 pub const CERTIFICATE: f64 = 1e-9;
@@ -244,7 +261,7 @@ pub fn steady_contact(
         None => Vec::new(),
     };
     let m = set.iter().filter(|a| **a).count();
-    if m <= MAX_DENSE {
+    if m <= dense_limit(n) {
         match pivoting(comp, heights, load, &set, tol, cancel, cache) {
             Ok(c) => return Ok(c),
             Err(PivotFail::Cancelled) => return Err("cancelled".into()),
@@ -449,7 +466,7 @@ fn pivoting(
         let (f, full) = if m == n {
             (full_contact(comp, heights, load).0, true)
         } else {
-            if m > 2 * MAX_DENSE {
+            if m > 2 * dense_limit(n) {
                 return Err(PivotFail::Stalled(format!(
                     "a trial contact set of {m} nodes"
                 )));
