@@ -76,6 +76,7 @@ fn deviator(h: [[C64; 2]; 2]) -> [C64; 4] {
 
 /// Modal deviatoric strain `[xx, yy, zz, xy]` at the four Gauss points of the element between
 /// node rows `lower` and `upper` of mode `k`.
+#[cfg(test)]
 fn modal_strain(
     geo: &Geo,
     lower: &[C64; 2],
@@ -374,6 +375,31 @@ pub(crate) fn time_domain_dissipation(
     let mut spec = c2r.make_input_vec();
     let mut out = c2r.make_output_vec();
     let nyquist = nx.is_multiple_of(2).then_some(modes - 1);
+    // the real displacements of node row `j` of road offset `o`, `[x, y]` per column: two
+    // inverse transforms per node row (the strains follow in real space, element by element,
+    // from the same linear map as the modal strains: the same values, six times fewer
+    // transforms than one per strain component and Gauss point)
+    let mut real_row = |o: usize, j: usize| -> Vec<[f64; 2]> {
+        let mut u = vec![[0.0; 2]; nx];
+        for c in 0..2 {
+            for (s, m) in spec.iter_mut().zip(&offsets[o][j]) {
+                *s = m[c];
+            }
+            spec[0].im = 0.0;
+            if let Some(ny) = nyquist {
+                spec[ny].im = 0.0;
+            }
+            // lengths match by construction
+            let _ = c2r.process(&mut spec, &mut out);
+            for (ui, x) in u.iter_mut().zip(&out) {
+                ui[c] = x / nx as f64;
+            }
+        }
+        u
+    };
+    // the last node row transformed, per offset (the upper row of one element row is the
+    // lower one of the next)
+    let mut last: Vec<Option<(usize, Vec<[f64; 2]>)>> = vec![None; r];
     let mut series = vec![[0.0; LANES]; r * nx];
     let mut density = Vec::with_capacity(geos.len());
     for (j, geo) in geos.iter().enumerate() {
@@ -381,28 +407,32 @@ pub(crate) fn time_domain_dissipation(
             density.push(0.0);
             continue;
         };
-        for (o, rows) in offsets.iter().enumerate() {
-            let modal: Vec<[[C64; 4]; 4]> = (0..modes)
-                .map(|k| modal_strain(geo, &rows[j][k], &rows[j + 1][k], nx, k))
-                .collect();
-            for g in 0..4 {
-                for (lane_c, c) in [0usize, 1, 3].iter().enumerate() {
-                    for (s, m) in spec.iter_mut().zip(&modal) {
-                        *s = m[g][*c];
-                    }
-                    spec[0].im = 0.0;
-                    if let Some(ny) = nyquist {
-                        spec[ny].im = 0.0;
-                    }
-                    // lengths match by construction
-                    let _ = c2r.process(&mut spec, &mut out);
-                    // the history of the Gauss point in column 0: offset o of column -m
-                    let lane = 3 * g + lane_c;
-                    for m in 0..nx {
-                        series[m * r + o][lane] = out[(nx - m) % nx] / nx as f64;
-                    }
+        for (o, kept) in last.iter_mut().enumerate() {
+            let lower = match kept.take() {
+                Some((k, u)) if k == j => u,
+                _ => real_row(o, j),
+            };
+            let upper = real_row(o, j + 1);
+            for i in 0..nx {
+                let mut u = [0.0; 8];
+                for (a, (ra, ca)) in ELEMENT_NODES.iter().enumerate() {
+                    let row = if *ra == 0 { &lower } else { &upper };
+                    let node = row[(i + ca) % nx];
+                    u[2 * a] = node[0];
+                    u[2 * a + 1] = node[1];
+                }
+                let grads = geo.grads(&u);
+                // the history of the Gauss point in column 0: offset o of column -m
+                let m = (nx - i) % nx;
+                let lanes = &mut series[m * r + o];
+                for (g, hg) in grads.iter().enumerate() {
+                    let tr = (hg[0][0] + hg[1][1]) / 3.0;
+                    lanes[3 * g] = hg[0][0] - tr;
+                    lanes[3 * g + 1] = hg[1][1] - tr;
+                    lanes[3 * g + 2] = 0.5 * (hg[0][1] + hg[1][0]);
                 }
             }
+            *kept = Some((j + 1, upper));
         }
         let n = series.len();
         let de: Vec<[f64; LANES]> = (0..n)
