@@ -266,10 +266,22 @@ impl<'a> Chain<'a> {
         };
         let p0 = self.scene.conditions.pressure;
         let (chain, whole) = rayon::join(
-            || self.solve_chain(velocity, on_progress, cancel),
             || {
+                let t = std::time::Instant::now();
+                let r = self.solve_chain(velocity, on_progress, cancel);
+                if std::env::var_os("RFX_TRACE").is_some() {
+                    eprintln!("chain: {:.3} s", t.elapsed().as_secs_f64());
+                }
+                r
+            },
+            || {
+                let t = std::time::Instant::now();
                 let problem = self.window_problem(wb, p0, velocity, None);
-                solver::solve(&problem, &mut |_| {}, cancel)
+                let r = solver::solve(&problem, &mut |_| {}, cancel);
+                if std::env::var_os("RFX_TRACE").is_some() {
+                    eprintln!("whole band: {:.3} s", t.elapsed().as_secs_f64());
+                }
+                r
             },
         );
         let mut r = chain?;
