@@ -943,6 +943,7 @@ mod tests {
         let pressure: Vec<(f64, f64)> = (0..nx).map(|i| (i as f64 * dx, 1e5)).collect();
         MicroResult {
             sub_band_mu: None,
+            pending_fields: None,
             mu_hys: 0.1,
             mu_energy: 0.1,
             mu_energy_friction: 0.0,

@@ -172,6 +172,7 @@ pub fn solve(
     }
     Ok(MicroResult {
         sub_band_mu: None,
+        pending_fields: None,
         mu_hys: 0.0,
         mu_energy: 0.0,
         mu_energy_friction: 0.0,

@@ -86,6 +86,12 @@ pub struct Numerics {
     /// level that estimates a fixed resolution's error, which nobody draws; not a scene key.
     #[serde(skip)]
     pub skip_fields: bool,
+    /// Keep what the drawn fields need instead of drawing them (the steady solver: the result's
+    /// `pending_fields`, drawn by [`super::MicroResult::with_fields`]): set for a finer scale's
+    /// table runs, of which only the one nearest the scale's representative pressure is drawn.
+    /// Not a scene key.
+    #[serde(skip)]
+    pub defer_fields: bool,
     /// The contact pressure `(x, p)` of the same problem solved at another resolution (the
     /// resolution study's level before), from which the steady solver starts its first road
     /// offset's contact instead of the symmetric part's solution; every solution is still

@@ -325,6 +325,21 @@ pub struct MicroResult {
     /// docs/multiscale.md, "A corrected coupling").
     #[serde(skip_serializing_if = "Option::is_none")]
     pub sub_band_mu: Option<f64>,
+    /// The drawn fields not drawn yet (`Numerics::defer_fields`): [`MicroResult::with_fields`]
+    /// draws them into `mesh`.
+    #[serde(skip)]
+    pub pending_fields: Option<std::sync::Arc<super::steady::PendingFields>>,
+}
+
+impl MicroResult {
+    /// The result with its drawn fields (`mesh`) where they were deferred
+    /// (`Numerics::defer_fields`); unchanged otherwise.
+    pub fn with_fields(mut self) -> MicroResult {
+        if let Some(p) = self.pending_fields.take() {
+            self.mesh = p.draw();
+        }
+        self
+    }
 }
 
 /// Fractions of [`MicroResult::local_pressure_quantiles`]: minimum, 2 %, median, 98 %,

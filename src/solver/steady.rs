@@ -43,6 +43,7 @@
 //! two agree by the discrete energy balance of the steady state up to the sampling of the node
 //! passage (a check of the solver, not of its resolution: `rfx convergence` measures that).
 
+use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 
 use num_complex::Complex64 as C64;
@@ -55,6 +56,7 @@ use super::problem::{
     DeformedMesh, FaceSetup, MicroProblem, MicroResult, Phase, Progress, Sample, SolverError,
     Stats, next_run, quantiles,
 };
+use super::road::Road;
 use super::steady_contact::{ContactCache, SteadyContact, steady_contact};
 use super::steady_fields::{
     DRAW_COLUMNS, branch_powers, drawn_fields, modal_row_dissipation, mode_factors, row_geometry,
@@ -549,31 +551,24 @@ pub fn solve(
         .iter()
         .map(|r| r[..drawn_modes.min(r.len())].to_vec())
         .collect();
-    let deformed = if num.skip_fields {
-        DeformedMesh::empty()
-    } else {
-        // the instantaneous dissipation of the branches that carry it (each branch costs
-        // three inverse transforms per element row)
-        let (field, now) = drawn_fields(&geos, &keep, nx, cols, &kept, &omega);
-        let dissipation = (0..ny)
-            .flat_map(|j| std::iter::repeat_n(density[j], cols))
-            .collect();
-        let drawn = BlockMesh {
-            nx: cols,
-            ..mesh.clone()
-        };
-        DeformedMesh::build(
-            &drawn,
-            first.y0,
-            &road,
-            0.0,
-            |i, j| {
-                let u = field[j * cols + i % cols];
-                [u[0], u[1] + c.approach]
-            },
-            dissipation,
-            now,
-        )
+    let pending = (!num.skip_fields).then(|| PendingFields {
+        geos: geos.clone(),
+        rows: keep,
+        nx,
+        cols,
+        branches: kept.clone(),
+        length: l,
+        velocity: v,
+        density: density.clone(),
+        mesh: mesh.clone(),
+        y0: first.y0,
+        road: road.clone(),
+        approach: c.approach,
+    });
+    let (deformed, pending_fields) = match pending {
+        None => (DeformedMesh::empty(), None),
+        Some(p) if num.defer_fields => (DeformedMesh::empty(), Some(Arc::new(p))),
+        Some(p) => (p.draw(), None),
     };
     // one node passage: the state repeats after every whole node spacing
     let mut timeseries: Vec<Sample> = points
@@ -640,7 +635,66 @@ pub fn solve(
         mesh: deformed,
         stats,
         diagnostics,
+        pending_fields,
     })
+}
+
+/// What the drawn fields of a steady state need: the state at road offset 0 (its modal node rows
+/// of the drawn modes), the mesh and the road ([`PendingFields::draw`]).
+#[derive(Debug, Clone)]
+pub struct PendingFields {
+    geos: Vec<Option<super::element::Geo>>,
+    rows: Vec<Vec<[C64; 2]>>,
+    nx: usize,
+    cols: usize,
+    /// The branches that carry the dissipation `(G, tau)`.
+    branches: Vec<(f64, f64)>,
+    length: f64,
+    velocity: f64,
+    /// Period-mean dissipation density of each element row (W/m^3).
+    density: Vec<f64>,
+    mesh: BlockMesh,
+    y0: f64,
+    road: Road,
+    approach: f64,
+}
+
+impl PendingFields {
+    /// The deformed block of offset 0 with its period-mean and instantaneous dissipation (a
+    /// wide face drawn from its low-pass on `cols` columns).
+    pub(crate) fn draw(&self) -> DeformedMesh {
+        let (l, v, cols) = (self.length, self.velocity, self.cols);
+        let omega = |k: usize| -2.0 * std::f64::consts::PI * k as f64 / l * v;
+        // the instantaneous dissipation of the branches that carry it (each branch costs
+        // three inverse transforms per element row)
+        let (field, now) = drawn_fields(
+            &self.geos,
+            &self.rows,
+            self.nx,
+            cols,
+            &self.branches,
+            &omega,
+        );
+        let dissipation = (0..self.mesh.ny)
+            .flat_map(|j| std::iter::repeat_n(self.density[j], cols))
+            .collect();
+        let drawn = BlockMesh {
+            nx: cols,
+            ..self.mesh.clone()
+        };
+        DeformedMesh::build(
+            &drawn,
+            self.y0,
+            &self.road,
+            0.0,
+            |i, j| {
+                let u = field[j * cols + i % cols];
+                [u[0], u[1] + self.approach]
+            },
+            dissipation,
+            now,
+        )
+    }
 }
 
 /// A nonlinear contact layer `delta(p)` ([`Numerics::interface_layer`]) split into its linear

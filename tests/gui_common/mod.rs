@@ -112,6 +112,7 @@ pub fn synthetic_block(nx: usize, ny: usize, length: f64) -> MicroResult {
     let gap = vec![0.0; pressure.len()];
     MicroResult {
         sub_band_mu: None,
+        pending_fields: None,
         mu_hys: 0.1,
         mu_energy: 0.1,
         mu_energy_friction: 0.0,

@@ -536,6 +536,7 @@ pub(crate) fn solve(
     }
     Ok(MicroResult {
         sub_band_mu: None,
+        pending_fields: None,
         mu_hys,
         mu_energy,
         mu_energy_friction,
