@@ -153,23 +153,25 @@ impl RowForm {
         RowForm { p0, p1 }
     }
 
-    /// `sum_g w_g |e_g|^2` of mode `k` of `nx` with node rows `lower`, `upper`.
+    /// `sum_g w_g |e_g|^2` of the mode whose phase step per column is `phase = e^(i theta)`,
+    /// with node rows `lower`, `upper`.
     #[inline]
-    pub(crate) fn value(&self, lower: &[C64; 2], upper: &[C64; 2], nx: usize, k: usize) -> f64 {
+    pub(crate) fn value(&self, lower: &[C64; 2], upper: &[C64; 2], phase: C64) -> f64 {
         let z = [lower[0], lower[1], upper[0], upper[1]];
-        let theta = 2.0 * std::f64::consts::PI * k as f64 / nx as f64;
+        // z^H P z from the products conj(z_r) z_c of r <= c (P0 symmetric)
         let mut q0 = 0.0;
         let mut q1 = C64::new(0.0, 0.0);
         for r in 0..4 {
-            let (mut y0, mut y1) = (C64::new(0.0, 0.0), C64::new(0.0, 0.0));
-            for c in 0..4 {
-                y0 += z[c] * self.p0[r][c];
-                y1 += z[c] * self.p1[r][c];
+            let d = z[r].norm_sqr();
+            q0 += self.p0[r][r] * d;
+            q1 += self.p1[r][r] * d;
+            for c in r + 1..4 {
+                let w = z[r].conj() * z[c];
+                q0 += 2.0 * self.p0[r][c] * w.re;
+                q1 += w * self.p1[r][c] + w.conj() * self.p1[c][r];
             }
-            q0 += (z[r].conj() * y0).re;
-            q1 += z[r].conj() * y1;
         }
-        q0 + 2.0 * (C64::from_polar(1.0, theta) * q1).re
+        q0 + 2.0 * (phase * q1).re
     }
 }
 
@@ -229,9 +231,10 @@ pub(crate) fn modal_row_dissipation(
         if k == 0 || Some(k) == nyquist {
             return;
         }
+        let phase = C64::from_polar(1.0, 2.0 * std::f64::consts::PI * k as f64 / nx as f64);
         for (j, form) in forms.iter().enumerate().take(rows.len() - 1) {
             let Some(form) = form else { continue };
-            let s = form.value(&rows[j], &rows[j + 1], nx, k) * norm * nx as f64;
+            let s = form.value(&rows[j], &rows[j + 1], phase) * norm * nx as f64;
             strain[k] += s;
             power[j] += factors[k] * s / nx as f64;
         }
@@ -563,7 +566,8 @@ mod tests {
             let upper = [C64::new(next(), next()), C64::new(next(), next())];
             let e = modal_strain(&geo, &lower, &upper, nx, k);
             let direct: f64 = (0..4).map(|g| norm2(&e[g]) * geo.w[g]).sum();
-            let formed = form.value(&lower, &upper, nx, k);
+            let theta = 2.0 * std::f64::consts::PI * k as f64 / nx as f64;
+            let formed = form.value(&lower, &upper, C64::from_polar(1.0, theta));
             assert!(
                 (formed / direct - 1.0).abs() < 1e-12,
                 "mode {k}: {formed} against {direct}"
