@@ -65,7 +65,9 @@ const MAX_STORED_TRANSFERS: usize = 1 << 22;
 /// The 2x2 nodal blocks of one element row, per unit shear modulus (`[0]`, deviatoric tangent)
 /// and per unit bulk modulus (`[1]`), for the node-row pairs bottom-bottom, top-top,
 /// bottom-top and top-bottom, split by the column offset `d = c_b - c_a` of the two nodes
-/// (index `d + 1`): the block of mode `theta` is `sum_d exp(i theta d) B_d`.
+/// (index `d + 1`): the block of mode `theta` is `sum_d exp(i theta d) B_d`, kept as
+/// `[B_0, B_1 + B_-1, B_1 - B_-1]` so that it is `B_0 + cos(theta) (B_1 + B_-1) + i sin(theta)
+/// (B_1 - B_-1)`.
 #[derive(Debug, Clone)]
 struct RowBlocks {
     b: [[[[[f64; 2]; 2]; 3]; 4]; 2],
@@ -97,19 +99,32 @@ impl RowBlocks {
                 }
             }
         }
+        // [B_-1, B_0, B_1] -> [B_0, B_1 + B_-1, B_1 - B_-1]
+        for part in b.iter_mut() {
+            for blocks in part.iter_mut() {
+                let [lo, mid, hi] = *blocks;
+                for p in 0..2 {
+                    for q in 0..2 {
+                        blocks[0][p][q] = mid[p][q];
+                        blocks[1][p][q] = hi[p][q] + lo[p][q];
+                        blocks[2][p][q] = hi[p][q] - lo[p][q];
+                    }
+                }
+            }
+        }
         RowBlocks { b }
     }
 
     /// Block `which` of the mode with phase `e = exp(i theta)`, shear modulus `g`, bulk `bulk`.
+    #[inline]
     fn block(&self, which: usize, g: C64, bulk: f64, e: C64) -> M2 {
-        let phase = [e.conj(), C64::new(1.0, 0.0), e];
+        let (dev, vol) = (&self.b[0][which], &self.b[1][which]);
         let mut m = ZERO2;
-        for (d, ph) in phase.iter().enumerate() {
-            let (dev, vol) = (&self.b[0][which][d], &self.b[1][which][d]);
-            for p in 0..2 {
-                for q in 0..2 {
-                    m[p][q] += ph * (g * dev[p][q] + bulk * vol[p][q]);
-                }
+        for p in 0..2 {
+            for q in 0..2 {
+                let d = C64::new(dev[0][p][q] + e.re * dev[1][p][q], e.im * dev[2][p][q]);
+                let v = C64::new(vol[0][p][q] + e.re * vol[1][p][q], e.im * vol[2][p][q]);
+                m[p][q] = g * d + v * bulk;
             }
         }
         m
