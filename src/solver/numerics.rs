@@ -86,6 +86,8 @@ pub struct Numerics {
     /// level that estimates a fixed resolution's error, which nobody draws; not a scene key.
     #[serde(skip)]
     pub skip_fields: bool,
+    // (with `skip_energy_check` too, the steady solver computes no dissipation at all: the run
+    // only estimates another's error, its `mu_energy` is NaN)
     /// Keep what the drawn fields need instead of drawing them (the steady solver: the result's
     /// `pending_fields`, drawn by [`super::MicroResult::with_fields`]): set for a finer scale's
     /// table runs, of which only the one nearest the scale's representative pressure is drawn.

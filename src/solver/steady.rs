@@ -262,6 +262,9 @@ pub fn solve(
         && !problem.numerics.skip_energy_check
         && OFFSETS * ny * branches.len() * nx <= TIME_DOMAIN_BUDGET
         && (ny + 1) * modes <= MAX_KEPT_ROWS;
+    // a run that only estimates another's error (no energy check, no fields): its mu_hys and
+    // A/A0 are all it gives; the dissipation is not computed (mu_energy NaN)
+    let estimate_only = num.skip_energy_check && num.skip_fields;
     let mut iterations = 0;
     // the forces of the last solve start the next (road offset, friction round)
     let mut set: Option<Vec<f64>> = None;
@@ -418,7 +421,12 @@ pub fn solve(
             contact_integral(&xs, l, &active, &contact.gap, &local, |p| law.area(p).0) / l
         });
         let t_fields = std::time::Instant::now();
-        let (density, strain) = modal_row_dissipation(&comp, &geos, &fs, fxs.as_deref(), &factors);
+        // (a run for an error estimate only: no dissipation, see `estimate_only`)
+        let (density, strain) = if estimate_only {
+            (vec![0.0; ny], vec![0.0; modes])
+        } else {
+            modal_row_dissipation(&comp, &geos, &fs, fxs.as_deref(), &factors)
+        };
         let rows = if check {
             comp.modal_rows(&fs, fxs.as_deref(), fs.len())
         } else if o == 0 {
@@ -468,7 +476,7 @@ pub fn solve(
     // the strain measure of each mode over the offsets (the energy check and the sub-band part)
     let strain: Vec<f64> = (0..modes).map(|k| mean(&|p| p.strain[k])).collect();
     // on a scale with a finer one: the modal dissipation at wavelengths below the band
-    let sub_band_mu = law.is_some().then(|| {
+    let sub_band_mu = (law.is_some() && !estimate_only).then(|| {
         let kc = l / problem.shortest_wavelength * (1.0 + 1e-9);
         let (mut sub, mut all) = (0.0, 0.0);
         for (k, f) in factors.iter().enumerate().take(modes) {
@@ -535,7 +543,11 @@ pub fn solve(
         }
         (modal_density, mean(&|p| p.modal_energy))
     };
-    let mu_energy = bulk_energy + mu_energy_friction;
+    let mu_energy = if estimate_only {
+        f64::NAN
+    } else {
+        bulk_energy + mu_energy_friction
+    };
     let area = mean(&|p| p.area);
     let fine = law.map(|_| mean(&|p| p.fine.unwrap_or(0.0)));
     let visited: Vec<f64> = points
