@@ -62,7 +62,9 @@ impl TablePoint {
 }
 
 impl Chain<'_> {
-    /// One table point: window `index` at nominal pressure `p`.
+    /// One table point: window `index` at nominal pressure `p`, with the finer scales' `law`
+    /// and their check-level `check_law`.
+    #[allow(clippy::too_many_arguments)]
     fn table_point(
         &self,
         index: usize,
@@ -325,8 +327,9 @@ impl Table {
             .map(|t| t.check.filter(|c| c.chained))
             .collect::<Option<_>>()?;
         if checks.iter().any(|c| {
-            !(c.mu_hys >= -crate::solver::limits::MU_FLOOR && c.mu_hys.is_finite())
-                || !(0.0..=1.0).contains(&c.fine_contact_area_ratio)
+            !(c.mu_hys >= -crate::solver::limits::MU_FLOOR
+                && c.mu_hys.is_finite()
+                && (0.0..=1.0).contains(&c.fine_contact_area_ratio))
         }) {
             return None;
         }

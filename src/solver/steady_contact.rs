@@ -193,11 +193,6 @@ fn certify(u: &[f64], heights: &[f64], load: f64, f: &[f64]) -> (Vec<f64>, f64, 
     (gap, w, res)
 }
 
-/// The steady contact `F >= 0`, `sum F = load`, `g = w + C F - h >= 0`, `g F = 0` (`C` =
-/// `comp`'s vertical response, `h` = `heights`), started from the forces `start` (e.g. the
-/// last road offset's; `None`: the solution of the symmetric part). `tol` is the inner
-/// tolerance scale of the iterations; every returned solution is certified to
-/// [`CERTIFICATE`].
 /// What the pivoting keeps between the contact solves of one face compliance (the friction
 /// rounds and road offsets of a steady solve): the face's circulant column and the LU of the
 /// last contact set, reused while the set is the same (a friction round changes only the
@@ -211,7 +206,12 @@ pub struct ContactCache {
     pub reused: usize,
 }
 
-#[allow(clippy::too_many_arguments)]
+/// The steady contact `F >= 0`, `sum F = load`, `g = w + C F - h >= 0`, `g F = 0` (`C` =
+/// `comp`'s vertical response, `h` = `heights`), started from the forces `start` (e.g. the
+/// last road offset's; `None`: the solution of the symmetric part). `tol` is the inner
+/// tolerance scale of the iterations; every returned solution is certified to
+/// [`CERTIFICATE`].
+/// `cache` keeps the pivoting's factors between the solves of one face ([`ContactCache`]).
 pub fn steady_contact(
     comp: &FaceCompliance,
     heights: &[f64],
