@@ -204,7 +204,7 @@ pub fn solve(
     let num = &problem.numerics;
     let v = problem.velocity;
     let t = problem.temperature;
-    let omega = |k: usize| -2.0 * std::f64::consts::PI * k as f64 / l * v;
+    let omega = |k: usize| mode_frequency(k, l, v);
     let gstar = |k: usize| problem.material.complex_shear_modulus(omega(k), t);
     let trace = std::env::var_os("RFX_TRACE").is_some();
     let mut comp = FaceCompliance::viscoelastic(&mesh, material.bulk_modulus, &gstar)
@@ -514,7 +514,7 @@ pub fn solve(
             .map(|j| modal_density[j] * (mesh.ys[j + 1] - mesh.ys[j]))
             .collect();
         let rows_checked = significant(&row_powers, NEGLIGIBLE_SHARE);
-        let mut d = time_domain_dissipation(&geos, &all, nx, h, v, &kept, &rows_checked);
+        let mut d = time_domain_dissipation(&comp, &geos, &all, h, v, &kept, &rows_checked);
         // the rows left out keep their modal density (of the checked branches: the rest is
         // added below for every row)
         let kept_share = 1.0 - rest / total.max(f64::MIN_POSITIVE);
@@ -558,23 +558,22 @@ pub fn solve(
     // low-pass on `cols` columns)
     let first = &points[0];
     let c = &first.contact;
-    let keep: Vec<Vec<[C64; 2]>> = first
-        .rows
-        .iter()
-        .map(|r| r[..drawn_modes.min(r.len())].to_vec())
-        .collect();
     let pending = (!num.skip_fields).then(|| PendingFields {
-        geos: geos.clone(),
-        rows: keep,
+        geos,
+        rows: first
+            .rows
+            .iter()
+            .map(|r| r[..drawn_modes.min(r.len())].to_vec())
+            .collect(),
         nx,
         cols,
-        branches: kept.clone(),
+        branches: kept,
         length: l,
         velocity: v,
-        density: density.clone(),
+        density,
         mesh: mesh.clone(),
         y0: first.y0,
-        road: road.clone(),
+        road,
         approach: c.approach,
     });
     let (deformed, pending_fields) = match pending {
@@ -651,6 +650,12 @@ pub fn solve(
     })
 }
 
+/// The frequency (rad/s) with which the road, sliding at `v`, drives mode `k` of a window of
+/// length `l`: `omega = -q_k v`, `q_k = 2 pi k / l`.
+fn mode_frequency(k: usize, l: f64, v: f64) -> f64 {
+    -2.0 * std::f64::consts::PI * k as f64 / l * v
+}
+
 /// What the drawn fields of a steady state need: the state at road offset 0 (its modal node rows
 /// of the drawn modes), the mesh and the road ([`PendingFields::draw`]).
 #[derive(Debug, Clone)]
@@ -676,7 +681,7 @@ impl PendingFields {
     /// wide face drawn from its low-pass on `cols` columns).
     pub(crate) fn draw(&self) -> DeformedMesh {
         let (l, v, cols) = (self.length, self.velocity, self.cols);
-        let omega = |k: usize| -2.0 * std::f64::consts::PI * k as f64 / l * v;
+        let omega = |k: usize| mode_frequency(k, l, v);
         // the instantaneous dissipation of the branches that carry it (each branch costs
         // three inverse transforms per element row)
         let (field, now) = drawn_fields(

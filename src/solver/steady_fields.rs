@@ -359,46 +359,28 @@ fn branch_dissipation(de: &[[f64; LANES]], w: &[f64; 4], g: f64, tau: f64, dt: f
 
 /// Time-domain dissipation density (W/m^3) of each element row flagged in `rows_checked` (0
 /// for the others; see the module doc) from the modal node rows of every road offset,
-/// `offsets[o][j][k]` (all modes), with `offsets.len()` road offsets per node spacing `h`, the
+/// `offsets[o][j][k]` (all modes of `comp`'s face, transformed back by
+/// [`FaceCompliance::inverse`]), with `offsets.len()` road offsets per node spacing `h`, the
 /// branches `(G_i, tau_i)` and the sliding velocity `v`.
 pub(crate) fn time_domain_dissipation(
+    comp: &FaceCompliance,
     geos: &[Option<Geo>],
     offsets: &[&[Vec<[C64; 2]>]],
-    nx: usize,
     h: f64,
     v: f64,
     branches: &[(f64, f64)],
     rows_checked: &[bool],
 ) -> Vec<f64> {
+    let nx = comp.nodes();
     let r = offsets.len();
-    let modes = offsets[0][0].len();
     let dt = h / (r as f64 * v);
-    let mut planner = RealFftPlanner::<f64>::new();
-    let c2r = planner.plan_fft_inverse(nx);
-    let mut spec = c2r.make_input_vec();
-    let mut out = c2r.make_output_vec();
-    let nyquist = nx.is_multiple_of(2).then_some(modes - 1);
     // the real displacements of node row `j` of road offset `o`, `[x, y]` per column: two
     // inverse transforms per node row (the strains follow in real space, element by element,
     // from the same linear map as the modal strains: the same values, six times fewer
     // transforms than one per strain component and Gauss point)
-    let mut real_row = |o: usize, j: usize| -> Vec<[f64; 2]> {
-        let mut u = vec![[0.0; 2]; nx];
-        for c in 0..2 {
-            for (s, m) in spec.iter_mut().zip(&offsets[o][j]) {
-                *s = m[c];
-            }
-            spec[0].im = 0.0;
-            if let Some(ny) = nyquist {
-                spec[ny].im = 0.0;
-            }
-            // lengths match by construction
-            let _ = c2r.process(&mut spec, &mut out);
-            for (ui, x) in u.iter_mut().zip(&out) {
-                ui[c] = x / nx as f64;
-            }
-        }
-        u
+    let real_row = |o: usize, j: usize| -> Vec<[f64; 2]> {
+        let [x, y] = [0, 1].map(|c| comp.inverse(offsets[o][j].iter().map(|m| m[c]).collect()));
+        x.into_iter().zip(y).map(|(x, y)| [x, y]).collect()
     };
     // the last node row transformed, per offset (the upper row of one element row is the
     // lower one of the next)
