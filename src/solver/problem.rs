@@ -263,8 +263,7 @@ pub struct Stats {
 /// ([`super::resolution::solve_fixed`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CheckLevel {
-    /// Surface elements per shortest wavelength of the check (half the fixed ones).
-    pub elements_per_wavelength: usize,
+    /// At half the fixed surface elements per shortest wavelength.
     pub mu_hys: f64,
     /// `A/A0` of this scale and all finer ones (this scale's own on the finest).
     pub fine_contact_area_ratio: f64,

@@ -246,7 +246,6 @@ pub fn solve_fixed(
             let est = estimate_both(&levels, &[c.mu_hys, r.mu_hys], &[area(&c), area(&r)]);
             r.diagnostics.discretisation_error = est;
             r.stats.check = Some(super::CheckLevel {
-                elements_per_wavelength: e / 2,
                 mu_hys: c.mu_hys,
                 fine_contact_area_ratio: area(&c),
                 chained,

@@ -202,8 +202,6 @@ fn certify(u: &[f64], heights: &[f64], load: f64, f: &[f64]) -> (Vec<f64>, f64, 
 pub struct ContactCache {
     col: Option<Vec<f64>>,
     lu: Option<(Vec<usize>, faer::linalg::solvers::PartialPivLu<f64>)>,
-    /// Pivoting iterations that reused the last set's factors.
-    pub reused: usize,
 }
 
 /// The steady contact `F >= 0`, `sum F = load`, `g = w + C F - h >= 0`, `g F = 0` (`C` =
@@ -475,10 +473,7 @@ fn pivoting(
                 Mat::<f64>::from_fn(m + 1, 1, |r, _| if r < m { heights[idx[r]] } else { load });
             match &cache.lu {
                 // the same set as the last solve: the same matrix
-                Some((set, lu)) if *set == idx => {
-                    cache.reused += 1;
-                    lu.solve_in_place(&mut b);
-                }
+                Some((set, lu)) if *set == idx => lu.solve_in_place(&mut b),
                 _ => {
                     let a = Mat::<f64>::from_fn(m + 1, m + 1, |r, c| match (r < m, c < m) {
                         (true, true) => col[(idx[r] + n - idx[c]) % n],
