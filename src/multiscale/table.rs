@@ -283,7 +283,7 @@ impl Table {
         // push the road) or an area outside [0, 1] is an error of the run, named here; values
         // within round-off of zero (`|mu| <= limits::MU_FLOOR`) are zero
         for t in &self.points {
-            if t.mu_hys < -crate::solver::limits::MU_FLOOR || !t.mu_hys.is_finite() {
+            if !law_friction(t.mu_hys) {
                 return Err(ChainError::Solver(format!(
                     "scale {number} at p = {:.4e} Pa: mu_hys = {:.4e} is negative: the run is \
                      not resolved (status {}{}); refine its mesh and time step",
@@ -296,7 +296,7 @@ impl Table {
                         .map_or(String::new(), |w| format!(": {w}"))
                 )));
             }
-            if !(0.0..=1.0).contains(&t.fine_contact_area_ratio) {
+            if !law_area(t.fine_contact_area_ratio) {
                 return Err(ChainError::Solver(format!(
                     "scale {number} at p = {:.4e} Pa: A/A0 = {:.6e} outside [0, 1]",
                     t.pressure, t.fine_contact_area_ratio
@@ -326,11 +326,10 @@ impl Table {
             .iter()
             .map(|t| t.check.filter(|c| c.chained))
             .collect::<Option<_>>()?;
-        if checks.iter().any(|c| {
-            !(c.mu_hys >= -crate::solver::limits::MU_FLOOR
-                && c.mu_hys.is_finite()
-                && (0.0..=1.0).contains(&c.fine_contact_area_ratio))
-        }) {
+        if !checks
+            .iter()
+            .all(|c| law_friction(c.mu_hys) && law_area(c.fine_contact_area_ratio))
+        {
             return None;
         }
         LocalLaw::new(
@@ -400,6 +399,17 @@ impl Table {
                 .map(|f| Arc::new(f.as_ref().clone().with_fields())),
         }
     }
+}
+
+/// A friction a local law takes as computed: finite and not negative beyond round-off
+/// (`limits::MU_FLOOR`, handed on as zero).
+fn law_friction(mu: f64) -> bool {
+    mu >= -crate::solver::limits::MU_FLOOR && mu.is_finite()
+}
+
+/// A contact area ratio a local law takes: within `[0, 1]`.
+fn law_area(a: f64) -> bool {
+    (0.0..=1.0).contains(&a)
 }
 
 /// Log-log interpolation (lin-log where a value is `<= 0`), constant outside the table.
