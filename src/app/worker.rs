@@ -13,10 +13,10 @@ use std::thread::JoinHandle;
 use std::time::Instant;
 
 use crossbeam_channel::{Receiver, Sender, TryRecvError};
+use rayon::prelude::*;
 
 use crate::multiscale::{Chain, ChainError};
 use crate::scene::Scene;
-use rayon::prelude::*;
 
 use crate::solver::{MicroResult, Progress};
 use crate::sweep::fit::{AdhesionFit, FitError};

@@ -266,22 +266,12 @@ impl<'a> Chain<'a> {
         };
         let p0 = self.scene.conditions.pressure;
         let (chain, whole) = rayon::join(
+            || traced("chain", || self.solve_chain(velocity, on_progress, cancel)),
             || {
-                let t = std::time::Instant::now();
-                let r = self.solve_chain(velocity, on_progress, cancel);
-                if std::env::var_os("RFX_TRACE").is_some() {
-                    eprintln!("chain: {:.3} s", t.elapsed().as_secs_f64());
-                }
-                r
-            },
-            || {
-                let t = std::time::Instant::now();
-                let problem = self.window_problem(wb, p0, velocity, None);
-                let r = solver::solve(&problem, &mut |_| {}, cancel);
-                if std::env::var_os("RFX_TRACE").is_some() {
-                    eprintln!("whole band: {:.3} s", t.elapsed().as_secs_f64());
-                }
-                r
+                traced("whole band", || {
+                    let problem = self.window_problem(wb, p0, velocity, None);
+                    solver::solve(&problem, &mut |_| {}, cancel)
+                })
             },
         );
         let mut r = chain?;
@@ -511,6 +501,16 @@ impl<'a> Chain<'a> {
             whole_band_fields: None,
         })
     }
+}
+
+/// `f()`, its wall time printed as `what: ... s` with `RFX_TRACE` set.
+fn traced<T>(what: &str, f: impl FnOnce() -> T) -> T {
+    let start = std::time::Instant::now();
+    let r = f();
+    if std::env::var_os("RFX_TRACE").is_some() {
+        eprintln!("{what}: {:.3} s", start.elapsed().as_secs_f64());
+    }
+    r
 }
 
 /// A solver error with the scale and the nominal pressure of the run.
