@@ -12,7 +12,9 @@ use std::time::Duration;
 
 use eframe::egui;
 use egui_kittest::kittest::Queryable;
-use gui_common::{app, budget, harness, small_scene, step_until, synthetic_block, synthetic_point};
+use gui_common::{
+    app, budget, harness, run_to_end, small_scene, step_until, synthetic_block, synthetic_point,
+};
 use rfx::app::files::{FileTarget, Picker};
 use rfx::app::worker::WorkerMsg;
 use rfx::app::{RfxApp, RunStatus, Tab};
@@ -26,16 +28,6 @@ fn set_text(h: &mut egui_kittest::Harness<'_, RfxApp>, label: &str, text: &str) 
     h.run_steps(1);
     h.get_by_label(label).type_text(text);
     h.run_steps(3);
-}
-
-fn run_to_end(h: &mut egui_kittest::Harness<'_, RfxApp>) {
-    h.get_by_label("Run").click();
-    assert!(
-        step_until(h, Duration::from_secs(120), |a| !a.is_running()
-            && a.run.is_some()),
-        "run did not finish"
-    );
-    h.run_steps(2);
 }
 
 /// Three points with the three statuses, fed as the worker sends them.

@@ -9,12 +9,11 @@
 mod gui_common;
 
 use std::path::PathBuf;
-use std::time::Duration;
 
 use eframe::egui;
 use egui::accesskit::Role;
 use egui_kittest::kittest::Queryable;
-use gui_common::{app, harness, step_until};
+use gui_common::{app, harness, run_to_end};
 use rfx::app::RfxApp;
 use rfx::app::micro_view::MAX_COLUMNS;
 use rfx::scene::SceneFile;
@@ -69,13 +68,8 @@ fn the_whole_band_is_drawn_over_the_window_and_over_the_finer_scales_window() {
     a.set_doc(two_scale_scene(), PathBuf::from("whole_band.toml"));
     let mut h = harness(a);
     h.run_steps(1);
-    h.get_by_label("Run").click();
-    assert!(
-        step_until(&mut h, Duration::from_secs(120), |a| !a.is_running()
-            && a.run.is_some()),
-        "run did not finish"
-    );
-    h.run_steps(3);
+    run_to_end(&mut h);
+    h.run_steps(1);
     let (window, fine_window, nx) = {
         let r = &h.state().results;
         assert_eq!(r.points.len(), 1, "{:?}", h.state().status);

@@ -66,6 +66,18 @@ pub fn step_until(
     false
 }
 
+/// Press Run and step until the run has finished (at most 120 s), then two frames more.
+pub fn run_to_end(h: &mut Harness<'_, RfxApp>) {
+    use egui_kittest::kittest::Queryable;
+    h.get_by_label("Run").click();
+    assert!(
+        step_until(h, Duration::from_secs(120), |a| !a.is_running()
+            && a.run.is_some()),
+        "run did not finish"
+    );
+    h.run_steps(2);
+}
+
 /// A finished block of `nx` element columns and `ny` rows over a window `length` long: the
 /// structured mesh of the solvers (node `j (nx + 1) + i`, quad `j nx + i`), a sinusoidal road
 /// and surface, a dissipation density falling with depth and peaking under the asperities, and
