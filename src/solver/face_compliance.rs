@@ -26,6 +26,12 @@ use super::numerics::Model;
 
 type M2 = [[C64; 2]; 2];
 
+/// A face's real FFT plans, forward and inverse.
+pub(crate) type FftPlans = (
+    std::sync::Arc<dyn RealToComplex<f64>>,
+    std::sync::Arc<dyn ComplexToReal<f64>>,
+);
+
 const ZERO2: M2 = [[C64::new(0.0, 0.0); 2]; 2];
 
 fn inv2(a: &M2) -> M2 {
@@ -336,6 +342,13 @@ impl FaceCompliance {
         self
     }
 
+    /// The complex vertical face responses `c(k)`, `k = 0 ..= nx/2`, and the face's real FFT
+    /// plans (forward, inverse): what an operator with its own buffers needs to apply `C`
+    /// ([`super::steady_krylov`]).
+    pub(crate) fn responses(&self) -> (&[C64], FftPlans) {
+        (&self.c, (self.r2c.clone(), self.c2r.clone()))
+    }
+
     /// Vertical face compliance of mode `k` (m per N/m).
     pub fn mode(&self, k: usize) -> f64 {
         self.c[k].re
@@ -479,11 +492,25 @@ impl FaceCompliance {
         fxs: Option<&[C64]>,
         mut visit: impl FnMut(usize, &[[C64; 2]]),
     ) {
-        let face = self.face_modes(fs, fxs);
+        self.for_each_mode_of(&[(fs, fxs)], |k, _, rows| visit(k, rows));
+    }
+
+    /// [`FaceCompliance::for_each_mode`] for several loads `(fs, fxs)` at once: `visit(k, o,
+    /// rows)` for load `o`. Where the transfer blocks are not stored, each mode is eliminated
+    /// once for all the loads.
+    pub(crate) fn for_each_mode_of(
+        &self,
+        loads: &[(&[C64], Option<&[C64]>)],
+        mut visit: impl FnMut(usize, usize, &[[C64; 2]]),
+    ) {
+        let faces: Vec<Vec<[C64; 2]>> = loads
+            .iter()
+            .map(|(fs, fxs)| self.face_modes(fs, *fxs))
+            .collect();
         let zero = C64::new(0.0, 0.0);
         let mut rows = vec![[zero; 2]; self.ny + 1];
         let mut scratch = vec![ZERO2; self.ny];
-        for (k, u0) in face.iter().enumerate() {
+        for k in 0..self.c.len() {
             let top = self.top[k];
             let m: &[M2] = match &self.transfer {
                 Some(t) => &t[self.offsets[k]..self.offsets[k + 1]],
@@ -492,12 +519,14 @@ impl FaceCompliance {
                     &scratch[..top - 1]
                 }
             };
-            rows[0] = *u0;
-            for j in 0..top - 1 {
-                rows[j + 1] = apply2(&m[j], &rows[j]);
+            for (o, face) in faces.iter().enumerate() {
+                rows[0] = face[k];
+                for j in 0..top - 1 {
+                    rows[j + 1] = apply2(&m[j], &rows[j]);
+                }
+                rows[top] = [zero; 2];
+                visit(k, o, &rows[..=top]);
             }
-            rows[top] = [zero; 2];
-            visit(k, &rows[..=top]);
         }
     }
 

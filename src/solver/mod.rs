@@ -43,6 +43,7 @@ mod road;
 pub mod steady;
 pub mod steady_contact;
 mod steady_fields;
+mod steady_krylov;
 mod transient;
 
 use std::sync::atomic::AtomicBool;

@@ -76,18 +76,14 @@ struct Offset {
     mu: f64,
     /// Work rate of the local law at the slip velocity over `F_z v` (0 without one).
     friction: f64,
-    /// The modal bulk dissipation over `F_z v` (the energy balance of the modal equations).
-    modal_energy: f64,
     area: f64,
     fine: Option<f64>,
     local: Vec<f64>,
-    /// Modal dissipation density of each element row (W/m^3).
-    density: Vec<f64>,
-    /// The strain measure of each mode (see `modal_row_dissipation`).
-    strain: Vec<f64>,
-    /// Modal node-row displacements `[j][k]` of every mode (for the time-domain energy check
-    /// and, at offset 0, the fields drawn); empty past the check's budget, where offset 0
-    /// keeps the drawn modes only.
+    /// The spectra of the vertical and horizontal contact forces (the modal dissipation).
+    fs: Vec<C64>,
+    fxs: Option<Vec<C64>>,
+    /// Modal node-row displacements `[j][k]` of every mode, for the time-domain energy check
+    /// (empty past its budget).
     rows: Vec<Vec<[C64; 2]>>,
     contact: SteadyContact,
 }
@@ -344,6 +340,9 @@ pub fn solve(
             }
             residual = residual.max(c.residuals.max());
             for w in &c.warnings {
+                if trace {
+                    eprintln!("steady: offset {o} round {rounds}: {w}");
+                }
                 if !contact_warnings.contains(w) {
                     contact_warnings.push(w.clone());
                 }
@@ -420,27 +419,21 @@ pub fn solve(
         let fine = law.map(|law| {
             contact_integral(&xs, l, &active, &contact.gap, &local, |p| law.area(p).0) / l
         });
-        let t_fields = std::time::Instant::now();
-        // (a run for an error estimate only: no dissipation, see `estimate_only`)
-        let (density, strain) = if estimate_only {
-            (vec![0.0; ny], vec![0.0; modes])
-        } else {
-            modal_row_dissipation(&comp, &geos, &fs, fxs.as_deref(), &factors)
-        };
+        // every mode's node rows for the time-domain check (the dissipation and the drawn
+        // rows come after the last offset, from one pass over the modes for all offsets)
         let rows = if check {
-            comp.modal_rows(&fs, fxs.as_deref(), fs.len())
-        } else if o == 0 {
-            comp.modal_rows(&fs, fxs.as_deref(), drawn_modes)
+            let t_rows = std::time::Instant::now();
+            let rows = comp.modal_rows(&fs, fxs.as_deref(), fs.len());
+            if trace {
+                eprintln!(
+                    "steady: offset {o}: node rows in {:.3} s",
+                    t_rows.elapsed().as_secs_f64()
+                );
+            }
+            rows
         } else {
             Vec::new()
         };
-        let bulk: f64 = row_power(&mesh, &density);
-        if trace {
-            eprintln!(
-                "steady: offset {o}: fields in {:.3} s",
-                t_fields.elapsed().as_secs_f64()
-            );
-        }
         let mu = (fx_road + fx_law) / load;
         observer(&Progress {
             phase: Phase::Sliding,
@@ -459,12 +452,11 @@ pub fn solve(
             y0,
             mu,
             friction: law_work / load,
-            modal_energy: bulk / (load * v),
             area,
             fine,
             local,
-            density,
-            strain,
+            fs,
+            fxs,
             rows,
             contact,
         });
@@ -472,9 +464,32 @@ pub fn solve(
     let mean = |f: &dyn Fn(&Offset) -> f64| points.iter().map(f).sum::<f64>() / OFFSETS as f64;
     let mu_hys = mean(&|p| p.mu);
     let mu_energy_friction = mean(&|p| p.friction);
-    let modal_density: Vec<f64> = (0..ny).map(|j| mean(&|p| p.density[j])).collect();
-    // the strain measure of each mode over the offsets (the energy check and the sub-band part)
-    let strain: Vec<f64> = (0..modes).map(|k| mean(&|p| p.strain[k])).collect();
+    // the modal dissipation of every offset and the strain measure of each mode, their means
+    // (the energy check and the sub-band part), and the drawn rows of offset 0 unless the
+    // check's rows hold them (a run for an error estimate only: no dissipation, see
+    // `estimate_only`)
+    let t_fields = std::time::Instant::now();
+    let keep = if check || num.skip_fields {
+        0
+    } else {
+        drawn_modes
+    };
+    let (modal_density, strain, drawn_rows) = if estimate_only {
+        (vec![0.0; ny], vec![0.0; modes], Vec::new())
+    } else {
+        let loads: Vec<(&[C64], Option<&[C64]>)> = points
+            .iter()
+            .map(|p| (&p.fs[..], p.fxs.as_deref()))
+            .collect();
+        modal_row_dissipation(&comp, &geos, &loads, &factors, keep)
+    };
+    if trace {
+        eprintln!(
+            "steady: dissipation of {OFFSETS} offsets in {:.3} s",
+            t_fields.elapsed().as_secs_f64()
+        );
+    }
+    let modal_energy = row_power(&mesh, &modal_density) / (load * v);
     // on a scale with a finer one: the modal dissipation at wavelengths below the band
     let sub_band_mu = (law.is_some() && !estimate_only).then(|| {
         let kc = l / problem.shortest_wavelength * (1.0 + 1e-9);
@@ -487,7 +502,7 @@ pub fn solve(
             }
         }
         if all > 0.0 {
-            sub / all * mean(&|p| p.modal_energy)
+            sub / all * modal_energy
         } else {
             0.0
         }
@@ -541,7 +556,7 @@ pub fn solve(
                 branches.len()
             ));
         }
-        (modal_density, mean(&|p| p.modal_energy))
+        (modal_density, modal_energy)
     };
     let mu_energy = if estimate_only {
         f64::NAN
@@ -560,11 +575,15 @@ pub fn solve(
     let c = &first.contact;
     let pending = (!num.skip_fields).then(|| PendingFields {
         geos,
-        rows: first
-            .rows
-            .iter()
-            .map(|r| r[..drawn_modes.min(r.len())].to_vec())
-            .collect(),
+        rows: if check {
+            first
+                .rows
+                .iter()
+                .map(|r| r[..drawn_modes.min(r.len())].to_vec())
+                .collect()
+        } else {
+            drawn_rows
+        },
         nx,
         cols,
         branches: kept,

@@ -50,6 +50,7 @@ use num_complex::Complex64 as C64;
 
 use super::face_compliance::FaceCompliance;
 use super::polonsky_keer::polonsky_keer_preconditioned;
+use super::steady_krylov::krylov_pivoting;
 
 /// Largest contact set solved by block principal pivoting (dense LU of the set) on a face of
 /// up to 4096 nodes: above it the matrix-free projection method is faster
@@ -125,6 +126,9 @@ pub enum ContactMethod {
     FullContact,
     /// Block principal pivoting with dense LU of the contact set.
     Pivoting,
+    /// Block principal pivoting with each contact set solved by GMRES
+    /// ([`super::steady_krylov`]).
+    KrylovPivoting,
     /// The matrix-free projection method.
     Projection,
     /// The dense interior-point method (the pivoting's fallback on small faces).
@@ -151,7 +155,7 @@ pub struct SteadyContact {
 }
 
 /// Range of the heights (m), at least the smallest positive number.
-fn height_range(heights: &[f64]) -> f64 {
+pub(super) fn height_range(heights: &[f64]) -> f64 {
     let hi = heights.iter().copied().fold(f64::NEG_INFINITY, f64::max);
     let lo = heights.iter().copied().fold(f64::INFINITY, f64::min);
     (hi - lo).max(f64::MIN_POSITIVE)
@@ -160,7 +164,12 @@ fn height_range(heights: &[f64]) -> f64 {
 /// Gaps, approach and residuals of the forces `f` (any sign) against `C` (`u = C f` given).
 /// The approach is the mean of `h - u` over the loaded nodes (the plate position that closes
 /// their gaps in the mean); with no loaded node, the one that closes the highest point.
-fn certify(u: &[f64], heights: &[f64], load: f64, f: &[f64]) -> (Vec<f64>, f64, ContactResiduals) {
+pub(super) fn certify(
+    u: &[f64],
+    heights: &[f64],
+    load: f64,
+    f: &[f64],
+) -> (Vec<f64>, f64, ContactResiduals) {
     let n = heights.len();
     let (mut sum, mut count) = (0.0, 0usize);
     for i in 0..n {
@@ -248,18 +257,20 @@ pub fn steady_contact(
     let mut warnings = Vec::new();
     // a cold solve starts from the symmetric part's solution: its contact set tells whether
     // the pivoting (small sets, however large the face) or the projection method comes first
-    let cold: Option<Vec<f64>> = if start.is_none() {
+    // (past NESTED_ABOVE nodes the matrix-free pivoting starts from coarser faces instead)
+    let cold: Option<Vec<f64>> = if start.is_none() && n <= NESTED_ABOVE {
         Some(symmetric_start(comp, heights, load, tol, cancel)?)
     } else {
         None
     };
+    let given = start;
     let start = start.or(cold.as_deref());
     let set: Vec<bool> = match start {
         Some(f) => f.iter().map(|v| *v > 0.0).collect(),
         None => Vec::new(),
     };
     let m = set.iter().filter(|a| **a).count();
-    if m <= dense_limit(n) {
+    if start.is_some() && m <= dense_limit(n) {
         match pivoting(comp, heights, load, &set, tol, cancel, cache) {
             Ok(c) => return Ok(c),
             Err(PivotFail::Cancelled) => return Err("cancelled".into()),
@@ -288,6 +299,19 @@ pub fn steady_contact(
                  projection method instead"
             )),
         }
+    }
+    // large sets: the pivoting with matrix-free set solves, from the given start's forces
+    // or, cold, nested from coarser faces
+    match krylov_pivoting(comp, heights, load, given, tol, cancel) {
+        Ok(mut c) => {
+            c.warnings.splice(0..0, warnings);
+            return Ok(c);
+        }
+        Err(PivotFail::Cancelled) => return Err("cancelled".into()),
+        Err(PivotFail::Stalled(why)) => warnings.push(format!(
+            "steady contact: the matrix-free pivoting stopped ({why}); solved by the \
+             projection method instead"
+        )),
     }
     let mut c = projection(comp, heights, load, start, tol, cancel).map_err(|e| {
         if warnings.is_empty() || e == "cancelled" {
@@ -322,7 +346,7 @@ fn symmetric_start(
 }
 
 /// Faces larger than this start their symmetric contact from the solution on a coarser face.
-const NESTED_ABOVE: usize = 8192;
+pub(super) const NESTED_ABOVE: usize = 8192;
 
 /// The symmetric contact `min 1/2 F.S F - F.h` over `F >= 0, sum F = load` of the circulant
 /// with the real mode symbol `symbol[k]` (`k = 0 ..= n/2`), by nested iteration: on a face
@@ -330,7 +354,7 @@ const NESTED_ABOVE: usize = 8192;
 /// same operator's low modes, the heights sampled, recursively), whose forces, interpolated,
 /// start the preconditioned Polonsky-Keer iteration on the whole face. The contact set and the
 /// long-wavelength load distribution come from the coarse face, where they cost a sixteenth.
-fn nested_symmetric(
+pub(super) fn nested_symmetric(
     symbol: &[f64],
     heights: &[f64],
     load: f64,
@@ -414,14 +438,14 @@ impl Circulant {
     }
 }
 
-enum PivotFail {
+pub(super) enum PivotFail {
     Cancelled,
     Stalled(String),
 }
 
 /// Block principal pivoting from the contact set `start` (see the module doc). A node counts
 /// as penetrating below `-tol H` (`H` the height range), as pulling below `-1e-10 load / n`.
-fn pivoting(
+pub(super) fn pivoting(
     comp: &FaceCompliance,
     heights: &[f64],
     load: f64,
@@ -713,7 +737,7 @@ fn anderson(xs: &[Vec<f64>], gs: &[Vec<f64>]) -> Option<Vec<f64>> {
 
 /// The matrix-free projection method (see the module doc), from `start` or the symmetric
 /// part's solution.
-fn projection(
+pub(super) fn projection(
     comp: &FaceCompliance,
     heights: &[f64],
     load: f64,

@@ -207,27 +207,42 @@ pub(crate) fn mode_factors(
         .collect()
 }
 
-/// Period-mean modal dissipation density (W/m^3) of each element row under the force spectra
-/// `fs` (vertical) and `fxs` (horizontal): Parseval over the modes (`k = 0` has no frequency,
-/// the Nyquist term is excluded, see the module doc), streaming one mode at a time. Also the
-/// strain measure of each mode over the block, `sum_rows sum_Gauss |e|^2 w` with the Parseval
-/// weight (m^2; times `d(omega_k)` it is the mode's dissipation per unit thickness), from which
-/// each branch's share follows ([`branch_powers`]).
+/// Period-mean modal dissipation density (W/m^3) of each element row, the mean over the loads
+/// `(fs, fxs)` (vertical and horizontal force spectra, one per road offset): Parseval over the
+/// modes (`k = 0` has no frequency, the Nyquist term is excluded, see the module doc),
+/// streaming one mode at a time for all the loads. Also the strain measure of each mode over
+/// the block, `sum_rows sum_Gauss |e|^2 w` with the Parseval weight (m^2; times `d(omega_k)`
+/// it is the mode's dissipation per unit thickness), from which each branch's share follows
+/// ([`branch_powers`]), and the modal node rows `[j][k]` of the first load's first `keep`
+/// modes (the drawn fields; empty for `keep = 0`).
 pub(crate) fn modal_row_dissipation(
     comp: &FaceCompliance,
     geos: &[Option<Geo>],
-    fs: &[C64],
-    fxs: Option<&[C64]>,
+    loads: &[(&[C64], Option<&[C64]>)],
     factors: &[f64],
-) -> (Vec<f64>, Vec<f64>) {
+    keep: usize,
+) -> (Vec<f64>, Vec<f64>, Vec<Vec<[C64; 2]>>) {
     let nx = comp.nodes();
-    let modes = fs.len();
-    let nyquist = nx.is_multiple_of(2).then_some(modes - 1);
-    let norm = 2.0 / (nx as f64 * nx as f64);
+    let modes = loads.first().map_or(0, |l| l.0.len());
+    let nyquist = nx.is_multiple_of(2).then_some(modes.saturating_sub(1));
+    // the Parseval weight, and the mean over the loads
+    let norm = 2.0 / (nx as f64 * nx as f64) / loads.len().max(1) as f64;
     let mut power = vec![0.0; geos.len()];
     let mut strain = vec![0.0; modes];
+    let zero = C64::new(0.0, 0.0);
+    let keep = keep.min(modes);
+    let mut kept = if keep > 0 {
+        vec![vec![[zero; 2]; keep]; comp.rows() + 1]
+    } else {
+        Vec::new()
+    };
     let forms: Vec<Option<RowForm>> = geos.iter().map(|g| g.as_ref().map(RowForm::new)).collect();
-    comp.for_each_mode(fs, fxs, |k, rows| {
+    comp.for_each_mode_of(loads, |k, o, rows| {
+        if o == 0 && k < keep {
+            for (j, u) in rows.iter().enumerate() {
+                kept[j][k] = *u;
+            }
+        }
         if k == 0 || Some(k) == nyquist {
             return;
         }
@@ -244,7 +259,7 @@ pub(crate) fn modal_row_dissipation(
         .zip(geos)
         .map(|(p, g)| g.as_ref().map_or(0.0, |g| p / g.vol))
         .collect();
-    (density, strain)
+    (density, strain, kept)
 }
 
 /// The modal dissipation (W/m) of each branch `(G, tau)` from the strain measure of each mode
