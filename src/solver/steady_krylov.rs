@@ -21,7 +21,7 @@
 //!   so after the first set each solve only corrects the nodes that flipped.
 //!
 //! A set's solve stops when the rms gap residual over the set is below [`SET_GAP`] times the
-//! heights' range. A run that needs more than [`MAX_SETS`] sets, or a set solve that stalls,
+//! heights' range and the largest below [`MAX_GAP_RATIO`] times that. A run that needs more than [`MAX_SETS`] sets, or a set solve that stalls,
 //! hands over to the projection method (the caller says so in the warnings); every returned
 //! solution passes the same certificate as the other methods.
 
@@ -43,6 +43,13 @@ pub(super) const MAX_SETS: usize = 40;
 /// Rms gap residual over the set (relative to the heights' range) at which a set is solved:
 /// the certificate asks for 1e-9 of the complementarity and the penetration.
 const SET_GAP: f64 = 1e-11;
+
+/// Times the set tolerances are tightened tenfold when a consistent set fails the
+/// certificate.
+const MAX_TIGHTENINGS: usize = 2;
+
+/// Largest gap residual of a solved set over its rms target [`SET_GAP`].
+const MAX_GAP_RATIO: f64 = 10.0;
 
 /// GMRES restart length.
 const RESTART: usize = 40;
@@ -130,6 +137,17 @@ impl FaceOps {
         self.multiply(f, out, |o, k| o.c[k]);
     }
 
+    /// `out = C f` less its mean mode (a constant: the set's equations hold up to one, the
+    /// approach, and on a thick block it is large enough that its round-off would floor their
+    /// residual).
+    fn apply_without_mean(&mut self, f: &[f64], out: &mut [f64]) {
+        self.multiply(
+            f,
+            out,
+            |o, k| if k == 0 { C64::new(0.0, 0.0) } else { o.c[k] },
+        );
+    }
+
     /// `out = S^-1 f`.
     fn precondition(&mut self, f: &[f64], out: &mut [f64]) {
         self.multiply(f, out, |o, k| C64::new(o.inv_s[k], 0.0));
@@ -193,10 +211,10 @@ impl<'a> SetSystem<'a> {
         p
     }
 
-    /// `(C F)_A` of forces `x` on the set.
+    /// `(C F)_A` of forces `x` on the set, up to a constant.
     fn c(&mut self, ops: &mut FaceOps, x: &[f64]) -> Vec<f64> {
         self.scatter(x);
-        ops.apply(&self.full, &mut self.out);
+        ops.apply_without_mean(&self.full, &mut self.out);
         self.gather()
     }
 }
@@ -224,7 +242,10 @@ fn solve_set(
     let m = idx.len();
     let mut sys = SetSystem::new(ops, idx);
     let h: Vec<f64> = idx.iter().map(|&i| heights[i]).collect();
-    let target = gap_tol * (m as f64).sqrt();
+    // rms `gap_tol` in the 2-norm GMRES minimises, tightened while the largest gap is above
+    // `MAX_GAP_RATIO gap_tol` (the certificate bounds the largest penetration)
+    let rms = gap_tol * (m as f64).sqrt();
+    let mut target = rms;
     let residual = |sys: &mut SetSystem, ops: &mut FaceOps, x: &[f64]| -> Vec<f64> {
         let mut r: Vec<f64> = h.iter().zip(sys.c(ops, x)).map(|(h, u)| h - u).collect();
         remove_mean(&mut r);
@@ -235,20 +256,27 @@ fn solve_set(
     loop {
         let r = residual(&mut sys, ops, &x);
         let beta = dot(&r, &r).sqrt();
-        if beta <= target {
+        let largest = r.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+        if beta <= rms && largest <= MAX_GAP_RATIO * gap_tol {
             return Ok((x, iterations));
+        }
+        if beta <= target {
+            target = beta * 0.5 * (MAX_GAP_RATIO * gap_tol / largest).min(1.0);
         }
         if !beta.is_finite() {
             return Err(PivotFail::Stalled(format!(
                 "a set of {m} nodes: a residual of {beta}"
             )));
         }
-        // a restart that gained less than a tenth: the set's system is not converging
+        // a restart that gained less than a tenth: at the round-off floor of the largest gap
+        // (the rms met: the certificate decides), or not converging
+        if iterations > 0 && beta > 0.9 * last && beta <= rms {
+            return Ok((x, iterations));
+        }
         if iterations > 0 && beta > 0.9 * last {
             return Err(PivotFail::Stalled(format!(
-                "GMRES on a set of {m} nodes stalled at a gap residual of {:.1e} of the \
-                 heights' range",
-                beta / (m as f64).sqrt() / (gap_tol / SET_GAP)
+                "GMRES on a set of {m} nodes stalled at {:.1e} times its gap target",
+                beta / target
             )));
         }
         last = beta;
@@ -399,8 +427,10 @@ fn pivot_sets(
 ) -> Result<SteadyContact, PivotFail> {
     let n = heights.len();
     let range = height_range(heights);
-    let gap_tol = tol * range;
-    let force_tol = 1e-10 * load / n as f64;
+    let mut gap_tol = tol * range;
+    let mut force_tol = 1e-10 * load / n as f64;
+    let set_gap = SET_GAP * range;
+    let mut tightened = 0;
     let mut f: Vec<f64> = start.iter().map(|v| v.max(0.0)).collect();
     let mut active: Vec<bool> = f.iter().map(|v| *v > 0.0).collect();
     if !active.iter().any(|a| *a) {
@@ -420,7 +450,7 @@ fn pivot_sets(
         let mut x: Vec<f64> = idx.iter().map(|&i| f[i]).collect();
         let shift = (load - x.iter().sum::<f64>()) / m as f64;
         x.iter_mut().for_each(|v| *v += shift);
-        let (x, its) = solve_set(ops, heights, &idx, x, SET_GAP * range, cancel)?;
+        let (x, its) = solve_set(ops, heights, &idx, x, set_gap, cancel)?;
         iterations += its;
         f.iter_mut().for_each(|v| *v = 0.0);
         for (r, &i) in idx.iter().enumerate() {
@@ -442,9 +472,22 @@ fn pivot_sets(
             ops.apply(&force, &mut u);
             let (gap, w, residuals) = certify(&u, heights, load, &force);
             if residuals.max() > CERTIFICATE {
+                // the set is consistent within tolerances that the certificate does not
+                // leave room for (a penetration or a force just inside them): tighter ones
+                if tightened < MAX_TIGHTENINGS {
+                    tightened += 1;
+                    gap_tol *= 0.1;
+                    force_tol *= 0.1;
+                    continue;
+                }
                 return Err(PivotFail::Stalled(format!(
-                    "its contact set of {m} nodes solves to a residual of {:.1e}",
-                    residuals.max()
+                    "its contact set of {m} nodes solves to a residual of {:.1e} (penetration \
+                     {:.1e}, tension {:.1e}, complementarity {:.1e}, load {:.1e})",
+                    residuals.max(),
+                    residuals.penetration,
+                    residuals.tension,
+                    residuals.complementarity,
+                    residuals.load
                 )));
             }
             return Ok(SteadyContact {
