@@ -14,7 +14,12 @@
 //! `S`-norm, with `S^-1/2 C S^-1/2 = I + S^-1/2 N S^-1/2`, a skew part of norm
 //! `t = max_k |Im c(k)| / Re c(k)` (the circulants commute).
 //!
-//! **Method: the projection method in the `S`-norm** (Cohen's auxiliary problem principle),
+//! **Methods, in order.** A full contact by Fourier division; small expected contact sets by
+//! block principal pivoting with a dense LU (below); larger ones, and every cold start on a
+//! face above `NESTED_ABOVE` (8192) nodes, by the same pivoting with each set solved matrix-free by
+//! GMRES (`steady_krylov.rs`); the projection method below as the fallback.
+//!
+//! **Fallback: the projection method in the `S`-norm** (Cohen's auxiliary problem principle),
 //! matrix-free: `F_(m+1) = P_K^S(F_m - gamma S^-1 (C F_m - h))`, i.e. each step is the
 //! symmetric contact problem `min 1/2 F.S F - F.h'`, `h' = S F_m - gamma (C F_m - h)`, over
 //! `K`, solved by the Polonsky-Keer conjugate gradient ([`super::polonsky_keer`]) warm-started
@@ -127,7 +132,7 @@ pub enum ContactMethod {
     /// Block principal pivoting with dense LU of the contact set.
     Pivoting,
     /// Block principal pivoting with each contact set solved by GMRES
-    /// ([`super::steady_krylov`]).
+    /// (`steady_krylov.rs`).
     KrylovPivoting,
     /// The matrix-free projection method.
     Projection,
