@@ -59,6 +59,13 @@ fn apply2(m: &M2, u: &[C64; 2]) -> [C64; 2] {
     ]
 }
 
+/// A mode's node-row displacements below the face are cut off (taken as zero, the clamped
+/// top's value) from the first row where their amplitude falls below this fraction of the
+/// face's: its strain energy there is below `1e-20` of that at the face. High modes die out
+/// within a few rows of a graded mesh, so the passes over the modes (the dissipation, the drawn
+/// and checked fields) visit a few rows for them instead of the whole block.
+const DEPTH_FLOOR: f64 = 1e-10;
+
 /// Element node `a` (counter-clockwise from bottom left) -> (node row offset, node column
 /// offset) within its element.
 pub(crate) const ELEMENT_NODES: [(usize, usize); 4] = [(0, 0), (0, 1), (1, 1), (1, 0)];
@@ -483,8 +490,9 @@ impl FaceCompliance {
     }
 
     /// Calls `visit(k, rows)` for every mode `k` with its modal node-row displacements
-    /// `rows[j] = U_j(k)`, `j = 0 ..= top(k)` (the last one zero: the mode's clamped row; every
-    /// row above carries none of the mode), under the force spectra `fs` and `fxs`. One mode's
+    /// `rows[j] = U_j(k)`, `j = 0 ..= top(k)` or fewer (the last one zero: the mode's clamped
+    /// row, or the row where it has died out, [`DEPTH_FLOOR`]; every row above carries none of
+    /// the mode), under the force spectra `fs` and `fxs`. One mode's
     /// rows at a time: `O(ny)` memory whatever the window.
     pub(crate) fn for_each_mode(
         &self,
@@ -521,11 +529,21 @@ impl FaceCompliance {
             };
             for (o, face) in faces.iter().enumerate() {
                 rows[0] = face[k];
+                let floor =
+                    DEPTH_FLOOR * DEPTH_FLOOR * (rows[0][0].norm_sqr() + rows[0][1].norm_sqr());
+                // the rows below which the mode has died out carry none of it (see
+                // `DEPTH_FLOOR`)
+                let mut last = top;
                 for j in 0..top - 1 {
-                    rows[j + 1] = apply2(&m[j], &rows[j]);
+                    let u = apply2(&m[j], &rows[j]);
+                    if u[0].norm_sqr() + u[1].norm_sqr() <= floor {
+                        last = j + 1;
+                        break;
+                    }
+                    rows[j + 1] = u;
                 }
-                rows[top] = [zero; 2];
-                visit(k, o, &rows[..=top]);
+                rows[last] = [zero; 2];
+                visit(k, o, &rows[..=last]);
             }
         }
     }
