@@ -500,9 +500,20 @@ pub(super) fn pivoting(
             }
             let mut b =
                 Mat::<f64>::from_fn(m + 1, 1, |r, _| if r < m { heights[idx[r]] } else { load });
-            match &cache.lu {
+            let updated = match &cache.lu {
+                Some((set, lu)) if *set != idx => {
+                    bordered_solve(col, n, set, lu, &idx, heights, load)
+                }
+                _ => None,
+            };
+            match (&cache.lu, updated) {
+                (_, Some(x)) => {
+                    for (r, v) in x.iter().enumerate() {
+                        b[(r, 0)] = *v;
+                    }
+                }
                 // the same set as the last solve: the same matrix
-                Some((set, lu)) if *set == idx => lu.solve_in_place(&mut b),
+                (Some((set, lu)), None) if *set == idx => lu.solve_in_place(&mut b),
                 _ => {
                     let a = Mat::<f64>::from_fn(m + 1, m + 1, |r, c| match (r < m, c < m) {
                         (true, true) => col[(idx[r] + n - idx[c]) % n],
@@ -579,6 +590,122 @@ pub(super) fn pivoting(
     Err(PivotFail::Stalled(format!(
         "{max_iterations} iterations without a consistent contact set"
     )))
+}
+
+/// The contact set `idx`'s solution `(F_idx, w)` from the LU of another set `base` (sorted
+/// node lists; `lu` factors `[[C_bb, 1], [1^T, 0]]`), by a bordered solve: the nodes that
+/// entered are added as unknowns, the equations of the nodes that left are freed by a slack
+/// and their forces held at zero, and the `e + r` new unknowns solve a dense system of that
+/// size (the Schur complement of the factored block). Cost `2 m^2 (e + r)` instead of a fresh
+/// LU's `m^3 / 3`; `None` where that would not be well under the fresh LU (more than
+/// `m / 18` nodes changed) or the result is not finite (the caller factors the set afresh).
+fn bordered_solve(
+    col: &[f64],
+    n: usize,
+    base: &[usize],
+    lu: &faer::linalg::solvers::PartialPivLu<f64>,
+    idx: &[usize],
+    heights: &[f64],
+    load: f64,
+) -> Option<Vec<f64>> {
+    let m0 = base.len();
+    let mut left = Vec::new(); // local indices in `base`
+    let mut entered = Vec::new(); // node numbers
+    let (mut i, mut j) = (0, 0);
+    while i < m0 || j < idx.len() {
+        match (base.get(i), idx.get(j)) {
+            (Some(a), Some(b)) if a == b => {
+                i += 1;
+                j += 1;
+            }
+            (Some(a), Some(b)) if a < b => {
+                left.push(i);
+                i += 1;
+            }
+            (Some(_), None) => {
+                left.push(i);
+                i += 1;
+            }
+            (_, Some(b)) => {
+                entered.push(*b);
+                j += 1;
+            }
+            (None, None) => break,
+        }
+    }
+    let (e, r) = (entered.len(), left.len());
+    let d = e + r;
+    if d == 0 || 18 * d > m0 {
+        return None;
+    }
+    let c = |row: usize, column: usize| col[(row + n - column) % n];
+    // y0 = M0^-1 b0, Y = M0^-1 [B, -P]
+    let mut y0 = Mat::<f64>::from_fn(
+        m0 + 1,
+        1,
+        |q, _| {
+            if q < m0 { heights[base[q]] } else { load }
+        },
+    );
+    lu.solve_in_place(&mut y0);
+    let mut y = Mat::<f64>::from_fn(m0 + 1, d, |q, k| {
+        if k < e {
+            if q < m0 { c(base[q], entered[k]) } else { 1.0 }
+        } else if q == left[k - e] {
+            -1.0
+        } else {
+            0.0
+        }
+    });
+    lu.solve_in_place(&mut y);
+    // D_a y for the entered rows: D_a = [C(E_a, base), 1]
+    let d_dot = |a: usize, v: &dyn Fn(usize) -> f64| -> f64 {
+        (0..m0).map(|q| c(entered[a], base[q]) * v(q)).sum::<f64>() + v(m0)
+    };
+    let mut s = Mat::<f64>::zeros(d, d);
+    let mut rhs = Mat::<f64>::zeros(d, 1);
+    for a in 0..e {
+        for k in 0..d {
+            let own = if k < e {
+                c(entered[a], entered[k])
+            } else {
+                0.0
+            };
+            s[(a, k)] = own - d_dot(a, &|q| y[(q, k)]);
+        }
+        rhs[(a, 0)] = heights[entered[a]] - d_dot(a, &|q| y0[(q, 0)]);
+    }
+    for (t, &q) in left.iter().enumerate() {
+        for k in 0..d {
+            s[(e + t, k)] = -y[(q, k)];
+        }
+        rhs[(e + t, 0)] = -y0[(q, 0)];
+    }
+    s.partial_piv_lu().solve_in_place(&mut rhs);
+    // z0 = y0 - Y v, then the forces on `idx` in its order
+    let mut z0 = y0;
+    for q in 0..=m0 {
+        let mut v = z0[(q, 0)];
+        for k in 0..d {
+            v -= y[(q, k)] * rhs[(k, 0)];
+        }
+        z0[(q, 0)] = v;
+    }
+    let mut out = Vec::with_capacity(idx.len() + 1);
+    let (mut i, mut a) = (0, 0);
+    for node in idx {
+        while i < m0 && base[i] < *node {
+            i += 1;
+        }
+        if i < m0 && base[i] == *node {
+            out.push(z0[(i, 0)]);
+        } else {
+            out.push(rhs[(a, 0)]);
+            a += 1;
+        }
+    }
+    out.push(z0[(m0, 0)]);
+    out.iter().all(|v| v.is_finite()).then_some(out)
 }
 
 /// The steady contact of a small face by a primal-dual path-following interior-point method
@@ -894,4 +1021,66 @@ fn full_contact(comp: &FaceCompliance, heights: &[f64], load: f64) -> (Vec<f64>,
     let u = comp.apply(&f);
     let w = heights.iter().zip(&u).map(|(h, u)| h - u).sum::<f64>() / n as f64;
     (f, w)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The set's bordered system `[[C_AA, 1], [1^T, 0]]`, factored afresh.
+    fn fresh(col: &[f64], idx: &[usize], heights: &[f64], load: f64) -> Vec<f64> {
+        let (n, m) = (col.len(), idx.len());
+        let a = Mat::<f64>::from_fn(m + 1, m + 1, |r, c| match (r < m, c < m) {
+            (true, true) => col[(idx[r] + n - idx[c]) % n],
+            (false, false) => 0.0,
+            _ => 1.0,
+        });
+        let mut b =
+            Mat::<f64>::from_fn(m + 1, 1, |r, _| if r < m { heights[idx[r]] } else { load });
+        a.partial_piv_lu().solve_in_place(&mut b);
+        (0..=m).map(|r| b[(r, 0)]).collect()
+    }
+
+    /// A set that differs from the factored one by a few nodes (two entered, one in between
+    /// and one at the end left) solves by the bordered update to the fresh LU's solution; a set
+    /// that differs by too many is left to a fresh LU.
+    #[test]
+    fn bordered_solve_matches_a_fresh_factorisation() {
+        let n = 256;
+        // a nonsymmetric circulant with a dominant diagonal (a face compliance's shape)
+        let col: Vec<f64> = (0..n)
+            .map(|k| {
+                let d = k.min(n - k) as f64;
+                let skew = if k > 0 && k < n / 2 { 0.2 } else { -0.2 };
+                1.0 / (1.0 + d) + if k == 0 { 0.0 } else { skew / (1.0 + d * d) }
+            })
+            .collect();
+        let heights: Vec<f64> = (0..n).map(|i| (0.37 * i as f64).sin() * 1e-4).collect();
+        let load = 3.0;
+        let base: Vec<usize> = (10..200).filter(|i| i % 3 != 0).collect();
+        let a = Mat::<f64>::from_fn(base.len() + 1, base.len() + 1, |r, c| {
+            match (r < base.len(), c < base.len()) {
+                (true, true) => col[(base[r] + n - base[c]) % n],
+                (false, false) => 0.0,
+                _ => 1.0,
+            }
+        });
+        let lu = a.partial_piv_lu();
+        let mut idx: Vec<usize> = base
+            .iter()
+            .copied()
+            .filter(|i| *i != 50 && *i != 199)
+            .collect();
+        idx.extend([3, 201]);
+        idx.sort_unstable();
+        let got = bordered_solve(&col, n, &base, &lu, &idx, &heights, load).expect("update");
+        let want = fresh(&col, &idx, &heights, load);
+        let scale = want.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        for (g, w) in got.iter().zip(&want) {
+            assert!((g - w).abs() <= 1e-10 * scale, "{g} vs {w}");
+        }
+        // a third of the set changed: no update
+        let far: Vec<usize> = (60..250).collect();
+        assert!(bordered_solve(&col, n, &base, &lu, &far, &heights, load).is_none());
+    }
 }
