@@ -448,6 +448,59 @@ pub(super) enum PivotFail {
     Stalled(String),
 }
 
+/// The nodes that contradict the trial set `active` of forces `f` and gaps `gap`: a force
+/// below `-force_tol` on the set, a gap below `-gap_tol` off it.
+pub(super) fn contradictions(
+    active: &[bool],
+    f: &[f64],
+    gap: &[f64],
+    force_tol: f64,
+    gap_tol: f64,
+) -> Vec<usize> {
+    (0..active.len())
+        .filter(|&i| {
+            if active[i] {
+                f[i] < -force_tol
+            } else {
+                gap[i] < -gap_tol
+            }
+        })
+        .collect()
+}
+
+/// The pivoting's flip rule (Judice and Pires): every contradicting node is flipped while
+/// their number falls (or within 3 tries of its best), otherwise only the last one (Murty's
+/// single pivot, finite for this P-matrix problem).
+pub(super) struct FlipRule {
+    best: usize,
+    tries: usize,
+}
+
+impl FlipRule {
+    pub(super) fn new() -> FlipRule {
+        FlipRule {
+            best: usize::MAX,
+            tries: 3,
+        }
+    }
+
+    pub(super) fn flip(&mut self, active: &mut [bool], bad: &[usize]) {
+        if bad.len() < self.best || self.tries > 0 {
+            if bad.len() < self.best {
+                self.best = bad.len();
+                self.tries = 3;
+            } else {
+                self.tries -= 1;
+            }
+            for i in bad {
+                active[*i] = !active[*i];
+            }
+        } else if let Some(i) = bad.last() {
+            active[*i] = !active[*i];
+        }
+    }
+}
+
 /// Block principal pivoting from the contact set `start` (see the module doc). A node counts
 /// as penetrating below `-tol H` (`H` the height range), as pulling below `-1e-10 load / n`.
 pub(super) fn pivoting(
@@ -474,8 +527,7 @@ pub(super) fn pivoting(
             .unwrap_or(0);
         active[top] = true;
     }
-    let mut best = usize::MAX;
-    let mut tries = 3;
+    let mut rule = FlipRule::new();
     // Murty's single-pivot rule is finite for this P-matrix problem: on a small face (cheap
     // iterations) it is given room to finish (`3 n + 50` left 37 of 2987 random small faces
     // unsolved, `100 n + 50` none of 10 000 in `examples/steady_robustness.rs`)
@@ -538,15 +590,7 @@ pub(super) fn pivoting(
         }
         let u = comp.apply(&f);
         let (gap, w, _) = certify(&u, heights, load, &f);
-        let bad: Vec<usize> = (0..n)
-            .filter(|&i| {
-                if active[i] {
-                    f[i] < -force_tol
-                } else {
-                    gap[i] < -gap_tol
-                }
-            })
-            .collect();
+        let bad = contradictions(&active, &f, &gap, force_tol, gap_tol);
         if bad.is_empty() {
             let force: Vec<f64> = f.iter().map(|v| v.max(0.0)).collect();
             let u = comp.apply(&force);
@@ -573,19 +617,7 @@ pub(super) fn pivoting(
                 warnings: Vec::new(),
             });
         }
-        if bad.len() < best || tries > 0 {
-            if bad.len() < best {
-                best = bad.len();
-                tries = 3;
-            } else {
-                tries -= 1;
-            }
-            for i in &bad {
-                active[*i] = !active[*i];
-            }
-        } else if let Some(i) = bad.last() {
-            active[*i] = !active[*i];
-        }
+        rule.flip(&mut active, &bad);
     }
     Err(PivotFail::Stalled(format!(
         "{max_iterations} iterations without a consistent contact set"

@@ -33,8 +33,8 @@ use realfft::{ComplexToReal, RealToComplex};
 
 use super::face_compliance::FaceCompliance;
 use super::steady_contact::{
-    CERTIFICATE, ContactMethod, NESTED_ABOVE, PivotFail, SteadyContact, certify, height_range,
-    nested_symmetric,
+    CERTIFICATE, ContactMethod, FlipRule, NESTED_ABOVE, PivotFail, SteadyContact, certify,
+    contradictions, height_range, nested_symmetric,
 };
 
 /// Most contact sets one run tries before it hands over to the projection method.
@@ -375,8 +375,8 @@ pub(super) fn krylov_pivoting(
 
 /// A cold solve: on a face above [`NESTED_ABOVE`] nodes, first the same problem on a face of a
 /// quarter of the nodes (the operator's low modes, the heights sampled, recursively), whose
-/// forces, interpolated, start the pivoting on the whole face; below it, from the highest
-/// node. Returns the solution and the GMRES iterations of the coarser faces.
+/// forces, interpolated, start the pivoting on the whole face; below it, from the symmetric
+/// part's solution (Polonsky-Keer). Returns the solution and the GMRES iterations of the coarser faces.
 fn nested(
     ops: &mut FaceOps,
     heights: &[f64],
@@ -439,8 +439,7 @@ fn pivot_sets(
             .unwrap_or(0);
         active[top] = true;
     }
-    let mut best = usize::MAX;
-    let mut tries = 3;
+    let mut rule = FlipRule::new();
     let mut iterations = 0;
     let mut u = vec![0.0; n];
     for _ in 0..MAX_SETS {
@@ -458,15 +457,7 @@ fn pivot_sets(
         }
         ops.apply(&f, &mut u);
         let (gap, _, _) = certify(&u, heights, load, &f);
-        let bad: Vec<usize> = (0..n)
-            .filter(|&i| {
-                if active[i] {
-                    f[i] < -force_tol
-                } else {
-                    gap[i] < -gap_tol
-                }
-            })
-            .collect();
+        let bad = contradictions(&active, &f, &gap, force_tol, gap_tol);
         if bad.is_empty() {
             let force: Vec<f64> = f.iter().map(|v| v.max(0.0)).collect();
             ops.apply(&force, &mut u);
@@ -501,19 +492,7 @@ fn pivot_sets(
                 warnings: Vec::new(),
             });
         }
-        if bad.len() < best || tries > 0 {
-            if bad.len() < best {
-                best = bad.len();
-                tries = 3;
-            } else {
-                tries -= 1;
-            }
-            for i in &bad {
-                active[*i] = !active[*i];
-            }
-        } else if let Some(i) = bad.last() {
-            active[*i] = !active[*i];
-        }
+        rule.flip(&mut active, &bad);
         // nodes that left the set carry no force into the next
         for i in 0..n {
             if !active[i] || f[i] < 0.0 {
