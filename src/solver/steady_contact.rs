@@ -47,6 +47,7 @@
 //! ([`ContactResiduals`]: penetration, tension, complementarity and load, each relative) and
 //! the residuals are kept in the result; a solution above [`CERTIFICATE`] is refused.
 
+use std::cell::RefCell;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use faer::Mat;
@@ -55,7 +56,7 @@ use num_complex::Complex64 as C64;
 
 use super::face_compliance::FaceCompliance;
 use super::polonsky_keer::polonsky_keer_preconditioned;
-use super::steady_krylov::krylov_pivoting;
+use super::steady_krylov::{FaceOps, krylov_pivoting};
 
 /// Largest contact set solved by block principal pivoting (dense LU of the set) on a face of
 /// up to 4096 nodes: above it the matrix-free projection method is faster
@@ -345,22 +346,50 @@ fn symmetric_start(
     tol: f64,
     cancel: &AtomicBool,
 ) -> Result<Vec<f64>, String> {
-    let n = heights.len();
-    let symbol: Vec<f64> = (0..=n / 2).map(|k| comp.mode(k)).collect();
-    nested_symmetric(&symbol, heights, load, tol.min(1e-6), cancel)
+    nested_symmetric(&FaceOps::new(comp), heights, load, tol.min(1e-6), cancel)
 }
 
 /// Faces larger than this start their symmetric contact from the solution on a coarser face.
 pub(super) const NESTED_ABOVE: usize = 8192;
 
-/// The symmetric contact `min 1/2 F.S F - F.h` over `F >= 0, sum F = load` of the circulant
-/// with the real mode symbol `symbol[k]` (`k = 0 ..= n/2`), by nested iteration: on a face
-/// above [`NESTED_ABOVE`] nodes it is first solved on a face of a quarter of the nodes (the
-/// same operator's low modes, the heights sampled, recursively), whose forces, interpolated,
-/// start the preconditioned Polonsky-Keer iteration on the whole face. The contact set and the
-/// long-wavelength load distribution come from the coarse face, where they cost a sixteenth.
+/// `v` at the fractional node `x` of its periodic face, linearly interpolated.
+fn periodic_lerp(v: &[f64], x: f64) -> f64 {
+    let i = x.floor() as usize % v.len();
+    let f = x - x.floor();
+    v[i] * (1.0 - f) + v[(i + 1) % v.len()] * f
+}
+
+/// The heights of a face sampled on one of `nc` nodes (a nested solve's coarse face).
+pub(super) fn coarse_heights(heights: &[f64], nc: usize) -> Vec<f64> {
+    let ratio = nc as f64 / heights.len() as f64;
+    (0..nc)
+        .map(|i| periodic_lerp(heights, i as f64 / ratio))
+        .collect()
+}
+
+/// A coarse face's forces interpolated onto `n` nodes and rescaled to `load` (the start of
+/// the nested solve's finer face).
+pub(super) fn fine_forces(coarse: &[f64], n: usize, load: f64) -> Vec<f64> {
+    let ratio = coarse.len() as f64 / n as f64;
+    let mut f: Vec<f64> = (0..n)
+        .map(|i| periodic_lerp(coarse, i as f64 * ratio))
+        .collect();
+    let s: f64 = f.iter().sum();
+    if s > 0.0 {
+        f.iter_mut().for_each(|v| *v *= load / s);
+    }
+    f
+}
+
+/// The symmetric contact `min 1/2 F.S F - F.h` over `F >= 0, sum F = load` of the symmetric
+/// part `S` of the operator `ops` (the real part of its mode symbol), by nested iteration: on
+/// a face above [`NESTED_ABOVE`] nodes it is first solved on a face of a quarter of the nodes
+/// (the same operator's low modes, [`FaceOps::coarse`], the heights sampled, recursively),
+/// whose forces, interpolated, start the preconditioned Polonsky-Keer iteration on the whole
+/// face. The contact set and the long-wavelength load distribution come from the coarse face,
+/// where they cost a sixteenth.
 pub(super) fn nested_symmetric(
-    symbol: &[f64],
+    ops: &FaceOps,
     heights: &[f64],
     load: f64,
     tol: f64,
@@ -369,29 +398,25 @@ pub(super) fn nested_symmetric(
     let n = heights.len();
     let start = if n > NESTED_ABOVE {
         let nc = n / 4;
-        // a coarse node stands for n / nc fine ones: its DFT of forces matches the fine one
-        // on the shared modes, and its displacement is the inverse transform of size nc
-        let ratio = nc as f64 / n as f64;
-        let coarse_symbol: Vec<f64> = (0..=nc / 2).map(|k| symbol[k] * ratio).collect();
-        let at = |v: &[f64], x: f64| {
-            let i = x.floor() as usize % v.len();
-            let f = x - x.floor();
-            v[i] * (1.0 - f) + v[(i + 1) % v.len()] * f
-        };
-        let hc: Vec<f64> = (0..nc).map(|i| at(heights, i as f64 / ratio)).collect();
-        let fc = nested_symmetric(&coarse_symbol, &hc, load, tol, cancel)?;
-        let mut f: Vec<f64> = (0..n).map(|i| at(&fc, i as f64 * ratio)).collect();
-        let s: f64 = f.iter().sum();
-        if s > 0.0 {
-            f.iter_mut().for_each(|v| *v *= load / s);
-        }
-        Some(f)
+        let hc = coarse_heights(heights, nc);
+        let fc = nested_symmetric(&ops.coarse(nc), &hc, load, tol, cancel)?;
+        Some(fine_forces(&fc, n, load))
     } else {
         None
     };
-    let op = Circulant::new(symbol, n);
-    let symmetric = |f: &[f64]| op.apply(f, false);
-    let inverse = |f: &[f64]| op.apply(f, true);
+    let op = RefCell::new(ops.symmetric_part());
+    let product = |f: &[f64], inverse: bool| {
+        let mut out = vec![0.0; n];
+        let mut op = op.borrow_mut();
+        if inverse {
+            op.precondition(f, &mut out);
+        } else {
+            op.apply(f, &mut out);
+        }
+        out
+    };
+    let symmetric = |f: &[f64]| product(f, false);
+    let inverse = |f: &[f64]| product(f, true);
     Ok(polonsky_keer_preconditioned(
         &symmetric,
         &inverse,
@@ -403,44 +428,6 @@ pub(super) fn nested_symmetric(
         cancel,
     )?
     .force)
-}
-
-/// A real circulant of `n` nodes with the real mode symbol `symbol[k]`, applied by FFT, and its
-/// inverse.
-struct Circulant {
-    symbol: Vec<f64>,
-    r2c: std::sync::Arc<dyn realfft::RealToComplex<f64>>,
-    c2r: std::sync::Arc<dyn realfft::ComplexToReal<f64>>,
-}
-
-impl Circulant {
-    fn new(symbol: &[f64], n: usize) -> Circulant {
-        let mut planner = realfft::RealFftPlanner::<f64>::new();
-        Circulant {
-            symbol: symbol.to_vec(),
-            r2c: planner.plan_fft_forward(n),
-            c2r: planner.plan_fft_inverse(n),
-        }
-    }
-
-    fn apply(&self, f: &[f64], inverse: bool) -> Vec<f64> {
-        let n = f.len();
-        let mut input = f.to_vec();
-        let mut spec = self.r2c.make_output_vec();
-        // lengths match by construction
-        let _ = self.r2c.process(&mut input, &mut spec);
-        for (s, c) in spec.iter_mut().zip(&self.symbol) {
-            *s *= if inverse { 1.0 / c } else { *c };
-        }
-        spec[0].im = 0.0;
-        if n.is_multiple_of(2) {
-            let last = spec.len() - 1;
-            spec[last].im = 0.0;
-        }
-        let mut out = self.c2r.make_output_vec();
-        let _ = self.c2r.process(&mut spec, &mut out);
-        out.iter().map(|v| v / n as f64).collect()
-    }
 }
 
 pub(super) enum PivotFail {

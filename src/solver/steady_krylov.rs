@@ -34,7 +34,7 @@ use realfft::{ComplexToReal, RealToComplex};
 use super::face_compliance::FaceCompliance;
 use super::steady_contact::{
     CERTIFICATE, ContactMethod, FlipRule, NESTED_ABOVE, PivotFail, SteadyContact, certify,
-    contradictions, height_range, nested_symmetric,
+    coarse_heights, contradictions, fine_forces, height_range, nested_symmetric,
 };
 
 /// Most contact sets one run tries before it hands over to the projection method.
@@ -94,10 +94,10 @@ impl FaceOps {
         }
     }
 
-    /// The same operator on a face of `nc` nodes (`nc` divides `n`): its low modes, each node
+    /// The same operator on a face of `nc <= n` nodes: its low modes, each node
     /// standing for `n / nc` of the fine ones (the coarse DFT of the forces matches the fine
     /// one on the shared modes).
-    fn coarse(&self, nc: usize) -> FaceOps {
+    pub(super) fn coarse(&self, nc: usize) -> FaceOps {
         let ratio = nc as f64 / self.n as f64;
         let c = (0..=nc / 2).map(|k| self.c[k] * ratio).collect();
         let mut planner = realfft::RealFftPlanner::<f64>::new();
@@ -107,6 +107,13 @@ impl FaceOps {
             planner.plan_fft_forward(nc),
             planner.plan_fft_inverse(nc),
         )
+    }
+
+    /// The operator of the real parts of the mode symbol: the symmetric part `S` (its
+    /// `precondition` is then `S^-1` too).
+    pub(super) fn symmetric_part(&self) -> FaceOps {
+        let c = self.c.iter().map(|c| C64::new(c.re, 0.0)).collect();
+        FaceOps::with(self.n, c, self.r2c.clone(), self.c2r.clone())
     }
 
     /// `out = K f`, `K` the circulant of the mode symbol `symbol(k)`.
@@ -149,7 +156,7 @@ impl FaceOps {
     }
 
     /// `out = S^-1 f`.
-    fn precondition(&mut self, f: &[f64], out: &mut [f64]) {
+    pub(super) fn precondition(&mut self, f: &[f64], out: &mut [f64]) {
         self.multiply(f, out, |o, k| C64::new(o.inv_s[k], 0.0));
     }
 }
@@ -387,8 +394,7 @@ fn nested(
     let n = heights.len();
     if n <= NESTED_ABOVE || !n.is_multiple_of(4) {
         // the coarsest face: from the symmetric part's contact (Polonsky-Keer)
-        let symbol: Vec<f64> = ops.c.iter().map(|c| c.re).collect();
-        let f = nested_symmetric(&symbol, heights, load, tol.min(1e-6), cancel).map_err(|e| {
+        let f = nested_symmetric(ops, heights, load, tol.min(1e-6), cancel).map_err(|e| {
             if e == "cancelled" {
                 PivotFail::Cancelled
             } else {
@@ -398,20 +404,9 @@ fn nested(
         return Ok((pivot_sets(ops, heights, load, &f, tol, cancel)?, 0));
     }
     let nc = n / 4;
-    let ratio = nc as f64 / n as f64;
-    let at = |v: &[f64], x: f64| {
-        let i = x.floor() as usize % v.len();
-        let f = x - x.floor();
-        v[i] * (1.0 - f) + v[(i + 1) % v.len()] * f
-    };
-    let hc: Vec<f64> = (0..nc).map(|i| at(heights, i as f64 / ratio)).collect();
-    let mut coarse_ops = ops.coarse(nc);
-    let (c, deeper) = nested(&mut coarse_ops, &hc, load, tol, cancel)?;
-    let mut f: Vec<f64> = (0..n).map(|i| at(&c.force, i as f64 * ratio)).collect();
-    let s: f64 = f.iter().sum();
-    if s > 0.0 {
-        f.iter_mut().for_each(|v| *v *= load / s);
-    }
+    let hc = coarse_heights(heights, nc);
+    let (c, deeper) = nested(&mut ops.coarse(nc), &hc, load, tol, cancel)?;
+    let f = fine_forces(&c.force, n, load);
     let fine = pivot_sets(ops, heights, load, &f, tol, cancel)?;
     Ok((fine, deeper + c.iterations))
 }
