@@ -285,8 +285,19 @@ pub fn start_run(scene: Scene, ctx: egui::Context) -> RunHandle {
                             JobStop::Failed(format!("velocity {velocity} m/s: {reason}"))
                         }
                     })?;
-                let fields = point.fields.take();
-                let whole_band = point.whole_band_fields.take();
+                // the chain leaves the steady runs' fields undrawn (a command-line run shows
+                // none): drawn here for the views
+                let fields = point.fields.take().map(|f| Box::new((*f).with_fields()));
+                let whole_band = point
+                    .whole_band_fields
+                    .take()
+                    .map(|f| Box::new((*f).with_fields()));
+                for s in &mut point.scales {
+                    s.fields = s
+                        .fields
+                        .take()
+                        .map(|f| Arc::new(Arc::unwrap_or_clone(f).with_fields()));
+                }
                 let result = VelocityResult::new(
                     &scene,
                     index,

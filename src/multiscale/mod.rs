@@ -126,7 +126,8 @@ pub struct ScaleResult {
     /// A finer scale's fields for the views (deformed block, dissipation, contact pressure):
     /// those of the table point nearest (in log pressure) to the scale's representative
     /// pressure [`ScaleResult::pressure`]. `None` on the coarsest scale, whose fields are
-    /// [`PointResult::fields`].
+    /// [`PointResult::fields`]. A steady run's fields are not drawn yet: its
+    /// `pending_fields` hold what [`solver::MicroResult::with_fields`] draws them from.
     #[serde(skip)]
     pub fields: Option<Arc<solver::MicroResult>>,
 }
@@ -142,7 +143,8 @@ pub struct PointResult {
     pub scales: Vec<ScaleResult>,
     pub timeseries: Vec<Sample>,
     pub pressure_field: Vec<(f64, f64)>,
-    /// The coarsest scale's full result (fields for the views).
+    /// The coarsest scale's full result (fields for the views, not drawn yet where steady: see
+    /// [`ScaleResult::fields`]).
     pub fields: Option<Box<solver::MicroResult>>,
     /// The whole band's result on the coarsest window, where it was solved (fields for the
     /// views; its `mu_hys` and `A/A0` are `diagnostics.whole_band`).
@@ -205,6 +207,10 @@ impl<'a> Chain<'a> {
         velocity: f64,
         law: Option<Arc<LocalLaw>>,
     ) -> MicroProblem {
+        // the drawn fields are drawn by whoever shows them (the explorer's views), not here:
+        // a run from the command line draws none
+        let mut numerics = w.numerics.clone();
+        numerics.defer_fields = true;
         MicroProblem {
             profile: w.profile.clone(),
             material: self.scene.material.clone(),
@@ -212,7 +218,7 @@ impl<'a> Chain<'a> {
             pressure,
             velocity,
             shortest_wavelength: w.shortest_wavelength,
-            numerics: w.numerics.clone(),
+            numerics,
             local_law: law,
         }
     }
@@ -232,6 +238,7 @@ impl<'a> Chain<'a> {
         let omega = 2.0 * std::f64::consts::PI * velocity / w.shortest_wavelength;
         let g = m.complex_shear_modulus(omega, t).norm();
         let mut problem = self.problem(index, pressure, velocity, None);
+        problem.numerics.skip_fields = true;
         problem.material = Material {
             name: format!("{} (elastic at {omega:.3e} rad/s)", m.name),
             shear_modulus: g,

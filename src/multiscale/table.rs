@@ -78,8 +78,6 @@ impl Chain<'_> {
         let number = self.number(index);
         let mut problem = self.problem(index, p, velocity, law.clone());
         problem.numerics.check_law = check_law.clone();
-        // only the point nearest the scale's representative pressure is drawn (`result`)
-        problem.numerics.defer_fields = true;
         let r: MicroResult = solver::solve(
             &problem,
             &mut |pr: &Progress| on_progress(number, pr),
@@ -395,8 +393,7 @@ impl Table {
                     let d = |t: &TablePoint| (t.pressure / p).ln().abs();
                     d(a).total_cmp(&d(b))
                 })
-                .and_then(|t| t.fields.as_ref())
-                .map(|f| Arc::new(f.as_ref().clone().with_fields())),
+                .and_then(|t| t.fields.clone()),
         }
     }
 }

@@ -89,9 +89,9 @@ pub struct Numerics {
     // (with `skip_energy_check` too, the steady solver computes no dissipation at all: the run
     // only estimates another's error, its `mu_energy` is NaN)
     /// Keep what the drawn fields need instead of drawing them (the steady solver: the result's
-    /// `pending_fields`, drawn by [`super::MicroResult::with_fields`]): set for a finer scale's
-    /// table runs, of which only the one nearest the scale's representative pressure is drawn.
-    /// Not a scene key.
+    /// `pending_fields`, drawn by [`super::MicroResult::with_fields`]): set for every run of a
+    /// scale chain, whose fields only a view draws (the explorer draws the one it shows; a
+    /// command-line run none). Not a scene key.
     #[serde(skip)]
     pub defer_fields: bool,
     /// The contact pressure `(x, p)` of the same problem solved at another resolution (the

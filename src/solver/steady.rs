@@ -699,6 +699,19 @@ impl PendingFields {
     /// The deformed block of offset 0 with its period-mean and instantaneous dissipation (a
     /// wide face drawn from its low-pass on `cols` columns).
     pub(crate) fn draw(&self) -> DeformedMesh {
+        let t0 = std::time::Instant::now();
+        let r = self.draw_inner();
+        if std::env::var_os("RFX_TRACE").is_some() {
+            eprintln!(
+                "steady: drew {} nodes on {} columns in {:.3} s",
+                self.nx,
+                self.cols,
+                t0.elapsed().as_secs_f64()
+            );
+        }
+        r
+    }
+    fn draw_inner(&self) -> DeformedMesh {
         let (l, v, cols) = (self.length, self.velocity, self.cols);
         let omega = |k: usize| mode_frequency(k, l, v);
         // the instantaneous dissipation of the branches that carry it (each branch costs

@@ -312,20 +312,46 @@ const LANES: usize = 12;
 /// (`exp(-40)` = 4e-18).
 const MEMORY: f64 = 40.0;
 
+/// The strain increments `de[m][lane]` (deviator `xx`, `yy`, `xy` at the four Gauss points)
+/// mapped to lanes whose plain sum of squares is the deviator's weighted square norm: with
+/// `s = xx + yy` and `d = xx - yy`, `xx^2 + yy^2 + zz^2 + 2 xy^2` (`zz = -(xx + yy)`) is
+/// `1.5 s^2 + 0.5 d^2 + 2 xy^2`, and each Gauss point's lanes carry the root of its weight
+/// `w[gp]`. The map is linear, so a branch's overstress history in these lanes is the same
+/// map of its overstress history, and the dissipation is the plain sum over lanes.
+fn norm_lanes(de: &[[f64; LANES]], w: &[f64; 4]) -> Vec<Normed> {
+    let (cs, cd, cx) = (1.5f64.sqrt(), 0.5f64.sqrt(), 2.0f64.sqrt());
+    de.iter()
+        .map(|d| {
+            let mut e = [[0.0; 4]; 3];
+            for gp in 0..4 {
+                let r = w[gp].sqrt();
+                let (xx, yy, xy) = (d[3 * gp], d[3 * gp + 1], d[3 * gp + 2]);
+                e[0][gp] = r * cs * (xx + yy);
+                e[1][gp] = r * cd * (xx - yy);
+                e[2][gp] = r * cx * xy;
+            }
+            e
+        })
+        .collect()
+}
+
+/// The lanes of [`norm_lanes`]: `[s, d, xy][gauss point]`, four to a vector register.
+type Normed = [[f64; 4]; 3];
+
 /// Mean dissipation rate of one Maxwell branch `(G, tau)` driven by the periodic strain
-/// histories whose increments over each step are `de[m][lane]` (step `dt`, the strain linear
-/// within each step), summed over the lanes with
-/// their Gauss weights `w[lane / 3]` and the deviator's component weights (`xx`, `yy`, and `zz =
-/// -(xx + yy)` once each, `xy` twice): the periodic solution of `dq/dt + q/tau = 2 G de/dt` by
-/// the exponential recursion, `int q:q dt / (2 G tau)` integrated exactly over each step
+/// histories whose increments over each step are `de[m][lane]` in the lanes of
+/// [`norm_lanes`] (step `dt`, the strain linear within each step), with `dd` the sum of
+/// `de[m][lane]^2` over steps and lanes: the periodic solution of `dq/dt + q/tau = 2 G de/dt`
+/// by the exponential recursion, `int q:q dt / (2 G tau)` integrated exactly over each step
 /// (W/m^3 times the weights' m^2).
-fn branch_dissipation(de: &[[f64; LANES]], w: &[f64; 4], g: f64, tau: f64, dt: f64) -> f64 {
+#[inline(always)]
+fn branch_dissipation(de: &[Normed], dd: f64, g: f64, tau: f64, dt: f64) -> f64 {
     let n = de.len();
     let x = dt / tau;
     let a = (-x).exp();
     // q(end) = a q0 + 2 G de (1 - a) / x
     let gain = 2.0 * g * (-(-x).exp_m1()) / x;
-    let mut q = [0.0; LANES];
+    let mut q = [[0.0; 4]; 3];
     // the periodic start: a branch forgets its state within a few tens of relaxation times,
     // so a fast one needs only the period's last `MEMORY` relaxation times (a^k below 1e-17)
     let k = if x * n as f64 > MEMORY {
@@ -334,42 +360,66 @@ fn branch_dissipation(de: &[[f64; LANES]], w: &[f64; 4], g: f64, tau: f64, dt: f
         n
     };
     for d in &de[n - k..] {
-        for l in 0..LANES {
-            q[l] = a * q[l] + gain * d[l];
+        for g in 0..3 {
+            for l in 0..4 {
+                q[g][l] = a * q[g][l] + gain * d[g][l];
+            }
         }
     }
     if k == n {
         // periodic: q0 = a^n q0 + Y  ->  q0 = Y / (1 - a^n)
         let one_minus = -(-(n as f64) * x).exp_m1();
-        for v in q.iter_mut() {
+        for v in q.iter_mut().flatten() {
             *v = if one_minus > 0.0 { *v / one_minus } else { 0.0 };
         }
     }
     let i2 = 0.5 * (-(-2.0 * x).exp_m1());
     let (c2, c3) = (f2(x), f3(x));
-    // the forced part's amplitude per unit de: B = 2 G tau de / dt = 2 G de / x
+    // the forced part's amplitude per unit de: B = 2 G tau de / dt = 2 G de / x; per step
+    // q0^2 k1 + q0 de k2 + de^2 k3, summed over steps as two lane sums and `dd`
     let bf = 2.0 * g / x;
     let (k1, k2, k3) = (i2, 2.0 * bf * c2, bf * bf * c3);
-    let mut acc = [0.0; LANES];
-    let mut zz = [0.0; 4];
+    // the twelve lanes as three groups of four, each group one vector register on a wide
+    // unit: three independent recursions in flight, and no spill of the sums
+    let mut p = q;
+    let mut qq = [[0.0; 4]; 3];
+    let mut qd = [[0.0; 4]; 3];
     for d in de {
-        for l in 0..LANES {
-            acc[l] += q[l] * (q[l] * k1 + d[l] * k2) + d[l] * d[l] * k3;
-        }
-        for (gp, z) in zz.iter_mut().enumerate() {
-            let qz = q[3 * gp] + q[3 * gp + 1];
-            let dz = d[3 * gp] + d[3 * gp + 1];
-            *z += qz * (qz * k1 + dz * k2) + dz * dz * k3;
-        }
-        for l in 0..LANES {
-            q[l] = a * q[l] + gain * d[l];
+        for g in 0..3 {
+            for l in 0..4 {
+                qq[g][l] += p[g][l] * p[g][l];
+                qd[g][l] += p[g][l] * d[g][l];
+                p[g][l] = a * p[g][l] + gain * d[g][l];
+            }
         }
     }
-    let mut total = 0.0;
-    for gp in 0..4 {
-        total += w[gp] * (acc[3 * gp] + acc[3 * gp + 1] + 2.0 * acc[3 * gp + 2] + zz[gp]);
-    }
+    let (sqq, sqd) = (
+        qq.iter().flatten().sum::<f64>(),
+        qd.iter().flatten().sum::<f64>(),
+    );
+    let total = k1 * sqq + k2 * sqd + k3 * dd;
     total / (2.0 * g) / (n as f64 * dt)
+}
+
+/// The summed [`branch_dissipation`] of `branches`, as a [`pulp::WithSimd`] operation: its
+/// body is compiled for each vector unit and run on the widest the processor has.
+struct BranchSum<'a> {
+    de: &'a [Normed],
+    dd: f64,
+    branches: &'a [(f64, f64)],
+    dt: f64,
+}
+
+impl pulp::WithSimd for BranchSum<'_> {
+    type Output = f64;
+
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _simd: S) -> f64 {
+        self.branches
+            .iter()
+            .map(|(g, tau)| branch_dissipation(self.de, self.dd, *g, *tau, self.dt))
+            .sum()
+    }
 }
 
 /// Time-domain dissipation density (W/m^3) of each element row flagged in `rows_checked` (0
@@ -400,6 +450,7 @@ pub(crate) fn time_domain_dissipation(
     // the last node row transformed, per offset (the upper row of one element row is the
     // lower one of the next)
     let mut last: Vec<Option<(usize, Vec<[f64; 2]>)>> = vec![None; r];
+    let arch = pulp::Arch::new();
     let mut series = vec![[0.0; LANES]; r * nx];
     let mut density = Vec::with_capacity(geos.len());
     for (j, geo) in geos.iter().enumerate() {
@@ -438,10 +489,16 @@ pub(crate) fn time_domain_dissipation(
         let de: Vec<[f64; LANES]> = (0..n)
             .map(|m| std::array::from_fn(|l| series[(m + 1) % n][l] - series[m][l]))
             .collect();
-        let power: f64 = branches
-            .iter()
-            .map(|(gi, tau)| branch_dissipation(&de, &geo.w, *gi, *tau, dt))
-            .sum();
+        let de = norm_lanes(&de, &geo.w);
+        let dd: f64 = de.iter().flatten().flatten().map(|d| d * d).sum();
+        // compiled for the widest vector unit the processor has (the lanes' recursions are
+        // independent, so the sums are the same in every order of evaluation)
+        let power: f64 = arch.dispatch(BranchSum {
+            de: &de,
+            dd,
+            branches,
+            dt,
+        });
         density.push(power / geo.vol);
     }
     density
@@ -572,6 +629,34 @@ mod tests {
         }
     }
 
+    /// The lanes' plain square sum against the weighted deviator norm it stands for
+    /// (`xx^2 + yy^2 + zz^2 + 2 xy^2` per Gauss point, `zz = -(xx + yy)`), on random lanes.
+    #[test]
+    fn norm_lanes_carry_the_deviator_norm() {
+        let mut seed = 11u64;
+        let mut next = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let w = [0.3, 0.05, 1.7, 0.9];
+        let de: Vec<[f64; LANES]> = (0..5).map(|_| std::array::from_fn(|_| next())).collect();
+        for (d, e) in de.iter().zip(norm_lanes(&de, &w)) {
+            let direct: f64 = (0..4)
+                .map(|g| {
+                    let (xx, yy, xy) = (d[3 * g], d[3 * g + 1], d[3 * g + 2]);
+                    w[g] * (xx * xx + yy * yy + (xx + yy) * (xx + yy) + 2.0 * xy * xy)
+                })
+                .sum();
+            let mapped: f64 = e.iter().flatten().map(|v| v * v).sum();
+            assert!(
+                (mapped / direct - 1.0).abs() < 1e-13,
+                "{mapped} vs {direct}"
+            );
+        }
+    }
+
     /// The exact step integrals against fine quadrature, across the cancellation threshold.
     #[test]
     fn step_integrals_match_quadrature() {
@@ -615,7 +700,9 @@ mod tests {
             let de: Vec<[f64; LANES]> = (0..n)
                 .map(|m| std::array::from_fn(|l| s[(m + 1) % n][l] - s[m][l]))
                 .collect();
-            errs.push((branch_dissipation(&de, &w, g, tau, dt) / exact - 1.0).abs());
+            let de = norm_lanes(&de, &w);
+            let dd: f64 = de.iter().flatten().flatten().map(|d| d * d).sum();
+            errs.push((branch_dissipation(&de, dd, g, tau, dt) / exact - 1.0).abs());
         }
         assert!(errs[2] < 2e-3, "{errs:?}");
         let order = (errs[1] / errs[2]).log2();
