@@ -123,14 +123,28 @@ fn default_scene_runs_in_seconds() {
     h.run_steps(2);
     let t0 = Instant::now();
     h.get_by_label("Run").click();
-    assert!(
-        step_until(&mut h, Duration::from_secs(60), |a| !a.is_running()
-            && a.run.is_some()),
-        "the default scene did not finish within 60 s"
-    );
+    // frames at a display's 60 Hz, as a window repaints while the worker streams results (a
+    // faster loop would measure the harness: each frame lays out the plots, about 2 ms of a
+    // core that the solver then lacks)
+    let frame = Duration::from_secs_f64(1.0 / 60.0);
+    let (mut frames, mut ui) = (0usize, 0.0f64);
+    let mut done = false;
+    while t0.elapsed() < Duration::from_secs(60) {
+        let f0 = Instant::now();
+        h.step();
+        ui += f0.elapsed().as_secs_f64();
+        frames += 1;
+        if !h.state().is_running() && h.state().run.is_some() {
+            done = true;
+            break;
+        }
+        std::thread::sleep(frame.saturating_sub(f0.elapsed()));
+    }
+    assert!(done, "the default scene did not finish within 60 s");
     println!(
-        "default scene: 5 velocities in {:.2} s",
-        t0.elapsed().as_secs_f64()
+        "default scene: 5 velocities in {:.2} s ({frames} frames, {:.1} ms each)",
+        t0.elapsed().as_secs_f64(),
+        1e3 * ui / frames as f64
     );
     let app = h.state();
     assert!(app.last_error().is_none(), "{:?}", app.last_error());

@@ -160,7 +160,13 @@ fn frame_time_with_a_solution_of_2_pow_18_surface_nodes_drawn() {
             fields: Some(Box::new(block)),
             whole_band: None,
         });
-        let view = app.results.fields.values().next().expect("the block view");
+        let view = app
+            .results
+            .fields
+            .values()
+            .next()
+            .expect("the block view")
+            .get();
         counts = Some((view.group(), view.drawn_counts()));
     });
     let (group, (elements, road, pressure)) = counts.unwrap();

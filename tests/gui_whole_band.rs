@@ -86,7 +86,7 @@ fn the_whole_band_is_drawn_over_the_window_and_over_the_finer_scales_window() {
         (
             p.scales[0].window_length,
             p.scales[1].window_length,
-            w.full.result.mesh.nx,
+            w.full.get().result.mesh.nx,
         )
     };
     assert_eq!(window, 16e-3);

@@ -13,6 +13,7 @@
 //! stay). The full-resolution fields stay in [`MicroView::result`] for the exports. The mesh is
 //! built into an egui mesh once per size and colour scale and reused from frame to frame.
 
+use std::cell::OnceCell;
 use std::sync::Arc;
 
 use eframe::egui;
@@ -86,6 +87,62 @@ pub struct MicroView {
     cache: Option<(Rect, bool, Arc<Mesh>)>,
 }
 
+/// A block view built when it is first shown: a point's views (every scale's, the whole
+/// band's) come with each finished point, and only the one looked at is drawn (a steady run's
+/// fields are drawn from its modes, tens of milliseconds on a wide face).
+pub struct LazyView {
+    result: Arc<MicroResult>,
+    meta: MicroMeta,
+    caption: Option<String>,
+    view: OnceCell<MicroView>,
+}
+
+impl LazyView {
+    pub fn new(result: Arc<MicroResult>, meta: MicroMeta) -> LazyView {
+        LazyView {
+            result,
+            meta,
+            caption: None,
+            view: OnceCell::new(),
+        }
+    }
+
+    /// The same with `caption` written on the block ([`MicroView::caption`]).
+    pub fn with_caption(mut self, caption: &str) -> LazyView {
+        self.caption = Some(caption.to_string());
+        self
+    }
+
+    /// The run's result, drawn or not (the contact pressure, the statistics).
+    pub fn result(&self) -> &Arc<MicroResult> {
+        &self.result
+    }
+
+    pub fn meta(&self) -> MicroMeta {
+        self.meta
+    }
+
+    /// Whether the view has been built (its fields drawn).
+    pub fn is_built(&self) -> bool {
+        self.view.get().is_some()
+    }
+
+    /// The view, built on the first call.
+    pub fn get(&self) -> &MicroView {
+        self.view.get_or_init(|| {
+            let mut v = MicroView::new(self.result.clone(), self.meta);
+            v.caption.clone_from(&self.caption);
+            v
+        })
+    }
+
+    /// The view, built on the first call.
+    pub fn get_mut(&mut self) -> &mut MicroView {
+        self.get();
+        self.view.get_mut().expect("built by get")
+    }
+}
+
 /// The dissipation per element at the instant drawn (the road and the contact pressure of the
 /// same state); results without it fall back to the period mean.
 fn element_values(r: &MicroResult) -> &[f64] {
@@ -146,6 +203,12 @@ impl MicroView {
     }
 
     fn build(result: Arc<MicroResult>, meta: MicroMeta, span: Option<(f64, f64)>) -> MicroView {
+        // a steady run's fields are drawn by the view that shows them
+        let result = if result.pending_fields.is_some() {
+            Arc::new(Arc::unwrap_or_clone(result).with_fields())
+        } else {
+            result
+        };
         let m = &result.mesh;
         let (rlo, rhi) = m
             .reference

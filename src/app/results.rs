@@ -20,7 +20,7 @@ use egui_plot::{LineStyle, PlotPoints};
 
 use super::curves::{self, Curve, CurvePoint};
 use super::export::{Cell, Table};
-use super::micro_view::{MicroMeta, MicroView};
+use super::micro_view::{LazyView, MicroMeta, MicroView};
 use super::whole_band_view::{SpanChoice, WholeBandView};
 use super::widgets::{
     Ax, Dash, ERROR_COLOR, LegendEntry, WARN_COLOR, fmt_len, fmt_pressure, format_number, heading,
@@ -117,8 +117,8 @@ pub struct ResultsPanel {
     pub active: bool,
     /// The block views of each finished point: (velocity index, scale number) -> view; the
     /// coarsest scale's and, on a multi-scale scene, each finer scale's at its representative
-    /// pressure.
-    pub fields: BTreeMap<(usize, usize), MicroView>,
+    /// pressure, each drawn when first shown.
+    pub fields: BTreeMap<(usize, usize), LazyView>,
     /// The scale shown in the block view (PHYSICS.md numbering, 1 = finest); `None`: the finest
     /// the point has.
     pub scale: Option<usize>,
@@ -492,10 +492,8 @@ impl ResultsPanel {
                         pressure: result.pressure,
                         whole_band: false,
                     };
-                    self.fields.insert(
-                        (result.index, top.scale),
-                        MicroView::new(Arc::from(f), meta),
-                    );
+                    self.fields
+                        .insert((result.index, top.scale), LazyView::new(Arc::from(f), meta));
                 }
                 for sc in result.scales.iter().skip(1) {
                     if let Some(f) = &sc.fields {
@@ -506,7 +504,7 @@ impl ResultsPanel {
                             whole_band: false,
                         };
                         self.fields
-                            .insert((result.index, sc.scale), MicroView::new(f.clone(), meta));
+                            .insert((result.index, sc.scale), LazyView::new(f.clone(), meta));
                     }
                 }
                 let i = self.points.partition_point(|p| p.index < result.index);
@@ -1409,10 +1407,10 @@ impl ResultsPanel {
         });
         if whole && let Some((i, _)) = shown {
             ui.horizontal(|ui| {
-                let window = self
-                    .whole_band
-                    .get(&i)
-                    .map_or(0.0, |w| w.full.x_range().1 - w.full.x_range().0);
+                let window = self.whole_band.get(&i).map_or(0.0, |w| {
+                    let (a, b) = w.full.get().x_range();
+                    b - a
+                });
                 let text = |c: Option<SpanChoice>| match c {
                     None => format!("whole window ({})", fmt_len(window)),
                     Some(c) => format!("scale {}'s window ({})", c.scale, fmt_len(c.length)),
@@ -1447,7 +1445,7 @@ impl ResultsPanel {
         let span = self.span_choice();
         let view = match shown {
             Some((i, _)) if whole => self.whole_band.get_mut(&i).map(|w| w.view(span)),
-            Some((i, _)) => chosen.and_then(|s| self.fields.get_mut(&(i, s))),
+            Some((i, _)) => chosen.and_then(|s| self.fields.get_mut(&(i, s)).map(|v| v.get_mut())),
             None => None,
         };
         match view {
@@ -1479,7 +1477,7 @@ impl ResultsPanel {
             .scale
             .filter(|s| scales.contains(s))
             .or(scales.first().copied())?;
-        self.fields.get(&(p.index, s))
+        self.fields.get(&(p.index, s)).map(|v| v.get())
     }
 
     /// The tables behind these plots: `mu_v` (the current run, as `rfx run` writes it, with its

@@ -19,7 +19,7 @@ use std::sync::Arc;
 use eframe::egui;
 use egui::Ui;
 
-use super::micro_view::{MicroMeta, MicroView};
+use super::micro_view::{LazyView, MicroMeta, MicroView};
 use super::widgets::fmt_len;
 use crate::solver::MicroResult;
 
@@ -35,7 +35,8 @@ pub struct SpanChoice {
 /// The whole band of one velocity point: the view of the whole window and, once asked for,
 /// the view of a span.
 pub struct WholeBandView {
-    pub full: MicroView,
+    /// The whole window's view, drawn when first shown.
+    pub full: LazyView,
     /// The span drawn: (its choice, its start x (m), its view).
     span: Option<(SpanChoice, f64, MicroView)>,
     /// Centre of the span (m) the user moved it to; `None`: on the highest contact pressure.
@@ -60,8 +61,7 @@ impl WholeBandView {
             pressure,
             whole_band: true,
         };
-        let mut full = MicroView::new(result, meta);
-        full.caption = Some("whole band, one steady solve".into());
+        let full = LazyView::new(result, meta).with_caption("whole band, one steady solve");
         WholeBandView {
             full,
             span: None,
@@ -82,7 +82,7 @@ impl WholeBandView {
     /// x of the highest contact pressure of the whole band (m); the window's middle without
     /// contact.
     pub fn peak_x(&self) -> f64 {
-        let p = &self.full.result.pressure;
+        let p = &self.full.result().pressure;
         match p
             .iter()
             .filter(|q| q.1.is_finite())
@@ -90,7 +90,7 @@ impl WholeBandView {
         {
             Some(q) if q.1 > 0.0 => q.0,
             _ => {
-                let (a, b) = self.full.x_range();
+                let (a, b) = self.full.get().x_range();
                 0.5 * (a + b)
             }
         }
@@ -99,7 +99,7 @@ impl WholeBandView {
     /// Start x (m) of a span of `length` centred on [`WholeBandView::centre`] (else the
     /// highest pressure), inside the window.
     pub fn span_start(&self, length: f64) -> f64 {
-        let (a, b) = self.full.x_range();
+        let (a, b) = self.full.get().x_range();
         let c = self.centre.unwrap_or_else(|| self.peak_x());
         (c - 0.5 * length).clamp(a, (b - length).max(a))
     }
@@ -108,7 +108,7 @@ impl WholeBandView {
     /// its length or place changed.
     pub fn view(&mut self, choice: Option<SpanChoice>) -> &mut MicroView {
         let Some(choice) = choice else {
-            return &mut self.full;
+            return self.full.get_mut();
         };
         let start = self.span_start(choice.length);
         let fresh = self
@@ -117,8 +117,8 @@ impl WholeBandView {
             .is_some_and(|(c, s, _)| *c == choice && *s == start);
         if !fresh {
             let mut v = MicroView::new_span(
-                self.full.result.clone(),
-                self.full.meta,
+                self.full.get().result.clone(),
+                self.full.meta(),
                 start,
                 choice.length,
             );
@@ -138,14 +138,14 @@ impl WholeBandView {
     pub fn shown(&self, choice: Option<SpanChoice>) -> &MicroView {
         match (&self.span, choice) {
             (Some((c, _, v)), Some(ch)) if *c == ch => v,
-            _ => &self.full,
+            _ => self.full.get(),
         }
     }
 
     /// The span's place controls: a slider of its centre over the window (mm), one span back
     /// and on, and back to the highest pressure.
     pub fn place_ui(&mut self, ui: &mut Ui, length: f64) {
-        let (a, b) = self.full.x_range();
+        let (a, b) = self.full.get().x_range();
         if b - a <= length * (1.0 + 1e-9) {
             return;
         }
@@ -190,12 +190,13 @@ impl WholeBandView {
     /// the solver's low-pass on 4096 columns of its 32 000 surface nodes (4.9 µm each); p(x)
     /// at every node".
     pub fn resolution_note(&self) -> Option<String> {
-        let r = &self.full.result;
+        let full = self.full.get();
+        let r = &full.result;
         let (nx, nodes) = (r.mesh.nx, r.pressure.len());
         if nx == 0 || nodes <= nx {
             return None;
         }
-        let (a, b) = self.full.x_range();
+        let (a, b) = full.x_range();
         Some(format!(
             "block: the steady solver's low-pass on {nx} columns of its {nodes} surface nodes \
              ({} each); p(x) at every node",

@@ -285,19 +285,9 @@ pub fn start_run(scene: Scene, ctx: egui::Context) -> RunHandle {
                             JobStop::Failed(format!("velocity {velocity} m/s: {reason}"))
                         }
                     })?;
-                // the chain leaves the steady runs' fields undrawn (a command-line run shows
-                // none): drawn here for the views
-                let fields = point.fields.take().map(|f| Box::new((*f).with_fields()));
-                let whole_band = point
-                    .whole_band_fields
-                    .take()
-                    .map(|f| Box::new((*f).with_fields()));
-                for s in &mut point.scales {
-                    s.fields = s
-                        .fields
-                        .take()
-                        .map(|f| Arc::new(Arc::unwrap_or_clone(f).with_fields()));
-                }
+                // the steady runs' fields come undrawn: the view that shows one draws it
+                let fields = point.fields.take();
+                let whole_band = point.whole_band_fields.take();
                 let result = VelocityResult::new(
                     &scene,
                     index,

@@ -16,6 +16,9 @@
 //! FFTs (the deformed mesh of the view).
 
 use num_complex::Complex64 as C64;
+use std::cell::RefCell;
+use std::sync::{Arc, LazyLock, Mutex};
+
 use realfft::{ComplexToReal, RealFftPlanner, RealToComplex};
 
 use super::constitutive::MatStep;
@@ -200,6 +203,34 @@ fn row_tangents(mesh: &BlockMesh) -> Option<Vec<(Tangent, Tangent)>> {
         .collect()
 }
 
+/// The forward and inverse real transforms of length `n`, planned once per process (a face
+/// of a few hundred nodes, factored into large primes, is planned as a Bluestein transform,
+/// whose planning costs more than the transform) and shared by every face of that length.
+pub(crate) fn real_fft(n: usize) -> (Arc<dyn RealToComplex<f64>>, Arc<dyn ComplexToReal<f64>>) {
+    static PLANNER: LazyLock<Mutex<RealFftPlanner<f64>>> =
+        LazyLock::new(|| Mutex::new(RealFftPlanner::new()));
+    let mut planner = PLANNER.lock().unwrap_or_else(|e| e.into_inner());
+    (planner.plan_fft_forward(n), planner.plan_fft_inverse(n))
+}
+
+/// `f` with this thread's transform scratch of at least `len` entries (kept between calls:
+/// the transforms of one face are called thousands of times per run).
+pub(crate) fn with_scratch<R>(len: usize, f: impl FnOnce(&mut [C64]) -> R) -> R {
+    thread_local! {
+        static SCRATCH: RefCell<Vec<C64>> = const { RefCell::new(Vec::new()) };
+    }
+    SCRATCH.with(|s| match s.try_borrow_mut() {
+        Ok(mut v) => {
+            if v.len() < len {
+                v.resize(len, C64::new(0.0, 0.0));
+            }
+            f(&mut v[..len])
+        }
+        // a transform inside a transform's callback: a scratch of its own
+        Err(_) => f(&mut vec![C64::new(0.0, 0.0); len]),
+    })
+}
+
 impl FaceCompliance {
     /// Condenses the small-strain elastic block `mesh` of shear modulus `g` and bulk modulus
     /// `k` (Pa). `None` for a degenerate element row or a singular mode (not for a valid mesh
@@ -245,7 +276,7 @@ impl FaceCompliance {
             total += t.saturating_sub(1);
         }
         offsets.push(total);
-        let mut planner = RealFftPlanner::<f64>::new();
+        let (r2c, c2r) = real_fft(nx);
         let mut fc = FaceCompliance {
             nx,
             ny,
@@ -259,8 +290,8 @@ impl FaceCompliance {
             top,
             transfer: None,
             offsets,
-            r2c: planner.plan_fft_forward(nx),
-            c2r: planner.plan_fft_inverse(nx),
+            r2c,
+            c2r,
         };
         let store = total <= MAX_STORED_TRANSFERS;
         let mut transfer = if store {
@@ -375,7 +406,9 @@ impl FaceCompliance {
         let mut input = f.to_vec();
         let mut out = self.r2c.make_output_vec();
         // lengths match by construction
-        let _ = self.r2c.process(&mut input, &mut out);
+        with_scratch(self.r2c.get_scratch_len(), |scratch| {
+            let _ = self.r2c.process_with_scratch(&mut input, &mut out, scratch);
+        });
         out
     }
 
@@ -387,7 +420,9 @@ impl FaceCompliance {
             spec[last].im = 0.0;
         }
         let mut out = self.c2r.make_output_vec();
-        let _ = self.c2r.process(&mut spec, &mut out);
+        with_scratch(self.c2r.get_scratch_len(), |scratch| {
+            let _ = self.c2r.process_with_scratch(&mut spec, &mut out, scratch);
+        });
         let n = self.nx as f64;
         out.iter_mut().for_each(|v| *v /= n);
         out

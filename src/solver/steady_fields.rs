@@ -29,10 +29,9 @@
 //! gap of order one).
 
 use num_complex::Complex64 as C64;
-use realfft::RealFftPlanner;
 
 use super::element::Geo;
-use super::face_compliance::{ELEMENT_NODES, FaceCompliance};
+use super::face_compliance::{ELEMENT_NODES, FaceCompliance, real_fft, with_scratch};
 use super::mesh::BlockMesh;
 
 /// Displacement gradients `H[i][j]` at the four Gauss points of an element.
@@ -524,8 +523,7 @@ pub(crate) fn drawn_fields(
     omega: &dyn Fn(usize) -> f64,
 ) -> (Vec<[f64; 2]>, Vec<f64>) {
     let ny = geos.len();
-    let mut planner = RealFftPlanner::<f64>::new();
-    let c2r = planner.plan_fft_inverse(cols);
+    let (_, c2r) = real_fft(cols);
     let keep = cols / 2 + 1;
     let inverse = |values: &dyn Fn(usize) -> C64| -> Vec<f64> {
         let mut spec = c2r.make_input_vec();
@@ -541,7 +539,9 @@ pub(crate) fn drawn_fields(
             spec[keep - 1].im = 0.0;
         }
         let mut out = c2r.make_output_vec();
-        let _ = c2r.process(&mut spec, &mut out);
+        with_scratch(c2r.get_scratch_len(), |scratch| {
+            let _ = c2r.process_with_scratch(&mut spec, &mut out, scratch);
+        });
         out.iter().map(|v| v / nx as f64).collect()
     };
     let mut field = vec![[0.0; 2]; cols * (ny + 1)];

@@ -100,13 +100,8 @@ impl FaceOps {
     pub(super) fn coarse(&self, nc: usize) -> FaceOps {
         let ratio = nc as f64 / self.n as f64;
         let c = (0..=nc / 2).map(|k| self.c[k] * ratio).collect();
-        let mut planner = realfft::RealFftPlanner::<f64>::new();
-        FaceOps::with(
-            nc,
-            c,
-            planner.plan_fft_forward(nc),
-            planner.plan_fft_inverse(nc),
-        )
+        let (r2c, c2r) = super::face_compliance::real_fft(nc);
+        FaceOps::with(nc, c, r2c, c2r)
     }
 
     /// The operator of the real parts of the mode symbol: the symmetric part `S` (its
