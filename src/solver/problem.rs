@@ -388,15 +388,73 @@ pub const MAX_UNKNOWNS: usize = 4_000_000;
 /// solved, `O(N log N)` per contact iteration; see `super::steady_contact::MAX_NODES`).
 pub const MAX_FACE_NODES: usize = 1 << 20;
 
+/// Largest relative change of the column count that [`face_columns`] makes to reach a
+/// transform-friendly count.
+const FRIENDLY_CHANGE: f64 = 0.03;
+
+/// Whether `n` has no prime factor above 7 (a fast transform length).
+fn seven_smooth(mut n: usize) -> bool {
+    if n == 0 {
+        return false;
+    }
+    for f in [2, 3, 5, 7] {
+        while n.is_multiple_of(f) {
+            n /= f;
+        }
+    }
+    n == 1
+}
+
+/// Columns of a face solver's mesh for `ratio = L / lambda_min` at `e` elements per
+/// wavelength: `round(ratio e)`, moved by at most [`FRIENDLY_CHANGE`] to a count with no prime
+/// factor above 7. The face solvers transform the face at every contact iteration, and a
+/// length with a large prime factor is transformed by Bluestein's algorithm, several times
+/// slower (403 = 13 x 31 columns: 5 us, against 0.7 us for 400). The count is `s 2^k` with
+/// `2^k` the power of two in `e` and `s` the friendly count nearest `ratio e / 2^k`, so that
+/// `e` and `e / 2` (a fixed resolution and its check, or two levels of the resolution study)
+/// have exactly half the columns of each other.
+pub(crate) fn face_columns(ratio: f64, e: usize) -> usize {
+    friendly_columns(ratio, e).unwrap_or(((ratio * e as f64).round() as usize).max(4))
+}
+
+/// The friendly count of [`face_columns`], where one lies within [`FRIENDLY_CHANGE`].
+fn friendly_columns(ratio: f64, e: usize) -> Option<usize> {
+    let two = 1usize << e.trailing_zeros();
+    let base = ratio * (e / two) as f64;
+    let (lo, hi) = (
+        base.floor().max(1.0) as usize,
+        base.ceil().max(1.0) as usize,
+    );
+    // the friendly counts on either side of `base`, nearest first
+    let below = (1..=lo).rev().find(|n| seven_smooth(*n));
+    let above = (hi..=2 * hi + 8).find(|n| seven_smooth(*n));
+    let nearest = match (below, above) {
+        (Some(b), Some(a)) if (a as f64 - base) < (base - b as f64) => a,
+        (Some(b), _) => b,
+        (None, Some(a)) => a,
+        (None, None) => return None,
+    };
+    let n = nearest * two;
+    (n >= 4 && (n as f64 / (ratio * e as f64) - 1.0).abs() <= FRIENDLY_CHANGE).then_some(n)
+}
+
 /// The block mesh of `problem`: `nx = round(L / lambda_min * elements_per_wavelength)` (at
-/// least 4) equal columns, height `depth_factor * L`, graded rows; an error past
+/// least 4) equal columns (for the face solvers moved by up to 3 % to a fast transform
+/// length, [`face_columns`]), height `depth_factor * L`, graded rows; an error past
 /// [`MAX_UNKNOWNS`] unknowns (time-stepped) or [`MAX_FACE_NODES`] surface nodes (`face`: the
 /// condensed and steady solvers).
 pub(crate) fn block_mesh(problem: &MicroProblem, face: bool) -> Result<BlockMesh, SolverError> {
     let num = &problem.numerics;
     let l = problem.profile.len();
     let ne = num.elements_per_wavelength() as f64;
-    let nx = ((l / problem.shortest_wavelength * ne).round() as usize).max(4);
+    let nx = if face {
+        face_columns(
+            l / problem.shortest_wavelength,
+            num.elements_per_wavelength(),
+        )
+    } else {
+        ((l / problem.shortest_wavelength * ne).round() as usize).max(4)
+    };
     let too_large = |what: String| {
         SolverError::Invalid(format!(
             "{what}: the window {l} m against the shortest wavelength {} m at {} elements per \
@@ -569,5 +627,49 @@ impl SolverError {
                 reason,
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Friendly column counts: the default scene's continued windows (ratio 25.2) get 400 and
+    /// 200 instead of 403 and 202; counts already friendly are kept; every count is within
+    /// 3 % of the asked one, and halving the elements halves a friendly count exactly.
+    #[test]
+    fn face_columns_are_transform_friendly_and_halve_exactly() {
+        assert_eq!(face_columns(25.2, 16), 400);
+        assert_eq!(face_columns(25.2, 8), 200);
+        assert_eq!(face_columns(4.0, 16), 64);
+        assert_eq!(face_columns(2000.0, 16), 32000);
+        assert_eq!(face_columns(8.0, 12), 96);
+        for i in 0..2000 {
+            let ratio = 1.0 + i as f64 * 0.137;
+            for e in [4usize, 6, 8, 12, 16, 32, 64] {
+                let n = face_columns(ratio, e);
+                let asked = ratio * e as f64;
+                let plain = (asked.round() as usize).max(4);
+                assert!(
+                    n == plain || (n as f64 / asked - 1.0).abs() <= FRIENDLY_CHANGE,
+                    "{ratio} x {e}: {n}"
+                );
+                // a fixed resolution and its check take the same branch (the same `base`)
+                if e.is_multiple_of(2) && e >= 8 {
+                    let (f, h) = (friendly_columns(ratio, e), friendly_columns(ratio, e / 2));
+                    if let (Some(f), Some(h)) = (f, h) {
+                        assert_eq!(f, 2 * h, "{ratio} x {e}");
+                    }
+                    if ratio * e as f64 >= 16.0 {
+                        assert_eq!(f.is_some(), h.is_some(), "{ratio} x {e}");
+                    }
+                }
+                if friendly_columns(ratio, e).is_some() {
+                    assert!(seven_smooth(n), "{ratio} x {e}: {n}");
+                }
+            }
+        }
+        assert!(seven_smooth(400) && seven_smooth(405) && !seven_smooth(403));
+        assert!(!seven_smooth(202) && !seven_smooth(0));
     }
 }
