@@ -79,8 +79,9 @@ fn two_sinusoids_as_two_steady_scales_match_the_exact_sum() {
 /// runs of the whole scene, at `n` and at `n / 2` elements per shortest wavelength (the same
 /// order 1.5 as `solver::resolution`). The separate run at `n / 2` chooses its own table
 /// pressures and ranges, so the two agree to the tables' interpolation, not exactly (on this
-/// scene: 8.21 % against 8.16 %). The largest of the runs' own estimates, the point's figure
-/// before, was 18 % here, against a true error of 3.6 % (README, "The default scene's error
+/// scene: 8.21 % against 8.16 % when measured, before the continued windows took 400 columns
+/// instead of 403). The largest of the runs' own estimates, the point's figure before, was
+/// 18 % here, against a true error of 3.6 % (README, "The default scene's error
 /// estimate against a fine reference").
 #[test]
 fn chain_error_estimate_is_the_whole_chain_at_half_the_elements() {

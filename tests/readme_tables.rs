@@ -104,16 +104,16 @@ fn default_scene_table() {
         "default scene",
         &out,
         &[
-            (1e-4, 2.0224e-1, 2.228e-2),
-            (1e-3, 4.7065e-1, 1.751e-2),
-            (1e-2, 8.8488e-1, 1.052e-2),
-            (1e-1, 1.3034e0, 4.835e-3),
-            (1e0, 1.5434e0, 1.916e-3),
+            (1e-4, 2.0222e-1, 2.229e-2),
+            (1e-3, 4.7061e-1, 1.751e-2),
+            (1e-2, 8.8514e-1, 1.056e-2),
+            (1e-1, 1.3044e0, 4.831e-3),
+            (1e0, 1.5444e0, 1.913e-3),
         ],
     );
     // the fixed 16 elements carry their error estimate, the whole chain's at 8 against 16
     // (README: 1.2 to 2.9 times the true error against the same scene at 64 elements)
-    let printed = [5.46e-2, 5.69e-2, 8.21e-2, 1.355e-1, 1.480e-1];
+    let printed = [5.46e-2, 5.81e-2, 7.98e-2, 1.361e-1, 1.464e-1];
     for (r, e) in out.results.iter().zip(printed) {
         let d = r
             .diagnostics

@@ -147,6 +147,8 @@ pub const LEVEL_FACTORS: [f64; 5] = [
 /// uniform mesh; refining `r - 1` with `h` keeps every row's height proportional to `h`.
 pub fn refined(n: &Numerics, factor: f64) -> Numerics {
     let mut r = n.clone();
+    // every level at exactly its element count (the estimate takes the levels' ratios)
+    r.exact_columns = true;
     r.grading = Some(1.0 + (n.grading() - 1.0) / factor);
     r.elements_per_wavelength = Some(
         ((n.elements_per_wavelength() as f64) * factor)

@@ -94,6 +94,12 @@ pub struct Numerics {
     /// command-line run none). Not a scene key.
     #[serde(skip)]
     pub defer_fields: bool,
+    /// Columns exactly `round(L / lambda_min * elements_per_wavelength)`, not moved to a
+    /// transform-friendly count (`problem::face_columns`): set by the convergence study,
+    /// whose levels between the powers of two would otherwise be moved unlike the others.
+    /// Not a scene key.
+    #[serde(skip)]
+    pub exact_columns: bool,
     /// The contact pressure `(x, p)` of the same problem solved at another resolution (the
     /// resolution study's level before), from which the steady solver starts its first road
     /// offset's contact instead of the symmetric part's solution; every solution is still

@@ -409,17 +409,21 @@ fn seven_smooth(mut n: usize) -> bool {
 /// wavelength: `round(ratio e)`, moved by at most [`FRIENDLY_CHANGE`] to a count with no prime
 /// factor above 7. The face solvers transform the face at every contact iteration, and a
 /// length with a large prime factor is transformed by Bluestein's algorithm, several times
-/// slower (403 = 13 x 31 columns: 5 us, against 0.7 us for 400). The count is `s 2^k` with
-/// `2^k` the power of two in `e` and `s` the friendly count nearest `ratio e / 2^k`, so that
-/// `e` and `e / 2` (a fixed resolution and its check, or two levels of the resolution study)
-/// have exactly half the columns of each other.
+/// slower (403 = 13 x 31 columns: 5 us, against 0.7 us for 400). Only for `e` a power of two
+/// (the resolution study's levels 16, 32, ..., a fixed 16 and its check at 8): the count is
+/// then `s e` with `s` the friendly count nearest `ratio`, the same relative change at every
+/// such level, so that `e` and `e / 2` have exactly half the columns of each other; other `e`
+/// (the convergence study's levels between the powers of two) keep `round(ratio e)`.
 pub(crate) fn face_columns(ratio: f64, e: usize) -> usize {
     friendly_columns(ratio, e).unwrap_or(((ratio * e as f64).round() as usize).max(4))
 }
 
 /// The friendly count of [`face_columns`], where one lies within [`FRIENDLY_CHANGE`].
 fn friendly_columns(ratio: f64, e: usize) -> Option<usize> {
-    let two = 1usize << e.trailing_zeros();
+    if !e.is_power_of_two() {
+        return None;
+    }
+    let two = e;
     let base = ratio * (e / two) as f64;
     let (lo, hi) = (
         base.floor().max(1.0) as usize,
@@ -447,7 +451,7 @@ pub(crate) fn block_mesh(problem: &MicroProblem, face: bool) -> Result<BlockMesh
     let num = &problem.numerics;
     let l = problem.profile.len();
     let ne = num.elements_per_wavelength() as f64;
-    let nx = if face {
+    let nx = if face && !num.exact_columns {
         face_columns(
             l / problem.shortest_wavelength,
             num.elements_per_wavelength(),
@@ -635,8 +639,9 @@ mod tests {
     use super::*;
 
     /// Friendly column counts: the default scene's continued windows (ratio 25.2) get 400 and
-    /// 200 instead of 403 and 202; counts already friendly are kept; every count is within
-    /// 3 % of the asked one, and halving the elements halves a friendly count exactly.
+    /// 200 instead of 403 and 202; counts already friendly are kept, and so is every count of
+    /// an `e` that is not a power of two; every count is within 3 % of the asked one, and
+    /// halving the elements halves a friendly count exactly.
     #[test]
     fn face_columns_are_transform_friendly_and_halve_exactly() {
         assert_eq!(face_columns(25.2, 16), 400);
@@ -644,6 +649,7 @@ mod tests {
         assert_eq!(face_columns(4.0, 16), 64);
         assert_eq!(face_columns(2000.0, 16), 32000);
         assert_eq!(face_columns(8.0, 12), 96);
+        assert_eq!(face_columns(25.2, 12), 302);
         for i in 0..2000 {
             let ratio = 1.0 + i as f64 * 0.137;
             for e in [4usize, 6, 8, 12, 16, 32, 64] {
