@@ -601,19 +601,23 @@ pub(crate) fn drawn_fields(
 mod tests {
     use super::*;
 
+    /// Uniform deviates in [-0.5, 0.5) from a fixed seed (a linear congruential generator).
+    fn uniform(mut seed: u64) -> impl FnMut() -> f64 {
+        move || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        }
+    }
+
     /// The row form against the Gauss-point strains it stands for, on a graded (non-square)
     /// element and random complex node rows of several modes.
     #[test]
     fn row_form_is_the_gauss_point_sum() {
         let geo = Geo::new(&[[0.0, 0.0], [0.3, 0.0], [0.3, 0.55], [0.0, 0.55]]).unwrap();
         let form = RowForm::new(&geo);
-        let mut seed = 7u64;
-        let mut next = || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-        };
+        let mut next = uniform(7);
         let nx = 37;
         for k in [1usize, 5, 18] {
             let lower = [C64::new(next(), next()), C64::new(next(), next())];
@@ -633,13 +637,7 @@ mod tests {
     /// (`xx^2 + yy^2 + zz^2 + 2 xy^2` per Gauss point, `zz = -(xx + yy)`), on random lanes.
     #[test]
     fn norm_lanes_carry_the_deviator_norm() {
-        let mut seed = 11u64;
-        let mut next = || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-        };
+        let mut next = uniform(11);
         let w = [0.3, 0.05, 1.7, 0.9];
         let de: Vec<[f64; LANES]> = (0..5).map(|_| std::array::from_fn(|_| next())).collect();
         for (d, e) in de.iter().zip(norm_lanes(&de, &w)) {
