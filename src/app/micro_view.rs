@@ -122,11 +122,6 @@ impl LazyView {
         self.meta
     }
 
-    /// Whether the view has been built (its fields drawn).
-    pub fn is_built(&self) -> bool {
-        self.view.get().is_some()
-    }
-
     /// The view, built on the first call.
     pub fn get(&self) -> &MicroView {
         self.view.get_or_init(|| {

@@ -423,22 +423,21 @@ fn friendly_columns(ratio: f64, e: usize) -> Option<usize> {
     if !e.is_power_of_two() {
         return None;
     }
-    let two = e;
-    let base = ratio * (e / two) as f64;
-    let (lo, hi) = (
-        base.floor().max(1.0) as usize,
-        base.ceil().max(1.0) as usize,
-    );
-    // the friendly counts on either side of `base`, nearest first
-    let below = (1..=lo).rev().find(|n| seven_smooth(*n));
-    let above = (hi..=2 * hi + 8).find(|n| seven_smooth(*n));
-    let nearest = match (below, above) {
-        (Some(b), Some(a)) if (a as f64 - base) < (base - b as f64) => a,
-        (Some(b), _) => b,
-        (None, Some(a)) => a,
-        (None, None) => return None,
+    // the friendly counts on either side of `ratio` (1 and the powers of two are friendly,
+    // so both exist), the nearer taken
+    let below = (1..=ratio.floor().max(1.0) as usize)
+        .rev()
+        .find(|n| seven_smooth(*n))
+        .unwrap_or(1);
+    let above = (ratio.ceil().max(1.0) as usize..)
+        .find(|n| seven_smooth(*n))
+        .unwrap_or(below);
+    let nearest = if (above as f64 - ratio) < (ratio - below as f64) {
+        above
+    } else {
+        below
     };
-    let n = nearest * two;
+    let n = nearest * e;
     (n >= 4 && (n as f64 / (ratio * e as f64) - 1.0).abs() <= FRIENDLY_CHANGE).then_some(n)
 }
 

@@ -711,6 +711,8 @@ impl PendingFields {
         }
         r
     }
+
+    /// [`PendingFields::draw`] without its trace.
     fn draw_inner(&self) -> DeformedMesh {
         let (l, v, cols) = (self.length, self.velocity, self.cols);
         let omega = |k: usize| mode_frequency(k, l, v);

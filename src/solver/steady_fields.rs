@@ -316,10 +316,13 @@ const MEMORY: f64 = 40.0;
 /// `s = xx + yy` and `d = xx - yy`, `xx^2 + yy^2 + zz^2 + 2 xy^2` (`zz = -(xx + yy)`) is
 /// `1.5 s^2 + 0.5 d^2 + 2 xy^2`, and each Gauss point's lanes carry the root of its weight
 /// `w[gp]`. The map is linear, so a branch's overstress history in these lanes is the same
-/// map of its overstress history, and the dissipation is the plain sum over lanes.
-fn norm_lanes(de: &[[f64; LANES]], w: &[f64; 4]) -> Vec<Normed> {
+/// map of its overstress history, and the dissipation is the plain sum over lanes. Returns the
+/// mapped increments and their square sum over steps and lanes (the `dd` of
+/// [`branch_dissipation`], the same for every branch).
+fn norm_lanes(de: &[[f64; LANES]], w: &[f64; 4]) -> (Vec<Normed>, f64) {
     let (cs, cd, cx) = (1.5f64.sqrt(), 0.5f64.sqrt(), 2.0f64.sqrt());
-    de.iter()
+    let lanes: Vec<Normed> = de
+        .iter()
         .map(|d| {
             let mut e = [[0.0; 4]; 3];
             for gp in 0..4 {
@@ -331,7 +334,9 @@ fn norm_lanes(de: &[[f64; LANES]], w: &[f64; 4]) -> Vec<Normed> {
             }
             e
         })
-        .collect()
+        .collect();
+    let dd = lanes.iter().flatten().flatten().map(|d| d * d).sum();
+    (lanes, dd)
 }
 
 /// The lanes of [`norm_lanes`]: `[s, d, xy][gauss point]`, four to a vector register.
@@ -359,9 +364,9 @@ fn branch_dissipation(de: &[Normed], dd: f64, g: f64, tau: f64, dt: f64) -> f64 
         n
     };
     for d in &de[n - k..] {
-        for g in 0..3 {
+        for grp in 0..3 {
             for l in 0..4 {
-                q[g][l] = a * q[g][l] + gain * d[g][l];
+                q[grp][l] = a * q[grp][l] + gain * d[grp][l];
             }
         }
     }
@@ -380,15 +385,14 @@ fn branch_dissipation(de: &[Normed], dd: f64, g: f64, tau: f64, dt: f64) -> f64 
     let (k1, k2, k3) = (i2, 2.0 * bf * c2, bf * bf * c3);
     // the twelve lanes as three groups of four, each group one vector register on a wide
     // unit: three independent recursions in flight, and no spill of the sums
-    let mut p = q;
     let mut qq = [[0.0; 4]; 3];
     let mut qd = [[0.0; 4]; 3];
     for d in de {
-        for g in 0..3 {
+        for grp in 0..3 {
             for l in 0..4 {
-                qq[g][l] += p[g][l] * p[g][l];
-                qd[g][l] += p[g][l] * d[g][l];
-                p[g][l] = a * p[g][l] + gain * d[g][l];
+                qq[grp][l] += q[grp][l] * q[grp][l];
+                qd[grp][l] += q[grp][l] * d[grp][l];
+                q[grp][l] = a * q[grp][l] + gain * d[grp][l];
             }
         }
     }
@@ -488,8 +492,7 @@ pub(crate) fn time_domain_dissipation(
         let de: Vec<[f64; LANES]> = (0..n)
             .map(|m| std::array::from_fn(|l| series[(m + 1) % n][l] - series[m][l]))
             .collect();
-        let de = norm_lanes(&de, &geo.w);
-        let dd: f64 = de.iter().flatten().flatten().map(|d| d * d).sum();
+        let (de, dd) = norm_lanes(&de, &geo.w);
         // compiled for the widest vector unit the processor has (the lanes' recursions are
         // independent, so the sums are the same in every order of evaluation)
         let power: f64 = arch.dispatch(BranchSum {
@@ -640,7 +643,7 @@ mod tests {
         let mut next = uniform(11);
         let w = [0.3, 0.05, 1.7, 0.9];
         let de: Vec<[f64; LANES]> = (0..5).map(|_| std::array::from_fn(|_| next())).collect();
-        for (d, e) in de.iter().zip(norm_lanes(&de, &w)) {
+        for (d, e) in de.iter().zip(norm_lanes(&de, &w).0) {
             let direct: f64 = (0..4)
                 .map(|g| {
                     let (xx, yy, xy) = (d[3 * g], d[3 * g + 1], d[3 * g + 2]);
@@ -698,8 +701,7 @@ mod tests {
             let de: Vec<[f64; LANES]> = (0..n)
                 .map(|m| std::array::from_fn(|l| s[(m + 1) % n][l] - s[m][l]))
                 .collect();
-            let de = norm_lanes(&de, &w);
-            let dd: f64 = de.iter().flatten().flatten().map(|d| d * d).sum();
+            let (de, dd) = norm_lanes(&de, &w);
             errs.push((branch_dissipation(&de, dd, g, tau, dt) / exact - 1.0).abs());
         }
         assert!(errs[2] < 2e-3, "{errs:?}");
