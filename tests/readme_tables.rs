@@ -1,6 +1,7 @@
 //! The README's headline tables, locked: the default scene ("The default scene"), the
-//! two-scale fine asphalt ("Speed of the two-scale fine asphalt scene") and the three compounds
-//! on CAPTIF station 0 (the CAPTIF presets table). Each point's `mu_hys` must stay within [`MU_TOLERANCE`] and its
+//! two-scale fine asphalt ("Speed of the two-scale fine asphalt scene"), the three compounds
+//! on CAPTIF station 0 (the CAPTIF presets table) and the three measured scales there ("Down to
+//! the laser's resolution"). Each point's `mu_hys` must stay within [`MU_TOLERANCE`] and its
 //! `A/A0` within [`AREA_TOLERANCE`] of the printed value, and carry no `not_converged`: a change
 //! of the numbers is a change of the README. (The printed values have 4 to 5 digits; the
 //! tolerances leave room for floating-point differences between machines, not for a change of
@@ -174,5 +175,45 @@ fn captif_presets_table() {
         let t = text.replace("preset = \"filled_sbr\"", &format!("preset = \"{preset}\""));
         let scene = Scene::from_toml(&t, &path).expect("the CAPTIF scene loads");
         check(preset, &run(&scene), &rows);
+    }
+}
+
+/// README, "Down to the laser's resolution: three scales on CAPTIF station 0" (`rfx run
+/// assets/scenes/captif_three_scale.toml`): the three measured scales down to 0.225 mm.
+#[test]
+fn captif_three_scale_table() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    if !root
+        .join("../shared/surfaces/captif_station_0.dat")
+        .exists()
+    {
+        common::input_missing("../shared/surfaces/captif_station_0.dat is missing");
+        return;
+    }
+    let path = root.join("assets/scenes/captif_three_scale.toml");
+    let scene = Scene::load(&path).expect("the three-scale scene loads");
+    let out = run(&scene);
+    check(
+        "CAPTIF, three scales",
+        &out,
+        &[
+            (1e-4, 1.499e-2, 0.2902),
+            (1e-3, 3.823e-2, 0.2671),
+            (1e-2, 8.365e-2, 0.2206),
+            (1e-1, 1.418e-1, 0.1428),
+        ],
+    );
+    // the finest scale is meshed at the laser's samples, short of numerics.tolerance: every
+    // point says so
+    for r in &out.results {
+        assert!(
+            r.diagnostics
+                .warnings
+                .iter()
+                .any(|w| w.contains("resolution")),
+            "v = {}: no resolution warning in {:?}",
+            r.velocity,
+            r.diagnostics.warnings
+        );
     }
 }
