@@ -399,8 +399,10 @@ pub fn run_scene(
                 progress: p.clone(),
             })
         };
+        // the phase realisations side by side: each chain's own parallelism (its table
+        // points) leaves cores idle between its scales, which run one after the other
         let points = chains
-            .iter()
+            .par_iter()
             .map(|chain| chain.solve_velocity_sync(velocity, &on_progress, cancel))
             .collect::<Result<Vec<_>, _>>()
             .map_err(|e| match e {
