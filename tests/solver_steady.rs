@@ -165,6 +165,19 @@ fn rough_window_mesh_convergence() {
     for r in &rows[2..] {
         assert!((r.mu_energy / r.mu_hys - 1.0).abs() < 0.01);
     }
+    // the energy gap is the mesh's (the time-domain check is independent of the road's work):
+    // it falls with the mesh (measured +4.3e-3, +1.0e-3, +2.7e-4, +8.8e-5, order 2)
+    let gaps: Vec<f64> = rows
+        .iter()
+        .map(|r| (r.mu_energy / r.mu_hys - 1.0).abs())
+        .collect();
+    for k in 1..gaps.len() {
+        assert!(
+            gaps[k] < 0.5 * gaps[k - 1],
+            "the energy gap must fall with the mesh: {gaps:?}"
+        );
+    }
+    assert!(gaps[2] < 1e-3, "energy gap at 64 elements: {gaps:?}");
 }
 
 /// An elastic block under a local law `mu(p) = 0.3`, `a(p) = 0.5` slides with exactly the law's
