@@ -1,4 +1,7 @@
-//! Scratch diagnostics of one SLS sinusoid case: `probe_case slope p_ratio v g_ratio tau K/G small|finite epw spw`.
+//! Scratch diagnostics of one SLS sinusoid case: `probe_case slope p_ratio v g_ratio tau K/G
+//! small|full|finite epw spw` (`small`: small strain, the steady solver, no time step; `full`:
+//! small strain on the full FE system, time-stepped; `finite`: finite strain, time-stepped).
+use rfx::solver::ElasticSolver;
 use std::f64::consts::PI;
 use std::sync::atomic::AtomicBool;
 
@@ -12,11 +15,12 @@ fn main() {
         .map(|s| match s.as_str() {
             "small" => 0.0,
             "finite" => 1.0,
+            "full" => 2.0,
             _ => s.parse().unwrap_or(f64::NAN),
         })
         .collect();
     if a.len() < 9 {
-        eprintln!("usage: probe_case slope p_ratio v g_ratio tau K/G small|finite epw spw");
+        eprintln!("usage: probe_case slope p_ratio v g_ratio tau K/G small|full|finite epw spw");
         return;
     }
     let g = 1.0e6;
@@ -43,11 +47,12 @@ fn main() {
         shortest_wavelength: lambda,
         local_law: None,
         numerics: Numerics {
-            model: if a[6] > 0.5 {
+            model: if (a[6] - 1.0).abs() < 0.5 {
                 Model::FiniteStrain
             } else {
                 Model::SmallStrain
             },
+            small_strain_solver: (a[6] > 1.5).then_some(ElasticSolver::Full),
             elements_per_wavelength: Some(a[7] as usize),
             steps_per_wavelength: Some(a[8] as usize),
             ..Numerics::default()
