@@ -1,3 +1,9 @@
+//! One window of a scene's scale chain solved alone: `ms_diag SCENE INDEX P V [key=value ...]`
+//! (`INDEX` 0 the coarsest window; `P` Pa, `V` m/s). Keys: `epw`, `spw`, `periods`, `ptol`,
+//! `reuse`, `hold`, `grading`, `ntol` (the `[numerics]` keys), `small`, `finite` (the model),
+//! `full` (small strain time-stepped), `law=MU` (a constant local friction law, `a = 1`) or
+//! `lawcsv=FILE` (the law from rows `p,mu,a`, a finer scale's table). Prints the window's
+//! slopes, the run's statistics and its `mu_hys`, `mu_energy`, `A/A0`.
 use rfx::multiscale::Chain;
 use rfx::scene::Scene;
 use rfx::solver::{MicroProblem, solve};
@@ -70,6 +76,31 @@ fn main() {
     {
         numerics = rfx::multiscale::rough_numerics(&numerics);
     }
+    // `law=MU`: a constant local friction law `mu(p) = MU`, `a(p) = 1` (a finer scale's
+    // table stands in), so that a frictional scale's run can be probed alone
+    // `lawcsv=FILE`: the law from rows `p,mu,a` (a finer scale's table, as `summary.json` holds it)
+    let law_rows = a[4..]
+        .iter()
+        .find_map(|k| k.strip_prefix("lawcsv="))
+        .map(|f| {
+            let text = std::fs::read_to_string(f).unwrap();
+            let rows: Vec<Vec<f64>> = text
+                .lines()
+                .map(|l| l.split(',').map(|x| x.trim().parse().unwrap()).collect())
+                .collect();
+            (
+                rows.iter().map(|r| r[0]).collect::<Vec<f64>>(),
+                rows.iter().map(|r| r[1]).collect::<Vec<f64>>(),
+                rows.iter().map(|r| r[2]).collect::<Vec<f64>>(),
+            )
+        });
+    let local_law = a[4..]
+        .iter()
+        .find_map(|k| k.strip_prefix("law="))
+        .and_then(|x| x.parse::<f64>().ok())
+        .map(|mu| (vec![1.0e3, 1.0e9], vec![mu, mu], vec![1.0, 1.0]))
+        .or(law_rows)
+        .map(|(p, mu, area)| std::sync::Arc::new(rfx::solver::LocalLaw::new(p, mu, area).unwrap()));
     let prob = MicroProblem {
         profile: w.profile.clone(),
         material: scene.material.clone(),
@@ -78,7 +109,7 @@ fn main() {
         velocity: v,
         shortest_wavelength: w.shortest_wavelength,
         numerics,
-        local_law: None,
+        local_law,
     };
     let r = solve(&prob, &mut |_| {}, &AtomicBool::new(false));
     match r {
