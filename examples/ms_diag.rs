@@ -76,30 +76,30 @@ fn main() {
     {
         numerics = rfx::multiscale::rough_numerics(&numerics);
     }
-    // `law=MU`: a constant local friction law `mu(p) = MU`, `a(p) = 1` (a finer scale's
-    // table stands in), so that a frictional scale's run can be probed alone
-    // `lawcsv=FILE`: the law from rows `p,mu,a` (a finer scale's table, as `summary.json` holds it)
-    let law_rows = a[4..]
-        .iter()
-        .find_map(|k| k.strip_prefix("lawcsv="))
-        .map(|f| {
-            let text = std::fs::read_to_string(f).unwrap();
-            let rows: Vec<Vec<f64>> = text
-                .lines()
-                .map(|l| l.split(',').map(|x| x.trim().parse().unwrap()).collect())
-                .collect();
-            (
-                rows.iter().map(|r| r[0]).collect::<Vec<f64>>(),
-                rows.iter().map(|r| r[1]).collect::<Vec<f64>>(),
-                rows.iter().map(|r| r[2]).collect::<Vec<f64>>(),
-            )
-        });
-    let local_law = a[4..]
+    // a local friction law, so that a frictional scale's run can be probed alone: `law=MU`, a
+    // constant `mu(p) = MU`, `a(p) = 1`; or `lawcsv=FILE`, rows `p,mu,a` (a finer scale's table,
+    // as `summary.json` holds it)
+    let constant = a[4..]
         .iter()
         .find_map(|k| k.strip_prefix("law="))
         .and_then(|x| x.parse::<f64>().ok())
-        .map(|mu| (vec![1.0e3, 1.0e9], vec![mu, mu], vec![1.0, 1.0]))
-        .or(law_rows)
+        .map(|mu| (vec![1.0e3, 1.0e9], vec![mu, mu], vec![1.0, 1.0]));
+    let table = || {
+        a[4..]
+            .iter()
+            .find_map(|k| k.strip_prefix("lawcsv="))
+            .map(|f| {
+                let rows: Vec<Vec<f64>> = std::fs::read_to_string(f)
+                    .unwrap()
+                    .lines()
+                    .map(|l| l.split(',').map(|x| x.trim().parse().unwrap()).collect())
+                    .collect();
+                let column = |c: usize| rows.iter().map(|r| r[c]).collect::<Vec<f64>>();
+                (column(0), column(1), column(2))
+            })
+    };
+    let local_law = constant
+        .or_else(table)
         .map(|(p, mu, area)| std::sync::Arc::new(rfx::solver::LocalLaw::new(p, mu, area).unwrap()));
     let prob = MicroProblem {
         profile: w.profile.clone(),

@@ -113,7 +113,7 @@ fn default_scene_table() {
         ],
     );
     // the fixed 16 elements carry their error estimate, the whole chain's at 8 against 16
-    // (README: 1.2 to 2.9 times the true error against the same scene at 64 elements)
+    // (README: 1.26 to 3.11 times the true error against the same scene at 64 elements)
     let printed = [5.46e-2, 5.81e-2, 7.98e-2, 1.361e-1, 1.464e-1];
     for (r, e) in out.results.iter().zip(printed) {
         let d = r
@@ -131,14 +131,10 @@ fn default_scene_table() {
 /// README, "Three compounds on CAPTIF station 0" (`captif_presets`: the FE columns).
 #[test]
 fn captif_presets_table() {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    if !root
-        .join("../shared/surfaces/captif_station_0.dat")
-        .exists()
-    {
-        common::input_missing("../shared/surfaces/captif_station_0.dat is missing");
+    if common::captif_station("captif_station_0.dat").is_none() {
         return;
     }
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let path = root.join("assets/scenes/captif_two_scale.toml");
     let text = std::fs::read_to_string(&path).expect("the CAPTIF scene");
     let table: [(&str, [Row; 4]); 3] = [
@@ -182,14 +178,10 @@ fn captif_presets_table() {
 /// assets/scenes/captif_three_scale.toml`): the three measured scales down to 0.225 mm.
 #[test]
 fn captif_three_scale_table() {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    if !root
-        .join("../shared/surfaces/captif_station_0.dat")
-        .exists()
-    {
-        common::input_missing("../shared/surfaces/captif_station_0.dat is missing");
+    if common::captif_station("captif_station_0.dat").is_none() {
         return;
     }
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let path = root.join("assets/scenes/captif_three_scale.toml");
     let scene = Scene::load(&path).expect("the three-scale scene loads");
     let out = run(&scene);

@@ -3,8 +3,6 @@
 
 mod common;
 
-use std::path::{Path, PathBuf};
-
 use rfx::surface::{
     FileFormat, LoadOptions, PlateMode, load_profile_with_report, psd, surface_stats,
 };
@@ -15,25 +13,12 @@ const STATIONS: [&str; 3] = [
     "captif_station_10.dat",
 ];
 
-fn station(name: &str) -> Option<PathBuf> {
-    let p = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../shared/surfaces")
-        .join(name);
-    if p.exists() {
-        Some(p)
-    } else {
-        common::input_missing(&format!(
-            "{} not found (CAPTIF data lives outside the repo)",
-            p.display()
-        ));
-        None
-    }
-}
-
 #[test]
 fn captif_files_load_with_default_options() {
     for name in STATIONS {
-        let Some(path) = station(name) else { return };
+        let Some(path) = common::captif_station(name) else {
+            return;
+        };
         let (p, rep) = load_profile_with_report(&path, &LoadOptions::default()).unwrap();
         let cut = rep.plates.expect("plates are looked for in CAPTIF files");
         let (start, end) = (cut.start.unwrap(), cut.end.unwrap());
@@ -89,7 +74,7 @@ fn station_0_cut_points_match_captif_processing() {
     // CAPTIF's own processing (captif-slp, find_plates with a 2 mm buffer) cuts station 0 at
     // 62.32 mm and 1870.351 mm. Our detector is different (robust sigma level, runs), so agree
     // within 0.1 mm.
-    let Some(path) = station("captif_station_0.dat") else {
+    let Some(path) = common::captif_station("captif_station_0.dat") else {
         return;
     };
     let (_, rep) = load_profile_with_report(&path, &LoadOptions::default()).unwrap();
@@ -102,7 +87,9 @@ fn station_0_cut_points_match_captif_processing() {
 #[test]
 fn plates_inflate_rq_when_kept() {
     for name in STATIONS {
-        let Some(path) = station(name) else { return };
+        let Some(path) = common::captif_station(name) else {
+            return;
+        };
         let (tex, _) = load_profile_with_report(&path, &LoadOptions::default()).unwrap();
         // Keeping the plates needs the 38 mm drop-out runs on them bridged and ~10 % missing.
         let keep = LoadOptions {
@@ -138,7 +125,7 @@ fn plates_inflate_rq_when_kept() {
 
 #[test]
 fn captif_window_selects_a_stretch() {
-    let Some(path) = station("captif_station_1.dat") else {
+    let Some(path) = common::captif_station("captif_station_1.dat") else {
         return;
     };
     let opts = LoadOptions {

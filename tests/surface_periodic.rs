@@ -337,17 +337,9 @@ fn periodicity_keys_in_scenes() {
 
 #[test]
 fn captif_windows_are_end_matched() {
-    let path =
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/surfaces/captif_station_0.dat");
-    if !path.exists() {
-        assert!(
-            std::env::var_os("CI").is_none(),
-            "CI is set but {} is missing",
-            path.display()
-        );
-        println!("skipped: {} not found", path.display());
+    let Some(path) = common::captif_station("captif_station_0.dat") else {
         return;
-    }
+    };
     for start in [0.1, 0.3, 0.5] {
         let opts = LoadOptions {
             window: Some([start, 0.02]),

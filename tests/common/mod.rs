@@ -14,6 +14,24 @@ pub fn input_missing(what: &str) {
     println!("skipping: {what}");
 }
 
+/// The CAPTIF station file `name` from the shared data folder next to the crate
+/// (`../shared/surfaces`), or `None` after [`input_missing`] when it is not there.
+#[allow(dead_code)]
+pub fn captif_station(name: &str) -> Option<std::path::PathBuf> {
+    let p = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../shared/surfaces")
+        .join(name);
+    if p.exists() {
+        Some(p)
+    } else {
+        input_missing(&format!(
+            "{} not found (CAPTIF data lives outside the repo)",
+            p.display()
+        ));
+        None
+    }
+}
+
 /// Prints one line per scale of a chain point: window, `mu`, `A/A0`, runs, the local pressures
 /// visited and the table `(p, mu)` of a finer scale.
 #[allow(dead_code)]
