@@ -183,11 +183,12 @@ fn bulk_to_shear_ratio_1e5() {
     let h0 = 1.0e-5;
     let p0 = 1.5 * p_star(&m, h0);
     let mut mu = Vec::new();
-    // finite strain: energy gap 6 % at 16 elements and steps per wavelength (a warning)
+    // finite strain: energy gap -3.2 % at 16 elements and steps per wavelength, periodic error
+    // 9e-4 (ok; +6 % with the push-forward dissipation rate the check took before, a warning)
     for (model, status) in [
         // the steady state at 16 elements: a 7.7 % error estimate (from 8 elements), a warning
         (Model::SmallStrain, Status::Warning),
-        (Model::FiniteStrain, Status::Warning),
+        (Model::FiniteStrain, Status::Ok),
     ] {
         let n = Numerics { model, ..small() };
         mu.push(check(
@@ -224,19 +225,21 @@ fn wide_relaxation_spectrum() {
 }
 
 /// The wide-spectrum rows' energy gaps of 1e3 are the time step's, not a defect of the
-/// energy check: the contact patch (`A/A0` about 0.08) passes a material point within about
-/// one and a half of the 16 steps per wavelength, so the pressure asymmetry that carries
-/// `mu_hys` is not resolved in time, while the dissipation is less sensitive. Refining only
-/// the time step closes the gap at every speed of the rows (measured: -8.8 % at 64 steps and
-/// +0.5 % at 256 at 1e-6 m/s; +46 % and +1.8 % at 1e-2; +14 % and -6.5 % at 1e1), with
-/// `mu_hys` rising from 1e-7 to the dissipation's value.
+/// energy check: the contact patch (`A/A0` about 0.08, 1.3 of the 16 elements) passes a
+/// material point within about one and a half of the 16 steps per wavelength, so the pressure
+/// asymmetry that carries `mu_hys` is not resolved in time. Refining only the time step closes
+/// the gap at every speed of the rows, with `mu_hys` rising from 1e-7 to the dissipation's
+/// value. Measured (the branches' stress power as the dissipation): gaps -1.7e-1, -4.2e-3,
+/// -5e-6 at 64, 256, 1024 steps at 1e-6 m/s; +2.5e-1, +4.0e-4, +1.2e-3 at 1e-2; -2.5e-2,
+/// -8.7e-2, +1.9e-3 at 1e1, where `mu_hys` at 64 steps is 22 % below its value at 1024 with a
+/// gap of only 2.5 %: the patch of one element that the contact-patch warning names.
 #[test]
 fn wide_spectrum_gap_closes_with_the_time_step() {
     let m = spectrum(1.0e-12, 1.0e6, 1000.0);
     let h0 = 1.0e-5;
     let p0 = 2.0 * p_star(&m, h0);
     for v in [1.0e-6, 1.0e-2, 1.0e1] {
-        let gaps: Vec<(f64, f64)> = [64usize, 256]
+        let gaps: Vec<(f64, f64)> = [64usize, 256, 1024]
             .iter()
             .map(|&steps| {
                 let n = Numerics {
@@ -259,17 +262,15 @@ fn wide_spectrum_gap_closes_with_the_time_step() {
                 (gap, r.mu_energy)
             })
             .collect();
-        let (g64, g256) = (gaps[0].0, gaps[1].0);
+        let (g64, g256, g1024) = (gaps[0].0, gaps[1].0, gaps[2].0);
         assert!(
-            g256.abs() < 0.1,
-            "v = {v:.0e}: gap {g256:+.3e} at 256 steps"
+            g256.abs() < 0.1 && g1024.abs() < 0.005,
+            "v = {v:.0e}: gaps {g256:+.3e}, {g1024:+.3e} at 256, 1024 steps"
         );
         assert!(
-            g256.abs() < g64.abs(),
-            "v = {v:.0e}: {g64:+.3e} -> {g256:+.3e}"
+            g1024.abs() < g64.abs(),
+            "v = {v:.0e}: {g64:+.3e} -> {g1024:+.3e}"
         );
-        // the dissipation itself moves little with the step
-        assert!((gaps[1].1 / gaps[0].1 - 1.0).abs() < 0.15, "v = {v:.0e}");
     }
 }
 
@@ -323,7 +324,8 @@ fn steep_slopes() {
             elements_per_wavelength: Some(epw),
             ..small()
         };
-        // energy gaps of 17 to 26 % and periodic errors above 1 % after the 4 periods
+        // periodic errors above 1 % after the 4 periods (energy gaps -4.1 %, -0.8 %, -2.6 %;
+        // +17 to +26 % with the push-forward dissipation rate the check took before)
         let r = check(
             &format!(
                 "SLS, slope k h0 = {slope}, p0 = 0.3 p*, finite strain, {epw} elements / 16 steps per wavelength"

@@ -27,8 +27,12 @@
 //! volume ratio `v_e / V_e` (finite strain), so the element does not lock at `K/G = 1e5`.
 //!
 //! Dissipation density (W/m^3): `D = sum_i |dev tau_i|^2 / (2 G_i tau_i)`, with `tau_i = q_i`
-//! (small strain) or the push-forward `F Q_i F^T` (finite strain; exact in the small-strain
-//! limit). Over a periodic steady state it equals the friction work, which the tests check.
+//! (small strain: the model's dissipation exactly; over a periodic steady state it equals the
+//! friction work, which the tests check) or the push-forward `F Q_i F^T` (finite strain: exact
+//! only in the small-strain limit, +4.7 % over a cycle of simple shear of amplitude 0.3, +13 %
+//! at 0.5; the test below). The finite-strain time-stepped solver therefore takes its energy
+//! check from the branches' stress power `sum_i Q_i : dE/dt` (`transient::observe::BulkState`)
+//! and uses this rate only for the instantaneous dissipation drawn in the block view.
 
 use super::dual::Scalar;
 use super::numerics::Model;
@@ -302,5 +306,71 @@ impl MaterialPoint {
                 [s00, s11, s01]
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::material::{Branch, Material, Wlf};
+
+    /// Why the finite-strain time-stepped solver takes the branches' stress power, not
+    /// [`dissipation`], for its energy check: over a cycle of simple shear `gamma0 sin(w t)`
+    /// (SLS, `w tau = 1`, 6 cycles of 4000 steps to the periodic state) the push-forward rate
+    /// meets the work the branches absorb, `oint Q : dE`, only in the small-strain limit. Measured:
+    /// ratio 1.00005, 1.0052, 1.047, 1.134, 1.59 at `gamma0` 0.01, 0.1, 0.3, 0.5, 1; with the
+    /// small-strain model 1.000000 at every amplitude.
+    #[test]
+    fn push_forward_dissipation_is_exact_only_at_small_strain() {
+        let m = Material {
+            name: "sls".into(),
+            shear_modulus: 1.0e6,
+            bulk_modulus: 2.0e9,
+            branches: vec![Branch {
+                shear_modulus: 9.0e6,
+                relaxation_time: 1.0e-3,
+            }],
+            wlf: Wlf::default(),
+            adhesion: None,
+        };
+        let ratio = |model: Model, g0: f64| {
+            let mut pt = MaterialPoint::new(&m, model);
+            let w = 1.0 / 1.0e-3;
+            let n = 4000;
+            let dt = 2.0 * std::f64::consts::PI / w / n as f64;
+            let ms = MatStep::new(model, &m, dt);
+            let (mut work, mut diss) = (0.0, 0.0);
+            let (mut e_prev, mut q_prev, mut d_prev) = ([0.0; 3], [0.0; 3], 0.0);
+            for cycle in 0..6 {
+                (work, diss) = (0.0, 0.0);
+                for k in 1..=n {
+                    let g = g0 * (w * (cycle * n + k) as f64 * dt).sin();
+                    let h = [[0.0, g], [0.0, 0.0]];
+                    pt.step(h, dt);
+                    let st = &pt.state;
+                    let q = [st[NC], st[NC + 1], st[NC + 3]];
+                    // Green-Lagrange strain of simple shear (`xx, yy, 2 xy`), or the small one
+                    let e = match model {
+                        Model::FiniteStrain => [0.0, 0.5 * g * g, g],
+                        Model::SmallStrain => [0.0, 0.0, g],
+                    };
+                    let d = dissipation(&ms, &h, st);
+                    work += (0..3)
+                        .map(|c| 0.5 * (q[c] + q_prev[c]) * (e[c] - e_prev[c]))
+                        .sum::<f64>();
+                    diss += 0.5 * (d + d_prev) * dt;
+                    (e_prev, q_prev, d_prev) = (e, q, d);
+                }
+            }
+            diss / work
+        };
+        for g0 in [0.01, 0.3, 1.0] {
+            let r = ratio(Model::SmallStrain, g0);
+            assert!((r - 1.0).abs() < 1e-5, "small strain, gamma0 {g0}: {r}");
+        }
+        let r = ratio(Model::FiniteStrain, 0.01);
+        assert!((r - 1.0).abs() < 2e-4, "finite strain, gamma0 0.01: {r}");
+        let r = ratio(Model::FiniteStrain, 0.3);
+        assert!(r > 1.03, "finite strain, gamma0 0.3: {r}");
     }
 }

@@ -61,6 +61,45 @@ pub const ENERGY_GAP_LIMIT: f64 = 0.2;
 /// within round-off (`+-1e-13`) has an energy gap of any size.
 pub const MU_FLOOR: f64 = 1.0e-9;
 
+/// Elements of the largest contact patch below which a time-stepped sliding run gets a
+/// warning ([`contact_patch`]).
+pub const CONTACT_PATCH_ELEMENTS: usize = 4;
+
+/// The warning of a time-stepped sliding run whose largest contact patch, at the end of the run
+/// (`active`: the interface nodes in contact, one per surface element, periodic), spans fewer
+/// than [`CONTACT_PATCH_ELEMENTS`] elements. Its steps sample few positions of the patch
+/// between the nodes (none but one where the road moves by whole elements per step, as at the
+/// rough-window default of 16 elements and 16 steps): `mu_hys` then carries an error that the
+/// energy check does not see, because the road's work and the branches' stress power are
+/// sampled alike (measured on a sinusoid of slope 1.3 whose patch spans 1.7 of 16 elements:
+/// `mu_hys` 22 % below its value at 64 steps, energy gap 6e-4; `docs/stability.md`).
+pub fn contact_patch(d: &mut Diagnostics, active: &[bool]) {
+    let n = active.len();
+    if n == 0 || active.iter().all(|a| *a) || !active.iter().any(|a| *a) {
+        return;
+    }
+    // longest run of active nodes on the periodic interface, from an inactive node on
+    let start = active.iter().position(|a| !a).unwrap_or(0);
+    let (mut best, mut run) = (0usize, 0usize);
+    for k in 1..=n {
+        if active[(start + k) % n] {
+            run += 1;
+            best = best.max(run);
+        } else {
+            run = 0;
+        }
+    }
+    // a patch of k nodes spans about k elements (half an element beyond each end node)
+    if best < CONTACT_PATCH_ELEMENTS {
+        d.warn(format!(
+            "the largest contact patch spans {best} of the window's {n} surface elements (fewer \
+             than {CONTACT_PATCH_ELEMENTS}): the sliding steps sample few of its positions \
+             between nodes, an error of mu_hys that the energy check does not see; raise \
+             numerics.elements_per_wavelength"
+        ));
+    }
+}
+
 /// RMS slope of a window above which the small-strain model gets a warning.
 pub const RMS_SLOPE_LIMIT: f64 = 0.5;
 
@@ -230,5 +269,24 @@ mod tests {
         let w = small_strain_limits(Model::SmallStrain, 0.6, 4.0, 1.0);
         assert_eq!(w.len(), 2);
         assert!(w[0].contains("0.60") && w[1].contains("4.00"), "{w:?}");
+    }
+
+    #[test]
+    fn contact_patch_counts_across_the_periodic_end() {
+        let warned = |active: &[bool]| {
+            let mut d = Diagnostics::default();
+            contact_patch(&mut d, active);
+            d.warnings.first().cloned()
+        };
+        let t = true;
+        let f = false;
+        // a patch of 4 nodes that wraps over the window's end: no warning
+        assert_eq!(warned(&[t, t, f, f, f, f, t, t]), None);
+        // the largest of two patches spans 3 elements
+        let w = warned(&[t, f, t, t, t, f, f, f]).expect("a warning");
+        assert!(w.contains("spans 3 of the window's 8"), "{w}");
+        // full contact and no contact say nothing
+        assert_eq!(warned(&[t; 8]), None);
+        assert_eq!(warned(&[f; 8]), None);
     }
 }

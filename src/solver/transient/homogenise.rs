@@ -5,8 +5,9 @@
 //! rule over the converged steps:
 //!
 //! * `mu_hys = int F_x dt / int F_z dt`;
-//! * `mu_energy = (W_diss + W_fric) / (int F_z dt * v)`, `W_diss = int int D dV dt` the bulk
-//!   dissipation of the Maxwell branches and `W_fric` the work of a local friction law;
+//! * `mu_energy = (W_diss + W_fric) / (int F_z dt * v)`, `W_diss` the bulk dissipation of the
+//!   Maxwell branches (`int int D dV dt`, or with finite strain the branches' stress power;
+//!   [`super::observe::BulkState`]) and `W_fric` the work of a local friction law;
 //! * `A/A0 = (1/T) int A/A0 dt`, the fine area `(1/T) int (1/L) int a(p(x)) dx dt` of a local
 //!   law, and the per-element dissipation density (time mean, W/m^3) drawn in the block view.
 //!
@@ -70,19 +71,15 @@ impl PeriodMeans {
     }
 
     /// One converged step of length `dt` (the same for every step of a period) from the state
-    /// `last` to `now`: trapezoidal terms of the
-    /// forces, areas and dissipation rates (`d_*` total, `diss_*` per element, W/m), and the
-    /// local law's work `friction_work` (J/m) over the step.
-    #[allow(clippy::too_many_arguments)]
+    /// `last` to `now`: trapezoidal terms of the forces and areas, the step's bulk dissipation
+    /// `(total, per element)` (J/m, [`super::observe::BulkState::step_energy`]) and the local
+    /// law's work `friction_work` (J/m) over the step.
     pub(super) fn add_step(
         &mut self,
         dt: f64,
         last: &Obs,
         now: &Obs,
-        d_last: f64,
-        d_now: f64,
-        diss_last: &[f64],
-        diss_now: &[f64],
+        bulk: (f64, Vec<f64>),
         friction_work: f64,
     ) {
         let h = 0.5 * dt;
@@ -91,11 +88,11 @@ impl PeriodMeans {
         self.area += 0.5 * (last.area + now.area);
         self.fine_area += 0.5 * (last.fine_area + now.fine_area);
         self.steps += 1;
-        self.diss += h * (d_last + d_now);
+        self.diss += bulk.0;
         self.friction_work += friction_work;
         self.pressures.extend_from_slice(&now.pressures);
-        for ((a, p), q) in self.element_diss.iter_mut().zip(diss_last).zip(diss_now) {
-            *a += h * (p + q);
+        for (a, d) in self.element_diss.iter_mut().zip(&bulk.1) {
+            *a += d;
         }
     }
 

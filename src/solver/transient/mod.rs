@@ -23,7 +23,8 @@
 //!
 //! Homogenisation over the last period (trapezoidal rule in time):
 //! `mu_hys = int F_x dt / int F_z dt`, `mu_energy = W_diss / (int F_z dt * v)` with
-//! `W_diss = int int D dV dt` the bulk dissipation of the Maxwell branches, and the time mean of
+//! `W_diss` the bulk dissipation of the Maxwell branches (`int int D dV dt`; with finite strain
+//! the branches' stress power, `observe::BulkState`), and the time mean of
 //! `A/A0`. An elastic material on a frictionless scale needs no sliding:
 //! `mu_hys = mu_energy = 0` exactly, and `A/A0` is that of the compressed state. With a local
 //! friction law (`MicroProblem::local_law`, the coarser scales) the block always slides, the
@@ -439,7 +440,7 @@ pub(crate) fn solve(
         }
         periodic_error = f64::INFINITY;
         let tol = num.periodic_tolerance();
-        let (mut d_prev, mut diss_prev) = sv.dissipation();
+        let mut bulk_prev = sv.bulk_state();
         let mut step = 0usize;
         let mut last = o;
         for period in 0..max_periods {
@@ -466,14 +467,12 @@ pub(crate) fn solve(
                 wave_start = None;
                 done_steps += 1;
                 let o = record(&sv, Phase::Sliding, step, done_steps, &mut timeseries);
-                let (d_now, diss_now) = sv.dissipation();
+                let bulk_now = sv.bulk_state();
                 let work = sv.fric.as_ref().map_or(0.0, |f| f.step_work);
-                means.add_step(
-                    dt_slide, &last, &o, d_prev, d_now, &diss_prev, &diss_now, work,
-                );
+                let bulk = bulk_prev.step_energy(&bulk_now, dt_slide);
+                means.add_step(dt_slide, &last, &o, bulk, work);
                 last = o;
-                d_prev = d_now;
-                diss_prev = diss_now;
+                bulk_prev = bulk_now;
             }
             let tp = dt_slide * per_period as f64;
             let nx = sv.mesh.nx;
@@ -498,7 +497,7 @@ pub(crate) fn solve(
                 wave_start = Some(sv.wave_snapshot());
                 sv.travelling_wave_history(v);
                 sv.stats.wave_restarts += 1;
-                (d_prev, diss_prev) = sv.dissipation();
+                bulk_prev = sv.bulk_state();
             }
         }
         periodic_error = periods.final_error(periodic_error);
@@ -522,6 +521,10 @@ pub(crate) fn solve(
         }
     }
     let iface = sv.interface();
+    if slides {
+        let active: Vec<bool> = iface.iter().map(|q| q.1 > 0.0).collect();
+        limits::contact_patch(&mut diagnostics, &active);
+    }
     let pressure = iface.iter().map(|q| (q.0, q.1)).collect();
     let gap = iface.iter().map(|q| q.2).collect();
     let mesh = sv.deformed_mesh(diss_density);

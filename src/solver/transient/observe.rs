@@ -4,6 +4,7 @@
 //! the road ([`Solver::failure_context`]).
 
 use super::*;
+use crate::solver::numerics::Model;
 
 impl Solver<'_> {
     pub(super) fn observe(&self) -> Obs {
@@ -49,6 +50,49 @@ impl Solver<'_> {
             area,
             fine_area,
             pressures,
+        }
+    }
+
+    /// The committed state a step's bulk dissipation is computed from ([`BulkState`]).
+    pub(super) fn bulk_state(&self) -> BulkState {
+        let (rate, rates) = self.dissipation();
+        let mut points = Vec::new();
+        if self.base.model == Model::FiniteStrain {
+            let ns = self.base.nstate();
+            let hn = 4 * ns;
+            let nb = self.base.branches.len();
+            let nx = self.mesh.nx;
+            points.reserve(4 * self.edofs.len());
+            for e in 0..self.edofs.len() {
+                let u = self.elem_u(&self.x, e);
+                let geo = &self.geo[e / nx];
+                let hist = &self.hist[e * hn..(e + 1) * hn];
+                for g in 0..4 {
+                    let h = geo.grad(g, &u);
+                    let st = &hist[g * ns..(g + 1) * ns];
+                    let mut q = [0.0; 3];
+                    for b in 0..nb {
+                        let qb = &st[NC_STATE * (1 + b)..NC_STATE * (2 + b)];
+                        q[0] += qb[0];
+                        q[1] += qb[1];
+                        q[2] += qb[3];
+                    }
+                    let w = geo.w[g];
+                    points.push([
+                        h[0][0] + 0.5 * (h[0][0] * h[0][0] + h[1][0] * h[1][0]),
+                        h[1][1] + 0.5 * (h[0][1] * h[0][1] + h[1][1] * h[1][1]),
+                        0.5 * (h[0][1] + h[1][0] + h[0][0] * h[0][1] + h[1][0] * h[1][1]),
+                        w * q[0],
+                        w * q[1],
+                        w * q[2],
+                    ]);
+                }
+            }
+        }
+        BulkState {
+            rate,
+            rates,
+            points,
         }
     }
 
@@ -188,3 +232,68 @@ pub(super) const STEEP_SLOPE: f64 = 1.5;
 /// Stretch of a bottom element edge (current over reference length) beyond which a failed step
 /// is reported as an asperity indenting the block.
 pub(super) const FACE_STRETCH: f64 = 2.0;
+
+/// What the bulk dissipation of a time step is computed from, at a committed state: the
+/// dissipation rate `sum_i |dev tau_i|^2 / (2 G_i tau_i)` (W/m, total and per element) and, with
+/// the finite-strain model, per element and Gauss point the Green-Lagrange strain `E` (`xx, yy,
+/// xy`) and the branch stresses `w sum_i Q_i` (`xx, yy, xy`, weighted by the point's reference
+/// area `w`; `E_zz = 0` in plane strain).
+///
+/// Small strain: the step's dissipation is the trapezoidal rule on the rate, which is the
+/// model's dissipation exactly (`q_i : de/dt - d/dt |q_i|^2 / (4 G_i) = |q_i|^2 / (2 G_i
+/// tau_i)` by the branch law). Finite strain: the Simo/Holzapfel branch law `dQ_i/dt + Q_i/tau_i
+/// = G_i dSiso/dt` has no dissipation of that closed form (the push-forward is exact only in the
+/// small-strain limit, `constitutive::tests`). What holds for it is the balance of the
+/// stress power: over a sliding period every element returns to its state, the equilibrium part
+/// of `S` is hyperelastic, so the branches' power `int sum_i Q_i : dE/dt dt` is what the period
+/// dissipates, whatever stored energy the branches carry. The step's share is
+/// `1/2 (Q(n) + Q(n+1)) : (E(n+1) - E(n))` at each Gauss point, the trapezoidal rule in time.
+/// It is computed from the stresses and strains at the Gauss points, not from the contact
+/// forces; it meets the road work as the time step falls (the equilibrium part's discrete
+/// power, the backward-Euler step's algorithmic dissipation, is part of the difference).
+///
+/// Measured on the fine window of CAPTIF station 1 at [1.00, 0.04] (2.5 .. 5 mm, 1 MPa, 1 cm/s,
+/// `ms_diag ... 1 1e6 1e-2 finite=1 spw=N`): at 16, 32, 64 steps per wavelength `mu_hys`
+/// 0.0632, 0.0649, 0.0654, the stress-power gap -4.3 %, -1.3 %, -0.35 % (of the order of
+/// `mu_hys`'s own change), where the push-forward rate gave +12.6 %, +11.1 % and, at 32
+/// elements, +13.2 %: its bias, not the run's error. What it does not see: a contact patch of
+/// one or two elements whose steps sample one position between nodes (`limits::contact_patch`
+/// warns there).
+pub(super) struct BulkState {
+    rate: f64,
+    rates: Vec<f64>,
+    points: Vec<[f64; 6]>,
+}
+
+impl BulkState {
+    /// The bulk dissipation (J/m) of the step of length `dt` from `self` to `now`, total and per
+    /// element.
+    pub(super) fn step_energy(&self, now: &BulkState, dt: f64) -> (f64, Vec<f64>) {
+        let h = 0.5 * dt;
+        if self.points.is_empty() || self.points.len() != now.points.len() {
+            let per: Vec<f64> = self
+                .rates
+                .iter()
+                .zip(&now.rates)
+                .map(|(p, q)| h * (p + q))
+                .collect();
+            return (h * (self.rate + now.rate), per);
+        }
+        let per: Vec<f64> = self
+            .points
+            .chunks_exact(4)
+            .zip(now.points.chunks_exact(4))
+            .map(|(a, b)| {
+                a.iter()
+                    .zip(b)
+                    .map(|(p, n)| {
+                        0.5 * ((p[3] + n[3]) * (n[0] - p[0])
+                            + (p[4] + n[4]) * (n[1] - p[1])
+                            + 2.0 * (p[5] + n[5]) * (n[2] - p[2]))
+                    })
+                    .sum()
+            })
+            .collect();
+        (per.iter().sum(), per)
+    }
+}
