@@ -333,6 +333,17 @@ fn steep_slopes() {
             &problem(m.clone(), h0, p0, 0.16, n),
             Status::NotConverged,
         );
+        // at 16 elements the patch spans 2 of them: the warning of a coarse patch, which the
+        // energy check does not see (at 32 elements it spans 4: no warning)
+        assert!(
+            epw > 16
+                || r.diagnostics
+                    .warnings
+                    .iter()
+                    .any(|w| w.contains("largest contact patch spans")),
+            "slope {slope}, {epw} elements: {:?}",
+            r.diagnostics.warnings
+        );
         if slope > 1.0 {
             steep.push(r);
         }
