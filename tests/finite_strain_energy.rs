@@ -37,6 +37,15 @@ fn rough(rms_slope: f64) -> Profile {
 }
 
 fn run(spw: usize, p0: f64) -> rfx::solver::MicroResult {
+    solve(
+        &problem(spw, p0, false),
+        &mut |_| {},
+        &AtomicBool::new(false),
+    )
+    .expect("the run")
+}
+
+fn problem(spw: usize, p0: f64, refine_steps: bool) -> MicroProblem {
     let m = Material {
         name: "sls".into(),
         shear_modulus: 1.0e6,
@@ -48,7 +57,7 @@ fn run(spw: usize, p0: f64) -> rfx::solver::MicroResult {
         wlf: Wlf::default(),
         adhesion: None,
     };
-    let p = MicroProblem {
+    MicroProblem {
         profile: rough(0.6),
         material: m,
         temperature: 20.0,
@@ -60,10 +69,10 @@ fn run(spw: usize, p0: f64) -> rfx::solver::MicroResult {
             model: Model::FiniteStrain,
             elements_per_wavelength: Some(16),
             steps_per_wavelength: Some(spw),
+            refine_steps,
             ..Numerics::default()
         },
-    };
-    solve(&p, &mut |_| {}, &AtomicBool::new(false)).expect("the run")
+    }
 }
 
 /// At 1 MPa (local pressures to 7 MPa on the SLS, whose `|G*|` is about 5 MPa at the sliding
@@ -109,4 +118,45 @@ fn energy_gap_closes_with_the_time_step_at_large_strain() {
             "gap {g:+.3e} understates the change {change:+.3e}"
         );
     }
+}
+
+/// On the rough-window default step (`Numerics::refine_steps`) a run whose energy gap exceeds
+/// 5 % is repeated with twice the steps: at 0.2 MPa the 12-step run's gap is -5.1 % (`mu_hys`
+/// 3.8 % below the 48-step value), the 24-step run's -1.7 %; the refined result is the 24-step
+/// run itself, its wall time the sum of both.
+#[test]
+fn a_default_step_is_refined_where_the_gap_asks() {
+    let cancel = AtomicBool::new(false);
+    let coarse = solve(&problem(12, 2.0e5, false), &mut |_| {}, &cancel).expect("12 steps");
+    let direct = solve(&problem(24, 2.0e5, false), &mut |_| {}, &cancel).expect("24 steps");
+    let refined = solve(&problem(12, 2.0e5, true), &mut |_| {}, &cancel).expect("refined");
+    let gap = |r: &rfx::solver::MicroResult| r.mu_energy / r.mu_hys - 1.0;
+    println!(
+        "12 steps: mu_hys {:.5e} gap {:+.3e}; 24 steps: {:.5e} gap {:+.3e}; refined: {:.5e} gap {:+.3e}, {} steps, {:.2} s",
+        coarse.mu_hys,
+        gap(&coarse),
+        direct.mu_hys,
+        gap(&direct),
+        refined.mu_hys,
+        gap(&refined),
+        refined.stats.steps,
+        refined.stats.wall_seconds
+    );
+    assert!(
+        gap(&coarse).abs() > 0.05,
+        "the 12-step gap {}",
+        gap(&coarse)
+    );
+    assert!(
+        gap(&direct).abs() < 0.05,
+        "the 24-step gap {}",
+        gap(&direct)
+    );
+    assert_eq!(refined.mu_hys, direct.mu_hys);
+    assert_eq!(refined.mu_energy, direct.mu_energy);
+    assert_eq!(refined.stats.steps, direct.stats.steps);
+    assert!(refined.stats.wall_seconds > direct.stats.wall_seconds);
+    // a gap within 5 % is left alone
+    let fine = solve(&problem(24, 2.0e5, true), &mut |_| {}, &cancel).expect("24, refinable");
+    assert_eq!(fine.stats.steps, direct.stats.steps);
 }

@@ -89,7 +89,8 @@ fn continued_numerics(n: &Numerics) -> Numerics {
     rough_numerics(&n)
 }
 
-/// The scene's numerics for a rough window: unset mesh and step keys take the rough defaults.
+/// The scene's numerics for a rough window: unset mesh and step keys take the rough defaults
+/// (a default step is refined where the run's energy gap asks for it: `Numerics::refine_steps`).
 pub fn rough_numerics(n: &Numerics) -> Numerics {
     let mut n = n.clone();
     if crate::solver::steady::solves(&n) {
@@ -100,6 +101,7 @@ pub fn rough_numerics(n: &Numerics) -> Numerics {
     n.elements_per_wavelength = n
         .elements_per_wavelength
         .or(Some(ROUGH_ELEMENTS_PER_WAVELENGTH));
+    n.refine_steps = n.steps_per_wavelength.is_none();
     n.steps_per_wavelength = n.steps_per_wavelength.or(Some(ROUGH_STEPS_PER_WAVELENGTH));
     n.newton_tolerance = n.newton_tolerance.or(Some(ROUGH_NEWTON_TOLERANCE));
     n

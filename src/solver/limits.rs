@@ -56,6 +56,20 @@ pub const ENERGY_GAP_WARNING: f64 = 0.05;
 /// `|mu_energy / mu_hys - 1|` above which a time-stepped run is `not_converged`.
 pub const ENERGY_GAP_LIMIT: f64 = 0.2;
 
+/// Doublings of the time step's count that a time-stepped run on the rough-window default step
+/// may take while its energy gap exceeds [`ENERGY_GAP_WARNING`] (`Numerics::refine_steps`):
+/// 16 steps per shortest wavelength to 32 and 64.
+pub const STEP_REFINEMENTS: usize = 2;
+
+/// Whether a time-stepped run's energy gap asks for a finer time step: beyond
+/// [`ENERGY_GAP_WARNING`] (or not finite) where the two friction values differ by more than
+/// [`MU_FLOOR`].
+pub fn gap_asks_for_steps(mu_hys: f64, mu_energy: f64) -> bool {
+    (mu_energy - mu_hys).abs() > MU_FLOOR
+        && energy_gap(mu_hys, mu_energy)
+            .is_some_and(|g| !g.is_finite() || g.abs() > ENERGY_GAP_WARNING)
+}
+
 /// Absolute difference of friction coefficients below which the energy check and the sign of
 /// `mu_hys` are not judged: a nearly elastic or nearly flat run whose friction is zero to
 /// within round-off (`+-1e-13`) has an energy gap of any size.

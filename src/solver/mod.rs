@@ -83,11 +83,55 @@ pub fn solve(
             resolution::solve_fixed(problem, observer, cancel, face_solve)
         }
     } else {
-        transient::solve(problem, observer, cancel)
+        refined_in_time(problem, observer, cancel)
     }?;
     // every solver's energy gap, where it did not state one itself
     if r.diagnostics.energy_gap.is_none() {
         r.diagnostics.energy_gap = limits::energy_gap(r.mu_hys, r.mu_energy);
+    }
+    Ok(r)
+}
+
+/// A time-stepped run; on the rough-window default step (`Numerics::refine_steps`) repeated
+/// with twice the steps while its energy gap exceeds `limits::ENERGY_GAP_WARNING`, at most
+/// `limits::STEP_REFINEMENTS` times. The gap of a time-stepped run closes with the step and is
+/// of the order of `mu_hys`'s own change (`tests/finite_strain_energy.rs`); on rough windows at
+/// low speed 16 steps per shortest wavelength can leave `mu_hys` 35 % off (the fine asphalt's
+/// fine window at 0.27 MPa and 1e-4 m/s: 0.00945 against 0.00701 at 32 steps, gaps -34 % and
+/// -0.4 %). The finest run is the result, its wall time the sum of all; a refinement that fails
+/// leaves the last result with a warning naming the failure.
+fn refined_in_time(
+    problem: &MicroProblem,
+    observer: &mut dyn FnMut(&Progress),
+    cancel: &AtomicBool,
+) -> Result<MicroResult, SolverError> {
+    let mut r = transient::solve(problem, observer, cancel)?;
+    if !problem.numerics.refine_steps {
+        return Ok(r);
+    }
+    let mut finer = problem.clone();
+    for _ in 0..limits::STEP_REFINEMENTS {
+        if !limits::gap_asks_for_steps(r.mu_hys, r.mu_energy) {
+            break;
+        }
+        let coarse = finer.numerics.steps_per_wavelength();
+        let steps = 2 * coarse;
+        finer.numerics.steps_per_wavelength = Some(steps);
+        match transient::solve(&finer, observer, cancel) {
+            Ok(mut next) => {
+                next.stats.wall_seconds += r.stats.wall_seconds;
+                r = next;
+            }
+            Err(SolverError::Cancelled) => return Err(SolverError::Cancelled),
+            Err(e) => {
+                r.diagnostics.warn(format!(
+                    "the run at {coarse} steps per wavelength has an energy gap beyond \
+                     +-{}; its repetition at {steps} steps failed: {e}",
+                    limits::ENERGY_GAP_WARNING
+                ));
+                break;
+            }
+        }
     }
     Ok(r)
 }

@@ -145,6 +145,12 @@ pub struct Numerics {
     /// accuracy of `mu_hys` on a sinusoid (second order in `dt`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub steps_per_wavelength: Option<usize>,
+    /// The time step is the rough-window default, not the scene's: a time-stepped run whose
+    /// energy gap exceeds `limits::ENERGY_GAP_WARNING` is repeated with twice the steps, up to
+    /// `limits::STEP_REFINEMENTS` times (`solver::solve`). Set by
+    /// `multiscale::rough_numerics` where `steps_per_wavelength` is unset; not a scene key.
+    #[serde(skip)]
+    pub refine_steps: bool,
     /// Block depth as a multiple of the window length, `H = depth_factor * L` (>= 1).
     /// Default 1: the deformation of a wavelength `lambda <= L` decays like `exp(-2 pi y / lambda)`,
     /// so at `y = L` it is below 0.2 % of its surface value.
