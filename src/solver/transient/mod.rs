@@ -457,6 +457,8 @@ pub(crate) fn solve(
                     Err(SolverError::NotConverged { .. }) if wave_start.is_some() => {
                         if let Some(snapshot) = wave_start.take() {
                             sv.restore(snapshot);
+                            // the step's bulk dissipation starts from the restored state
+                            bulk_prev = sv.bulk_state();
                         }
                         wave_ok = false;
                         sv.stats.wave_fallbacks += 1;
