@@ -2,7 +2,8 @@
 //! strain: `mu_energy` (the branches' stress power at the Gauss points over a sliding period,
 //! `solver::transient::observe::BulkState`) meets `mu_hys` (the road's work) as the time step
 //! falls, and its gap is of the order of the time step's own error of `mu_hys`.
-use rfx::material::{Branch, Material, Wlf};
+mod common;
+
 use rfx::solver::{MicroProblem, Model, Numerics, solve};
 use rfx::surface::Profile;
 use std::f64::consts::PI;
@@ -46,20 +47,9 @@ fn run(spw: usize, p0: f64) -> rfx::solver::MicroResult {
 }
 
 fn problem(spw: usize, p0: f64, refine_steps: bool) -> MicroProblem {
-    let m = Material {
-        name: "sls".into(),
-        shear_modulus: 1.0e6,
-        bulk_modulus: 2.0e9,
-        branches: vec![Branch {
-            shear_modulus: 9.0e6,
-            relaxation_time: 1.0e-3,
-        }],
-        wlf: Wlf::default(),
-        adhesion: None,
-    };
     MicroProblem {
         profile: rough(0.6),
-        material: m,
+        material: common::sls(),
         temperature: 20.0,
         pressure: p0,
         velocity: 0.16,

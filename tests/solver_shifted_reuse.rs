@@ -14,28 +14,19 @@
 //! Both runs use the Newton tolerance of rough windows (`1e-5`, see
 //! `rfx::multiscale::ROUGH_NEWTON_TOLERANCE`), where the reuse matters.
 
+mod common;
+
 use std::f64::consts::PI;
 use std::sync::atomic::AtomicBool;
 
-use rfx::material::{Branch, Material, Wlf};
 use rfx::solver::{MicroProblem, Numerics, solve};
 use rfx::surface::Profile;
 
 const LAMBDA: f64 = 1.0e-3;
 
 fn problem(reuse: bool, periods: usize) -> MicroProblem {
-    let tau = 1.0e-3;
-    let m = Material {
-        name: "sls".into(),
-        shear_modulus: 1.0e6,
-        bulk_modulus: 2.0e9,
-        branches: vec![Branch {
-            shear_modulus: 9.0e6,
-            relaxation_time: tau,
-        }],
-        wlf: Wlf::default(),
-        adhesion: None,
-    };
+    let m = common::sls();
+    let tau = m.branches[0].relaxation_time;
     let h0 = 20.0e-6;
     // a third of the relaxed full-contact pressure: partial contact at any frequency
     let p_star = PI * m.plane_strain_modulus(0.0, 20.0).re * h0 / LAMBDA;

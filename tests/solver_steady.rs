@@ -9,7 +9,7 @@ use std::path::Path;
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 
-use rfx::material::{Branch, Material, Wlf};
+use rfx::material::Material;
 use rfx::multiscale::Chain;
 use rfx::scene::Scene;
 use rfx::solver::{ElasticSolver, LocalLaw, MicroProblem, MicroResult, Model, Numerics, solve};
@@ -17,26 +17,11 @@ use rfx::surface::Profile;
 
 use common::steady_space::random_space_problem;
 
-/// Standard linear solid with its own parameters (loss peak near `omega tau = 3`).
-fn sls() -> Material {
-    Material {
-        name: "sls".into(),
-        shear_modulus: 1.0e6,
-        bulk_modulus: 2.0e9,
-        branches: vec![Branch {
-            shear_modulus: 9.0e6,
-            relaxation_time: 1.0e-3,
-        }],
-        wlf: Wlf::default(),
-        adhesion: None,
-    }
-}
-
 fn elastic(g: f64) -> Material {
     Material {
         branches: Vec::new(),
         shear_modulus: g,
-        ..sls()
+        ..common::sls()
     }
 }
 
@@ -79,7 +64,7 @@ fn small(solver: ElasticSolver, epw: usize, spw: Option<usize>) -> Numerics {
 /// steady state as its step falls (same mesh), and its `A/A0` and `mu_energy` agree with it.
 #[test]
 fn steady_state_is_the_limit_of_time_stepping() {
-    let m = sls();
+    let m = common::sls();
     // k v tau = 1 near the loss peak, p0 = 0.4 p*: partial contact
     let v = 1.0e-3 / (2.0 * PI * 1.0e-3);
     let epw = 32;
@@ -230,7 +215,7 @@ fn local_law_on_a_viscoelastic_block_matches_time_stepping() {
         (ElasticSolver::Condensed, None),
         (ElasticSolver::Full, Some(64)),
     ] {
-        let mut p = sinusoid_problem(sls(), 0.4, v, small(solver, 32, spw));
+        let mut p = sinusoid_problem(common::sls(), 0.4, v, small(solver, 32, spw));
         p.local_law = Some(law.clone());
         let r = run(&p);
         println!(
@@ -261,7 +246,7 @@ fn local_law_on_a_viscoelastic_block_matches_time_stepping() {
 #[test]
 fn steady_result_shape() {
     let r = run(&sinusoid_problem(
-        sls(),
+        common::sls(),
         0.4,
         0.05,
         small(ElasticSolver::Condensed, 64, None),
@@ -303,7 +288,7 @@ fn steady_result_shape() {
 #[test]
 fn large_contact_set_is_solved_and_certified() {
     let mut p = sinusoid_problem(
-        sls(),
+        common::sls(),
         0.9,
         1.0e-8,
         small(ElasticSolver::Condensed, 1024, None),
@@ -331,7 +316,7 @@ fn large_contact_set_is_solved_and_certified() {
 #[test]
 fn face_past_the_node_limit_is_a_clean_error() {
     let mut p = sinusoid_problem(
-        sls(),
+        common::sls(),
         0.9,
         1.0e-2,
         small(ElasticSolver::Condensed, 1024, None),
@@ -481,7 +466,7 @@ proptest::proptest! {
 /// by the fixed-point split, gives the same state in partial contact.
 #[test]
 fn interface_layer_in_series() {
-    let m = sls();
+    let m = common::sls();
     let v = 1.0e-3 / (2.0 * PI * 1.0e-3);
     let q = 2.0 * PI / 1.0e-3;
     let c = 2.0 / (m.plane_strain_modulus(q * v, 20.0) * q);
@@ -526,7 +511,7 @@ fn interface_layer_in_series() {
     assert!((split.contact_area_ratio - linear.contact_area_ratio).abs() < 1e-9);
     // a negative compliance is refused
     let bad = solve(
-        &sinusoid_problem(sls(), p_ratio, v, numerics(Some(-d))),
+        &sinusoid_problem(common::sls(), p_ratio, v, numerics(Some(-d))),
         &mut |_| {},
         &AtomicBool::new(false),
     );

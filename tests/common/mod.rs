@@ -14,6 +14,23 @@ pub fn input_missing(what: &str) {
     println!("skipping: {what}");
 }
 
+/// Standard linear solid of the solver tests' own parameters: `G_eq` 1 MPa, one Maxwell branch
+/// of 9 MPa and 1 ms (loss peak near `omega tau = 3`), `K` 2 GPa.
+#[allow(dead_code)]
+pub fn sls() -> rfx::material::Material {
+    rfx::material::Material {
+        name: "sls".into(),
+        shear_modulus: 1.0e6,
+        bulk_modulus: 2.0e9,
+        branches: vec![rfx::material::Branch {
+            shear_modulus: 9.0e6,
+            relaxation_time: 1.0e-3,
+        }],
+        wlf: rfx::material::Wlf::default(),
+        adhesion: None,
+    }
+}
+
 /// The CAPTIF station file `name` from the shared data folder next to the crate
 /// (`../shared/surfaces`), or `None` after [`input_missing`] when it is not there.
 #[allow(dead_code)]
