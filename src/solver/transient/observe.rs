@@ -55,45 +55,41 @@ impl Solver<'_> {
 
     /// The committed state a step's bulk dissipation is computed from ([`BulkState`]).
     pub(super) fn bulk_state(&self) -> BulkState {
-        let (rate, rates) = self.dissipation();
-        let mut points = Vec::new();
-        if self.base.model == Model::FiniteStrain {
-            let ns = self.base.nstate();
-            let hn = 4 * ns;
-            let nb = self.base.branches.len();
-            let nx = self.mesh.nx;
-            points.reserve(4 * self.edofs.len());
-            for e in 0..self.edofs.len() {
-                let u = self.elem_u(&self.x, e);
-                let geo = &self.geo[e / nx];
-                let hist = &self.hist[e * hn..(e + 1) * hn];
-                for g in 0..4 {
-                    let h = geo.grad(g, &u);
-                    let st = &hist[g * ns..(g + 1) * ns];
-                    let mut q = [0.0; 3];
-                    for b in 0..nb {
-                        let qb = &st[NC_STATE * (1 + b)..NC_STATE * (2 + b)];
-                        q[0] += qb[0];
-                        q[1] += qb[1];
-                        q[2] += qb[3];
-                    }
-                    let w = geo.w[g];
-                    points.push([
-                        h[0][0] + 0.5 * (h[0][0] * h[0][0] + h[1][0] * h[1][0]),
-                        h[1][1] + 0.5 * (h[0][1] * h[0][1] + h[1][1] * h[1][1]),
-                        0.5 * (h[0][1] + h[1][0] + h[0][0] * h[0][1] + h[1][0] * h[1][1]),
-                        w * q[0],
-                        w * q[1],
-                        w * q[2],
-                    ]);
+        if self.base.model != Model::FiniteStrain {
+            let (total, per) = self.dissipation();
+            return BulkState::Rate { total, per };
+        }
+        let ns = self.base.nstate();
+        let hn = 4 * ns;
+        let nb = self.base.branches.len();
+        let nx = self.mesh.nx;
+        let mut points = Vec::with_capacity(4 * self.edofs.len());
+        for e in 0..self.edofs.len() {
+            let u = self.elem_u(&self.x, e);
+            let geo = &self.geo[e / nx];
+            let hist = &self.hist[e * hn..(e + 1) * hn];
+            for g in 0..4 {
+                let h = geo.grad(g, &u);
+                let st = &hist[g * ns..(g + 1) * ns];
+                let mut q = [0.0; 3];
+                for b in 0..nb {
+                    let qb = &st[NC_STATE * (1 + b)..NC_STATE * (2 + b)];
+                    q[0] += qb[0];
+                    q[1] += qb[1];
+                    q[2] += qb[3];
                 }
+                let w = geo.w[g];
+                points.push([
+                    h[0][0] + 0.5 * (h[0][0] * h[0][0] + h[1][0] * h[1][0]),
+                    h[1][1] + 0.5 * (h[0][1] * h[0][1] + h[1][1] * h[1][1]),
+                    0.5 * (h[0][1] + h[1][0] + h[0][0] * h[0][1] + h[1][0] * h[1][1]),
+                    w * q[0],
+                    w * q[1],
+                    w * q[2],
+                ]);
             }
         }
-        BulkState {
-            rate,
-            rates,
-            points,
-        }
+        BulkState::Power(points)
     }
 
     /// Total dissipation rate (W/m) and per-element rates (W/m).
@@ -233,11 +229,11 @@ pub(super) const STEEP_SLOPE: f64 = 1.5;
 /// is reported as an asperity indenting the block.
 pub(super) const FACE_STRETCH: f64 = 2.0;
 
-/// What the bulk dissipation of a time step is computed from, at a committed state: the
-/// dissipation rate `sum_i |dev tau_i|^2 / (2 G_i tau_i)` (W/m, total and per element) and, with
-/// the finite-strain model, per element and Gauss point the Green-Lagrange strain `E` (`xx, yy,
-/// xy`) and the branch stresses `w sum_i Q_i` (`xx, yy, xy`, weighted by the point's reference
-/// area `w`; `E_zz = 0` in plane strain).
+/// What the bulk dissipation of a time step is computed from, at a committed state: with the
+/// small-strain model the dissipation rate `sum_i |dev q_i|^2 / (2 G_i tau_i)` (W/m, total and
+/// per element); with the finite-strain model, per element and Gauss point, the Green-Lagrange
+/// strain `E` (`xx, yy, xy`) and the branch stresses `w sum_i Q_i` (`xx, yy, xy`, weighted by
+/// the point's reference area `w`; `E_zz = 0` in plane strain).
 ///
 /// Small strain: the step's dissipation is the trapezoidal rule on the rate, which is the
 /// model's dissipation exactly (`q_i : de/dt - d/dt |q_i|^2 / (4 G_i) = |q_i|^2 / (2 G_i
@@ -259,30 +255,27 @@ pub(super) const FACE_STRETCH: f64 = 2.0;
 /// elements, +13.2 %: its bias, not the run's error. What it does not see: a contact patch of
 /// one or two elements whose steps sample one position between nodes (`limits::contact_patch`
 /// warns there).
-pub(super) struct BulkState {
-    rate: f64,
-    rates: Vec<f64>,
-    points: Vec<[f64; 6]>,
+pub(super) enum BulkState {
+    Rate { total: f64, per: Vec<f64> },
+    Power(Vec<[f64; 6]>),
 }
 
 impl BulkState {
-    /// The bulk dissipation (J/m) of the step of length `dt` from `self` to `now`, total and per
-    /// element.
+    /// The bulk dissipation (J/m) of the step of length `dt` from `self` to `now` (two states
+    /// of one solver, hence of one model), total and per element.
     pub(super) fn step_energy(&self, now: &BulkState, dt: f64) -> (f64, Vec<f64>) {
         let h = 0.5 * dt;
-        if self.points.is_empty() || self.points.len() != now.points.len() {
-            let per: Vec<f64> = self
-                .rates
-                .iter()
-                .zip(&now.rates)
-                .map(|(p, q)| h * (p + q))
-                .collect();
-            return (h * (self.rate + now.rate), per);
-        }
-        let per: Vec<f64> = self
-            .points
+        let (last, next) = match (self, now) {
+            (BulkState::Rate { total: a, per: pa }, BulkState::Rate { total: b, per: pb }) => {
+                let per = pa.iter().zip(pb).map(|(p, q)| h * (p + q)).collect();
+                return (h * (a + b), per);
+            }
+            (BulkState::Power(a), BulkState::Power(b)) => (a, b),
+            _ => unreachable!("the states of one time-stepped run share its model"),
+        };
+        let per: Vec<f64> = last
             .chunks_exact(4)
-            .zip(now.points.chunks_exact(4))
+            .zip(next.chunks_exact(4))
             .map(|(a, b)| {
                 a.iter()
                     .zip(b)
