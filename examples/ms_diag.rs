@@ -111,18 +111,37 @@ fn main() {
         numerics,
         local_law,
     };
-    let r = solve(&prob, &mut |_| {}, &AtomicBool::new(false));
+    // progress on stderr at most every 10 s: phase, step, time, sliding distance, mu
+    let t0 = std::time::Instant::now();
+    let mut next = 10.0;
+    let mut progress = |q: &rfx::solver::Progress| {
+        let t = t0.elapsed().as_secs_f64();
+        if t >= next {
+            next = t + 10.0;
+            eprintln!(
+                "[{t:7.1} s] {:?} step {} ({:.0} %), s = {:.4e} m, mu {:.4e}, A/A0 {:.3}",
+                q.phase,
+                q.step,
+                100.0 * q.fraction,
+                q.sliding_distance,
+                q.mu,
+                q.area
+            );
+        }
+    };
+    let r = solve(&prob, &mut progress, &AtomicBool::new(false));
     match r {
         Ok(r) => {
             let s = &r.stats;
             println!(
-                "window {} m dofs {} el {} steps {} newton {} cut {} lu {} wall {:.2} asm {:.2} lin {:.2} fact {:.2}",
+                "window {} m dofs {} el {} steps {} newton {} cut {} plain starts {} lu {} wall {:.2} asm {:.2} lin {:.2} fact {:.2}",
                 w.profile.len(),
                 s.dofs,
                 s.elements,
                 s.steps,
                 s.newton_iterations,
                 s.cutbacks,
+                s.plain_starts,
                 s.factorisations,
                 s.wall_seconds,
                 s.assembly_seconds,

@@ -241,6 +241,9 @@ pub struct Stats {
     /// Travelling-wave starts abandoned because the next step did not converge (the run went on
     /// from the time-integrated history).
     pub wave_fallbacks: usize,
+    /// Sliding (sub)steps started from the committed state instead of the travelling-wave
+    /// guess, whose residual was the larger (see `Solver::advance`).
+    pub plain_starts: usize,
     /// The elastic scene was solved on the condensed contact face (`numerics.small_strain_solver =
     /// "condensed"`): `dofs` are those of the FE system it stands for, `newton_iterations` the
     /// contact iterations on the face, no sparse factorisation.

@@ -453,6 +453,21 @@ impl Solver<'_> {
         (base, slope)
     }
 
+    /// The largest residual entry at the current guess for the step `m` to road shift `s` and
+    /// plate force `load` (infinite where an element is inverted).
+    fn start_residual(&mut self, m: &MatStep, s: f64, load: f64) -> f64 {
+        let x = std::mem::take(&mut self.x);
+        self.assemble(&x, m, s, load, false);
+        self.x = x;
+        self.r.iter().fold(0.0f64, |a, b| {
+            if b.is_nan() {
+                f64::INFINITY
+            } else {
+                a.max(b.abs())
+            }
+        })
+    }
+
     /// Sliding predictor: the steady sliding state is a wave travelling with the road, so the
     /// nodal displacements and multipliers are shifted by `ds` along `x` (periodic, linear
     /// interpolation between node columns) as the Newton start of the next step. Only the
@@ -487,6 +502,16 @@ impl Solver<'_> {
         let c0 = self.mesh.first_multiplier();
         let mu = shift(&self.x[c0..c0 + nx]);
         self.x[c0..c0 + nx].copy_from_slice(&mu);
+        // the element pressures of the mixed Newton (finite strain) travel with the wave like
+        // the displacements (left at the committed state they would belong to the elements
+        // beside them; the converged states are the same to the Newton tolerance, the CAPTIF
+        // station 1 fine window at 1 MPa takes 1338 instead of 1342 iterations)
+        if let Some(p) = &mut self.p_el {
+            for row in p.chunks_mut(nx) {
+                let shifted = shift(row);
+                row.copy_from_slice(&shifted);
+            }
+        }
     }
 
     /// Advances from the current state by `dt` to road shift `s1` and plate force `load1`
@@ -541,7 +566,30 @@ impl Solver<'_> {
                 // travelling-wave predictor for this (sub)step's own road advance, from the
                 // committed state (a cut-back restarts from the committed state, not from a
                 // guess shifted by the whole step)
+                let (lu_shift, p_el) = (self.lu_shift, self.p_el.clone());
                 self.shift_guess(sb - self.s);
+                // where the wave is not smooth on the mesh (a node column on a steep flank
+                // beside one that left the road) the interpolated guess can nearly invert an
+                // element: a residual of 1e6 times the load scale, which the step limit walks
+                // down over twenty iterations, or a non-finite one, which fails the step at
+                // once. Then the committed state itself, with the road moved under it, can be
+                // the better start: where the guess's residual exceeds `SUSPECT_START` times
+                // the load scale `p0 h`, the smaller residual of the two is taken.
+                let shifted = self.start_residual(&m, sb, lb);
+                if shifted > SUSPECT_START * self.fref {
+                    let x_shifted = std::mem::replace(&mut self.x, x_start.clone());
+                    let (lu_shifted, p_shifted) = (self.lu_shift, self.p_el.clone());
+                    self.lu_shift = lu_shift;
+                    self.p_el = p_el;
+                    let plain = self.start_residual(&m, sb, lb);
+                    if plain < shifted {
+                        self.stats.plain_starts += 1;
+                    } else {
+                        self.x = x_shifted;
+                        self.lu_shift = lu_shifted;
+                        self.p_el = p_shifted;
+                    }
+                }
             }
             if phase == Phase::Compression
                 && let Some((dxl, dl)) = &self.load_increment
