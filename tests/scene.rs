@@ -114,3 +114,52 @@ fn bad_scenes_name_the_key() {
         assert!(!msg.contains('\n'), "one line: {msg}");
     }
 }
+
+/// A run of missing heights longer than the loader bridges is refused with its lines, and the
+/// remedy names the scene key; `surface.max_gap` then accepts it (and refuses a bad value).
+#[test]
+fn surface_max_gap_is_a_scene_key() {
+    let dir = std::env::temp_dir().join(format!("rfx_scene_max_gap_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    // 200 samples 10 um apart (2 mm), heights missing at samples 100..=111: a gap of 0.13 mm
+    // between valid neighbours, longer than the default (5 % of the 2 mm record, 0.1 mm)
+    let mut csv = String::from("x,z\n");
+    for i in 0..200 {
+        let x = i as f64 * 1e-5;
+        let z = if (100..=111).contains(&i) {
+            "NaN".to_string()
+        } else {
+            format!(
+                "{:.6e}",
+                2e-5 * (2.0 * std::f64::consts::PI * x / 5e-4).sin()
+            )
+        };
+        csv.push_str(&format!("{x:.6e},{z}\n"));
+    }
+    std::fs::write(dir.join("gap.csv"), csv).unwrap();
+    let scene = |extra: &str| {
+        GOOD.replace(
+            "kind = \"sinusoid\"\namplitude = 5.0e-6\nwavelength = 1.0e-3",
+            &format!("kind = \"file\"\npath = \"gap.csv\"\n{extra}"),
+        )
+    };
+    let path = dir.join("scene.toml");
+    let msg = Scene::from_toml(&scene(""), &path).unwrap_err().to_string();
+    assert!(
+        msg.contains("12 missing heights in a row") && msg.contains("surface.max_gap"),
+        "the refusal names the gap and the scene key: {msg}"
+    );
+    let s = Scene::from_toml(&scene("max_gap = 2.0e-4"), &path).expect("bridged");
+    assert!(s.profile.z.iter().all(|z| z.is_finite()));
+    let msg = Scene::from_toml(&scene("max_gap = -1.0"), &path)
+        .unwrap_err()
+        .to_string();
+    assert!(msg.contains("surface.max_gap"), "{msg}");
+    // a key of file profiles only
+    let msg = error_of(&GOOD.replace(
+        "wavelength = 1.0e-3",
+        "wavelength = 1.0e-3\nmax_gap = 1.0e-3",
+    ));
+    assert!(msg.contains("surface.max_gap"), "{msg}");
+    std::fs::remove_dir_all(&dir).ok();
+}

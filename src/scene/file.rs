@@ -72,6 +72,10 @@ pub struct SurfaceFile {
     /// non-periodic one end-matched.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub periodic: Option<crate::surface::Periodic>,
+    /// Longest run of missing heights (m) bridged by linear interpolation; default
+    /// `min(10 mm, 5 % of the window)` ([`crate::surface::LoadOptions::max_gap`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_gap: Option<f64>,
     // self_affine
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub hurst: Option<f64>,
@@ -103,6 +107,7 @@ impl SurfaceFile {
             invert: None,
             detrend: None,
             periodic: None,
+            max_gap: None,
             hurst: None,
             rms: None,
             length: None,

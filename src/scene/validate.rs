@@ -29,6 +29,8 @@ pub enum SurfaceSpec {
         /// `None`: by periodicity (see [`crate::surface::LoadOptions::detrend`]).
         detrend: Option<bool>,
         periodic: crate::surface::Periodic,
+        /// Longest gap of missing heights bridged (m); `None`: the loader's default.
+        max_gap: Option<f64>,
     },
     SelfAffine {
         hurst: f64,
@@ -211,6 +213,7 @@ fn validate_surface(cx: &Ctx, raw: &SceneFile) -> Result<SurfaceSpec, SceneError
                 ("surface.invert", s.invert.is_some()),
                 ("surface.detrend", s.detrend.is_some()),
                 ("surface.periodic", s.periodic.is_some()),
+                ("surface.max_gap", s.max_gap.is_some()),
                 ("surface.hurst", s.hurst.is_some()),
                 ("surface.rms", s.rms.is_some()),
                 ("surface.length", s.length.is_some()),
@@ -330,6 +333,14 @@ fn validate_surface(cx: &Ctx, raw: &SceneFile) -> Result<SurfaceSpec, SceneError
                     ));
                 }
             };
+            if let Some(g) = s.max_gap
+                && !(g.is_finite() && g >= 0.0)
+            {
+                return Err(cx.err(
+                    "surface.max_gap",
+                    format!("must be a finite length >= 0 in m, got {g}"),
+                ));
+            }
             Ok(SurfaceSpec::File {
                 path,
                 window,
@@ -337,6 +348,7 @@ fn validate_surface(cx: &Ctx, raw: &SceneFile) -> Result<SurfaceSpec, SceneError
                 invert: s.invert.unwrap_or(false),
                 detrend: s.detrend,
                 periodic: s.periodic.unwrap_or_default(),
+                max_gap: s.max_gap,
             })
         }
         SurfaceKind::SelfAffine => {
@@ -350,6 +362,7 @@ fn validate_surface(cx: &Ctx, raw: &SceneFile) -> Result<SurfaceSpec, SceneError
                 ("surface.invert", s.invert.is_some()),
                 ("surface.detrend", s.detrend.is_some()),
                 ("surface.periodic", s.periodic.is_some()),
+                ("surface.max_gap", s.max_gap.is_some()),
             ] {
                 cx.absent(key, &present.then_some(()), k)?;
             }
@@ -600,6 +613,7 @@ fn build_profile(cx: &Ctx, s: &SurfaceSpec) -> Result<Profile, SceneError> {
             invert,
             detrend,
             periodic,
+            max_gap,
         } => {
             let opts = crate::surface::LoadOptions {
                 units: *units,
@@ -607,6 +621,7 @@ fn build_profile(cx: &Ctx, s: &SurfaceSpec) -> Result<Profile, SceneError> {
                 window: *window,
                 detrend: *detrend,
                 periodic: *periodic,
+                max_gap: *max_gap,
                 ..Default::default()
             };
             crate::surface::load_profile(path, &opts)
@@ -790,12 +805,14 @@ fn validate_extension(
             invert,
             detrend,
             periodic,
+            max_gap,
         } => {
             let opts = crate::surface::LoadOptions {
                 units: *units,
                 invert: *invert,
                 detrend: *detrend,
                 periodic: *periodic,
+                max_gap: *max_gap,
                 ..Default::default()
             };
             let record = crate::surface::load_profile(path, &opts)

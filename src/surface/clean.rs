@@ -588,7 +588,8 @@ pub(crate) fn prepare(
                 format!(
                     "lines {}-{}: {} missing heights in a row, a gap of {} between x = {} m and \
                      {} m, longer than max_gap = {} (the longest gap bridged by linear \
-                     interpolation); choose a window without it or raise max_gap",
+                     interpolation); choose a window without it or raise max_gap (in a scene: \
+                     surface.max_gap, m)",
                     line_at(&line, i),
                     line_at(&line, j - 1),
                     j - i,
@@ -628,7 +629,8 @@ pub(crate) fn prepare(
                 name,
                 line_at(&line, i),
                 format!(
-                    "no data between x = {} m (line {}) and x = {} m: a gap of {}, longer than max_gap = {} (the longest gap bridged by linear interpolation); choose a window without it or raise max_gap",
+                    "no data between x = {} m (line {}) and x = {} m: a gap of {}, longer than max_gap = {} (the longest gap bridged by linear interpolation); choose a window without it or raise max_gap (in a scene: \
+                     surface.max_gap, m)",
                     x[i - 1],
                     line_at(&line, i - 1),
                     x[i],
