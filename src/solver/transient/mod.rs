@@ -103,13 +103,13 @@ const MAX_UPDATE: f64 = 0.25;
 /// `SUSPECT_START` times the load scale `p0 h` (or is not finite) is compared with the committed
 /// state as the start (`Solver::advance`), and the start of the smaller residual is taken. The
 /// comparison costs one more residual assembly where it is made; the CAPTIF station 1 fine
-/// window at 1 MPa never makes it (0 plain starts, `mu_hys` unchanged). Beside a steep flank,
+/// window at 1 MPa never starts plain (its `mu_hys` the same to 1e-10). Beside a steep flank,
 /// where a node column left the road and the next one did not, the interpolated guess nearly
 /// inverts an element: on the 2 mm .. 0.225 mm band of CAPTIF station 0 at 0.2 m (a 4.2 mm edge
 /// beside a laser drop-out, road slope 21.7), 1 MPa, 1 cm/s, the guess of the first sliding
 /// step starts at `2.8e6 p0 h` (or with an inverted element) and the committed state at
-/// `200 p0 h`; the sliding steps after it take 4 s each instead of 22 to 40 s (eight sub-steps
-/// of 28 iterations each, walked down by the step limit from the guess's residual).
+/// `200 p0 h`; the sliding steps after it take 3 to 7 s each instead of 22 to 40 s (eight
+/// sub-steps of 28 iterations each, walked down by the step limit from the guess's residual).
 const SUSPECT_START: f64 = 100.0;
 
 enum NewtonFail {
