@@ -268,3 +268,92 @@ fn not_converged_run_is_written_and_exits_1() {
     assert_eq!(md["status"], d["status"]);
     assert_eq!(md["warnings"], d["warnings"]);
 }
+
+/// A velocity point whose solve fails does not take the others with it: on a steep sinusoid at
+/// 20 MPa the finite-strain block cannot follow the road at 1e-8 m/s (soft, relaxed) and slides
+/// at 1 m/s (glassy). `rfx run` writes the converged point, lists the failed one under
+/// `failures` with its message, and exits 1 naming it; `rfx merge` of its two shards keeps both.
+#[test]
+fn failed_point_keeps_the_others_and_exits_1() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = write(
+        dir.path(),
+        "steep.toml",
+        b"[surface]\nkind = \"sinusoid\"\namplitude = 3.0e-5\nwavelength = 1.0e-4\n\
+          [material]\npreset = \"filled_sbr\"\n\
+          [conditions]\npressure = 2.0e7\nvelocities = [1.0e-8, 1.0]\ntemperature = 20.0\n\
+          wet = true\n\
+          [numerics]\nelements_per_wavelength = 16\nsteps_per_wavelength = 16\n",
+    );
+    let run = |out: &std::path::Path, shard: Option<&str>| {
+        let mut args = vec![
+            "run",
+            scene.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+        ];
+        if let Some(s) = shard {
+            args.extend(["--shard", s]);
+        }
+        rfx(&args)
+    };
+    let out = dir.path().join("out");
+    let o = run(&out, None);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "stderr: {err}");
+    assert!(
+        err.contains("1 of 2 velocity point(s) failed") && err.contains("cannot follow the road"),
+        "{err}"
+    );
+    assert!(!err.contains("panicked"), "{err}");
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let results = summary["results"].as_array().unwrap();
+    assert_eq!(results.len(), 1, "{summary}");
+    assert_eq!(results[0]["index"], 1);
+    assert!(results[0]["mu_hys"].as_f64().unwrap() > 0.0);
+    let failures = summary["failures"].as_array().unwrap();
+    assert_eq!(failures.len(), 1, "{summary}");
+    assert_eq!(failures[0]["index"], 0);
+    assert_eq!(failures[0]["velocity"].as_f64(), Some(1.0e-8));
+    assert!(
+        failures[0]["reason"]
+            .as_str()
+            .unwrap()
+            .contains("cannot follow the road"),
+        "{summary}"
+    );
+    let csv = std::fs::read_to_string(out.join("mu_v.csv")).unwrap();
+    assert_eq!(
+        csv.lines().count(),
+        2,
+        "header and the converged point: {csv}"
+    );
+    // the shards: the failed point is part of its shard, so the merge is complete
+    let (s0, s1) = (dir.path().join("s0"), dir.path().join("s1"));
+    let mut codes = [
+        run(&s0, Some("1/2")).status.code(),
+        run(&s1, Some("2/2")).status.code(),
+    ];
+    codes.sort();
+    assert_eq!(
+        codes,
+        [Some(0), Some(1)],
+        "one shard fails, the other converges"
+    );
+    let merged = dir.path().join("merged");
+    let m = rfx(&[
+        "merge",
+        s0.to_str().unwrap(),
+        s1.to_str().unwrap(),
+        "--out",
+        merged.to_str().unwrap(),
+    ]);
+    assert!(m.status.success(), "merge: {}", stderr(&m));
+    let merged: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(merged.join("summary.json")).unwrap())
+            .unwrap();
+    assert_eq!(merged["results"].as_array().unwrap().len(), 1);
+    assert_eq!(merged["failures"], summary["failures"]);
+}

@@ -230,6 +230,18 @@ fn run(scene: &Path, out: &Path, quiet: bool, shard: Option<&str>) -> Result<(),
         .iter()
         .filter(|r| r.diagnostics.status == crate::results::Status::NotConverged)
         .collect();
+    if let Some(first) = outcome.failures.first() {
+        return Err(CliError::Solver(format!(
+            "{} of {} velocity point(s) failed (listed under `failures` in {}/summary.json; \
+             the {} other result(s) written beside them); v = {:e} m/s: {}",
+            outcome.failures.len(),
+            outcome.failures.len() + outcome.results.len(),
+            out.display(),
+            outcome.results.len(),
+            first.velocity,
+            first.reason
+        )));
+    }
     if let Some(first) = failed.first() {
         let reason = first.diagnostics.warnings.join(" | ");
         return Err(CliError::Solver(format!(

@@ -481,6 +481,13 @@ pub fn run_fit(
         SweepError::Cancelled => FitError::Cancelled,
         e => FitError::Solver(e.to_string()),
     })?;
+    // a fit on the points that happened to solve would be a fit to other velocities
+    if let Some(f) = run.failures.first() {
+        return Err(FitError::Solver(format!(
+            "velocity {} m/s: {}",
+            f.velocity, f.reason
+        )));
+    }
     let computed: Vec<ComputedPoint> = run
         .results
         .iter()

@@ -152,9 +152,43 @@ pub enum SweepError {
 #[derive(Debug, Clone, Serialize)]
 pub struct RunOutcome {
     pub results: Vec<VelocityResult>,
+    /// The velocity points whose solve failed (no result to write), ordered by index: the
+    /// other points are kept, and `rfx run` writes them and then exits 1.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub failures: Vec<PointFailure>,
     /// Which shard this is, if any.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub shard: Option<Shard>,
+}
+
+/// A velocity point whose solve failed, with the solver's message.
+#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
+pub struct PointFailure {
+    /// Index into `conditions.velocities`.
+    pub index: usize,
+    pub velocity: f64,
+    pub reason: String,
+}
+
+/// The points of a sweep split into results and failures (each ordered as given); a
+/// cancellation cancels the whole sweep.
+fn split_failures<T>(
+    points: Vec<(usize, f64, Result<T, SweepError>)>,
+) -> Result<(Vec<T>, Vec<PointFailure>), SweepError> {
+    let mut ok = Vec::new();
+    let mut failed = Vec::new();
+    for (index, velocity, r) in points {
+        match r {
+            Ok(t) => ok.push(t),
+            Err(SweepError::Cancelled) => return Err(SweepError::Cancelled),
+            Err(SweepError::Solver { reason, .. }) => failed.push(PointFailure {
+                index,
+                velocity,
+                reason,
+            }),
+        }
+    }
+    Ok((ok, failed))
 }
 
 /// Adhesion on top of a hysteresis result (PHYSICS.md section 6).
@@ -422,15 +456,58 @@ pub fn run_scene(
         observer(&SweepEvent::PointDone(Box::new(r.clone())));
         Ok(r)
     };
-    let mut results = Vec::with_capacity(indices.len());
-    if let Some(first) = indices.first() {
-        results.push(one(first)?);
-        let rest = indices[1..]
+    let velocity = |i: usize| scene.conditions.velocities[i];
+    let mut points = Vec::with_capacity(indices.len());
+    if let Some(&first) = indices.first() {
+        let r = one(&first);
+        if matches!(r, Err(SweepError::Cancelled)) {
+            return Err(SweepError::Cancelled);
+        }
+        points.push((first, velocity(first), r));
+        let rest: Vec<_> = indices[1..]
             .par_iter()
-            .map(one)
-            .collect::<Result<Vec<_>, SweepError>>()?;
-        results.extend(rest);
+            .map(|i| (*i, velocity(*i), one(i)))
+            .collect();
+        points.extend(rest);
     }
+    let (mut results, failures) = split_failures(points)?;
     results.sort_by_key(|r| r.index);
-    Ok(RunOutcome { results, shard })
+    Ok(RunOutcome {
+        results,
+        failures,
+        shard,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn failed_points_are_kept_apart_and_a_cancel_cancels() {
+        let fail = |v: f64| SweepError::Solver {
+            velocity: v,
+            reason: format!("no convergence at {v}"),
+        };
+        let (ok, failed) = split_failures(vec![
+            (0, 1e-4, Err(fail(1e-4))),
+            (1, 1e-3, Ok("a")),
+            (2, 1e-2, Err(fail(1e-2))),
+        ])
+        .unwrap();
+        assert_eq!(ok, vec!["a"]);
+        assert_eq!(
+            failed
+                .iter()
+                .map(|f| (f.index, f.velocity))
+                .collect::<Vec<_>>(),
+            vec![(0, 1e-4), (2, 1e-2)]
+        );
+        assert_eq!(failed[1].reason, "no convergence at 0.01");
+        let cancelled = split_failures(vec![
+            (0, 1e-4, Ok(1)),
+            (1, 1e-3, Err(SweepError::Cancelled)),
+        ]);
+        assert!(matches!(cancelled, Err(SweepError::Cancelled)));
+    }
 }

@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 
 use serde_json::{Value, json};
 
-use super::{RunOutcome, VelocityResult};
+use super::{PointFailure, RunOutcome, VelocityResult};
 use crate::results::{Staging, csv_cells, csv_text, number_cell};
 use crate::scene::{Scene, SurfaceSpec};
 use crate::theory::{Sinusoid, TheoryPoint, theory_for_profile};
@@ -170,6 +170,9 @@ pub fn write_run(scene: &Scene, outcome: &RunOutcome, dir: &Path) -> std::io::Re
         .shard
         .map(|s| ("shard", json!({ "index": s.index, "count": s.count, "velocities": scene.conditions.velocities.len() })));
     let mut all = summary(echo, results, shard);
+    if !outcome.failures.is_empty() {
+        all["failures"] = serde_json::to_value(&outcome.failures).unwrap_or(Value::Null);
+    }
     if let Some(ext) = &scene.scales.extension {
         all["continuation"] = serde_json::to_value(ext).unwrap_or(Value::Null);
     }
@@ -197,6 +200,7 @@ pub fn merge_dirs(dirs: &[PathBuf], out: &Path) -> Result<(), MergeError> {
     let mut continuation = Value::Null;
     let mut total = 0usize;
     let mut by_index: BTreeMap<usize, (Value, PathBuf)> = BTreeMap::new();
+    let mut failures: Vec<PointFailure> = Vec::new();
     for d in dirs {
         let f = d.join("summary.json");
         let text =
@@ -228,8 +232,18 @@ pub fn merge_dirs(dirs: &[PathBuf], out: &Path) -> Result<(), MergeError> {
                 as usize;
             by_index.insert(i, (r.clone(), d.clone()));
         }
+        // a shard's failed points are part of it: carried into the merged summary
+        if let Some(list) = v.get("failures") {
+            let list: Vec<PointFailure> = serde_json::from_value(list.clone())
+                .map_err(|e| MergeError::Read(f.clone(), format!("bad `failures` list: {e}")))?;
+            failures.extend(list);
+        }
     }
-    let missing: Vec<usize> = (0..total).filter(|i| !by_index.contains_key(i)).collect();
+    failures.sort_by_key(|p| p.index);
+    failures.dedup_by_key(|p| p.index);
+    let missing: Vec<usize> = (0..total)
+        .filter(|i| !by_index.contains_key(i) && !failures.iter().any(|p| p.index == *i))
+        .collect();
     if !missing.is_empty() {
         return Err(MergeError::Missing(missing));
     }
@@ -252,7 +266,11 @@ pub fn merge_dirs(dirs: &[PathBuf], out: &Path) -> Result<(), MergeError> {
         .map_err(werr)?;
     let echo = echo.map(|e| e.0).unwrap_or(Value::Null);
     let extra = (!continuation.is_null()).then_some(("continuation", continuation));
-    let text = serde_json::to_string_pretty(&summary(echo, results, extra)).unwrap_or_default();
+    let mut all = summary(echo, results, extra);
+    if !failures.is_empty() {
+        all["failures"] = serde_json::to_value(&failures).unwrap_or(Value::Null);
+    }
+    let text = serde_json::to_string_pretty(&all).unwrap_or_default();
     st.write("summary.json", text.as_bytes()).map_err(werr)?;
     st.commit().map_err(werr)
 }
