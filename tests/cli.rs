@@ -15,6 +15,19 @@ fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).to_string()
 }
 
+/// `rfx run SCENE --out OUT --quiet` with `extra` arguments after them.
+fn rfx_run(scene: &Path, out: &Path, extra: &[&str]) -> Output {
+    let mut args = vec![
+        "run",
+        scene.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ];
+    args.extend_from_slice(extra);
+    rfx(&args)
+}
+
 fn write(dir: &Path, name: &str, bytes: &[u8]) -> PathBuf {
     let p = dir.join(name);
     std::fs::write(&p, bytes).unwrap();
@@ -127,13 +140,7 @@ fn malformed_scenes_exit_2_naming_the_key() {
     for (i, (text, key)) in cases.iter().enumerate() {
         let p = write(dir.path(), &format!("scene{i}.toml"), text.as_bytes());
         let out = dir.path().join(format!("out{i}"));
-        let o = rfx(&[
-            "run",
-            p.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-            "--quiet",
-        ]);
+        let o = rfx_run(&p, &out, &[]);
         assert_bad_input(&o, &[&format!("scene{i}.toml"), key]);
         assert!(!out.join("summary.json").exists());
     }
@@ -202,13 +209,7 @@ fn not_converged_run_is_written_and_exits_1() {
           [numerics]\nelements_per_wavelength = 4\nsteps_per_wavelength = 4\nsliding_periods = 2\n",
     );
     let out = dir.path().join("out");
-    let o = rfx(&[
-        "run",
-        scene.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--quiet",
-    ]);
+    let o = rfx_run(&scene, &out, &[]);
     let err = stderr(&o);
     assert_eq!(o.status.code(), Some(1), "stderr: {err}");
     assert!(err.contains("not converged"), "{err}");
@@ -285,21 +286,8 @@ fn failed_point_keeps_the_others_and_exits_1() {
           wet = true\n\
           [numerics]\nelements_per_wavelength = 16\nsteps_per_wavelength = 16\n",
     );
-    let run = |out: &std::path::Path, shard: Option<&str>| {
-        let mut args = vec![
-            "run",
-            scene.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-            "--quiet",
-        ];
-        if let Some(s) = shard {
-            args.extend(["--shard", s]);
-        }
-        rfx(&args)
-    };
     let out = dir.path().join("out");
-    let o = run(&out, None);
+    let o = rfx_run(&scene, &out, &[]);
     let err = stderr(&o);
     assert_eq!(o.status.code(), Some(1), "stderr: {err}");
     assert!(
@@ -333,8 +321,8 @@ fn failed_point_keeps_the_others_and_exits_1() {
     // the shards: the failed point is part of its shard, so the merge is complete
     let (s0, s1) = (dir.path().join("s0"), dir.path().join("s1"));
     let mut codes = [
-        run(&s0, Some("1/2")).status.code(),
-        run(&s1, Some("2/2")).status.code(),
+        rfx_run(&scene, &s0, &["--shard", "1/2"]).status.code(),
+        rfx_run(&scene, &s1, &["--shard", "2/2"]).status.code(),
     ];
     codes.sort();
     assert_eq!(
