@@ -168,6 +168,9 @@ struct Solver<'a> {
     /// current factorisation: its tangent is then applied in the shifted numbering (see
     /// [`Solver::stale_solve`]).
     lu_shift: usize,
+    /// The committed state (unknowns, `lu_shift`, element pressures) as the other start of the
+    /// next sliding (sub)step's Newton, set by `advance` (see [`SUSPECT_START`]).
+    plain_start: Option<(Vec<f64>, usize, Option<Vec<f64>>)>,
     r: Vec<f64>,
     vals: Vec<f64>,
     /// Small-strain model on a frictionless scale: the contact is linearised with it (vertical
@@ -309,6 +312,7 @@ impl<'a> Solver<'a> {
             lu_shift: 0,
             committed_active: None,
             load_increment: None,
+            plain_start: None,
             r: vec![0.0; n],
             vals: Vec::with_capacity(pairs.len()),
             p_el: None,

@@ -204,6 +204,8 @@ impl Solver<'_> {
         // how often each node's contact status changed (the message of a contact set that
         // never settles names the node that changed most)
         let mut flips = vec![0u32; self.mesh.nx];
+        // the committed state as the other start of a sliding (sub)step (see `advance`)
+        let mut plain_start = self.plain_start.take();
         loop {
             if settled >= self.max_it || total >= 2 * self.max_it {
                 break;
@@ -230,6 +232,21 @@ impl Solver<'_> {
                     a.max(b.abs())
                 }
             });
+            // (taken at the first assembly, the guess's, and only there)
+            if let Some((xs, shift, p)) = plain_start.take()
+                && ninf > SUSPECT_START * self.fref
+            {
+                // a suspect travelling-wave guess: the committed state starts instead where its
+                // residual is the smaller (either way the next pass assembles the chosen start)
+                let plain = self.start_residual(&xs, m, s, load);
+                if plain < ninf {
+                    x = xs;
+                    self.lu_shift = shift;
+                    self.p_el = p;
+                    self.stats.plain_starts += 1;
+                }
+                continue;
+            }
             let n2 = self.r.iter().map(|v| v * v).sum::<f64>().sqrt();
             let same = prev_active.as_ref() == Some(&active);
             if let Some(pa) = prev_active.as_ref().filter(|pa| pa.len() == active.len()) {
@@ -453,12 +470,10 @@ impl Solver<'_> {
         (base, slope)
     }
 
-    /// The largest residual entry at the current guess for the step `m` to road shift `s` and
-    /// plate force `load` (infinite where an element is inverted).
-    fn start_residual(&mut self, m: &MatStep, s: f64, load: f64) -> f64 {
-        let x = std::mem::take(&mut self.x);
-        self.assemble(&x, m, s, load, false);
-        self.x = x;
+    /// The largest residual entry at `x` for the step `m` to road shift `s` and plate force
+    /// `load` (infinite where an element is inverted).
+    fn start_residual(&mut self, x: &[f64], m: &MatStep, s: f64, load: f64) -> f64 {
+        self.assemble(x, m, s, load, false);
         self.r.iter().fold(0.0f64, |a, b| {
             if b.is_nan() {
                 f64::INFINITY
@@ -566,30 +581,16 @@ impl Solver<'_> {
                 // travelling-wave predictor for this (sub)step's own road advance, from the
                 // committed state (a cut-back restarts from the committed state, not from a
                 // guess shifted by the whole step)
-                let (lu_shift, p_el) = (self.lu_shift, self.p_el.clone());
+                let plain = (x_start.clone(), self.lu_shift, self.p_el.clone());
                 self.shift_guess(sb - self.s);
                 // where the wave is not smooth on the mesh (a node column on a steep flank
                 // beside one that left the road) the interpolated guess can nearly invert an
                 // element: a residual of 1e6 times the load scale, which the step limit walks
                 // down over twenty iterations, or a non-finite one, which fails the step at
                 // once. Then the committed state itself, with the road moved under it, can be
-                // the better start: where the guess's residual exceeds `SUSPECT_START` times
-                // the load scale `p0 h`, the smaller residual of the two is taken.
-                let shifted = self.start_residual(&m, sb, lb);
-                if shifted > SUSPECT_START * self.fref {
-                    let x_shifted = std::mem::replace(&mut self.x, x_start.clone());
-                    let (lu_shifted, p_shifted) = (self.lu_shift, self.p_el.clone());
-                    self.lu_shift = lu_shift;
-                    self.p_el = p_el;
-                    let plain = self.start_residual(&m, sb, lb);
-                    if plain < shifted {
-                        self.stats.plain_starts += 1;
-                    } else {
-                        self.x = x_shifted;
-                        self.lu_shift = lu_shifted;
-                        self.p_el = p_shifted;
-                    }
-                }
+                // the better start: `newton` compares the two where the guess's residual
+                // exceeds `SUSPECT_START` times the load scale `p0 h`.
+                self.plain_start = Some(plain);
             }
             if phase == Phase::Compression
                 && let Some((dxl, dl)) = &self.load_increment
