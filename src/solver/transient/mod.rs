@@ -101,8 +101,9 @@ const MAX_UPDATE: f64 = 0.25;
 
 /// A sliding (sub)step's travelling-wave guess whose largest residual entry exceeds
 /// `SUSPECT_START` times the load scale `p0 h` (or is not finite) is compared with the committed
-/// state as the start (`Solver::advance`), and the start of the smaller residual is taken. The
-/// comparison costs one more residual assembly where it is made; the CAPTIF station 1 fine
+/// state as the start, at Newton's first assembly (`Solver::newton`), and the start of the
+/// smaller residual is taken. The comparison costs two more assemblies where it is made, and
+/// nothing where the first residual is below the threshold; the CAPTIF station 1 fine
 /// window at 1 MPa never starts plain (its `mu_hys` the same to 1e-10). Beside a steep flank,
 /// where a node column left the road and the next one did not, the interpolated guess nearly
 /// inverts an element: on the 2 mm .. 0.225 mm band of CAPTIF station 0 at 0.2 m (a 4.2 mm edge
