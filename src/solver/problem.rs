@@ -242,7 +242,7 @@ pub struct Stats {
     /// from the time-integrated history).
     pub wave_fallbacks: usize,
     /// Sliding (sub)steps started from the committed state instead of the travelling-wave
-    /// guess, whose residual was the larger (see `Solver::advance`).
+    /// guess, whose residual was the larger (see `transient::SUSPECT_START`).
     pub plain_starts: usize,
     /// The elastic scene was solved on the condensed contact face (`numerics.small_strain_solver =
     /// "condensed"`): `dofs` are those of the FE system it stands for, `newton_iterations` the

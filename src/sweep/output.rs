@@ -128,12 +128,21 @@ fn pressure_csv(r: &VelocityResult) -> String {
     )
 }
 
-fn summary(scene_echo: Value, results: Vec<Value>, extra: Option<(&str, Value)>) -> Value {
+fn summary(
+    scene_echo: Value,
+    results: Vec<Value>,
+    failures: &[PointFailure],
+    extra: Option<(&str, Value)>,
+) -> Value {
     let mut s = json!({
         "rfx_version": env!("CARGO_PKG_VERSION"),
         "scene": scene_echo,
         "results": results,
     });
+    // the failed velocity points, only where there are any
+    if !failures.is_empty() {
+        s["failures"] = serde_json::to_value(failures).unwrap_or(Value::Null);
+    }
     if let Some((k, v)) = extra {
         s[k] = v;
     }
@@ -169,10 +178,7 @@ pub fn write_run(scene: &Scene, outcome: &RunOutcome, dir: &Path) -> std::io::Re
     let shard = outcome
         .shard
         .map(|s| ("shard", json!({ "index": s.index, "count": s.count, "velocities": scene.conditions.velocities.len() })));
-    let mut all = summary(echo, results, shard);
-    if !outcome.failures.is_empty() {
-        all["failures"] = serde_json::to_value(&outcome.failures).unwrap_or(Value::Null);
-    }
+    let mut all = summary(echo, results, &outcome.failures, shard);
     if let Some(ext) = &scene.scales.extension {
         all["continuation"] = serde_json::to_value(ext).unwrap_or(Value::Null);
     }
@@ -266,11 +272,8 @@ pub fn merge_dirs(dirs: &[PathBuf], out: &Path) -> Result<(), MergeError> {
         .map_err(werr)?;
     let echo = echo.map(|e| e.0).unwrap_or(Value::Null);
     let extra = (!continuation.is_null()).then_some(("continuation", continuation));
-    let mut all = summary(echo, results, extra);
-    if !failures.is_empty() {
-        all["failures"] = serde_json::to_value(&failures).unwrap_or(Value::Null);
-    }
-    let text = serde_json::to_string_pretty(&all).unwrap_or_default();
+    let text =
+        serde_json::to_string_pretty(&summary(echo, results, &failures, extra)).unwrap_or_default();
     st.write("summary.json", text.as_bytes()).map_err(werr)?;
     st.commit().map_err(werr)
 }

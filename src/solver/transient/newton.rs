@@ -222,16 +222,9 @@ impl Solver<'_> {
                 active = self.assemble(&x, m, s, load, true);
             }
             self.stats.assembly_seconds += ta.elapsed().as_secs_f64();
-            // `f64::max` drops a NaN: an inverted element (`J <= 0`, a NaN stress in finite
-            // strain) must count as an infinite residual, so that the backtracking below pulls
-            // the iterate back towards `J > 0` instead of factorising a NaN tangent
-            let ninf = self.r.iter().fold(0.0f64, |a, b| {
-                if b.is_nan() {
-                    f64::INFINITY
-                } else {
-                    a.max(b.abs())
-                }
-            });
+            // (an inverted element counts as an infinite residual, so that the backtracking
+            // below pulls the iterate back towards `J > 0` instead of factorising a NaN tangent)
+            let ninf = max_residual(&self.r);
             // (taken at the first assembly, the guess's, and only there)
             if let Some((xs, shift, p)) = plain_start.take()
                 && ninf > SUSPECT_START * self.fref
@@ -474,13 +467,7 @@ impl Solver<'_> {
     /// `load` (infinite where an element is inverted).
     fn start_residual(&mut self, x: &[f64], m: &MatStep, s: f64, load: f64) -> f64 {
         self.assemble(x, m, s, load, false);
-        self.r.iter().fold(0.0f64, |a, b| {
-            if b.is_nan() {
-                f64::INFINITY
-            } else {
-                a.max(b.abs())
-            }
-        })
+        max_residual(&self.r)
     }
 
     /// Sliding predictor: the steady sliding state is a wave travelling with the road, so the
@@ -688,3 +675,16 @@ impl Solver<'_> {
 /// Changes of a node's contact status within one Newton iteration beyond which a failed step
 /// names the node (a contact set that never settles there).
 const UNSETTLED_FLIPS: u32 = 3;
+
+/// The largest entry `|R|_inf` of a residual, infinite where an entry is NaN: `f64::max` drops
+/// a NaN, and an inverted element (`J <= 0`, a NaN stress in finite strain) must count as an
+/// infinite residual.
+fn max_residual(r: &[f64]) -> f64 {
+    r.iter().fold(0.0f64, |a, b| {
+        if b.is_nan() {
+            f64::INFINITY
+        } else {
+            a.max(b.abs())
+        }
+    })
+}
