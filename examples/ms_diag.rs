@@ -2,7 +2,8 @@
 //! (`INDEX` 0 the coarsest window; `P` Pa, `V` m/s). Keys: `epw`, `spw`, `periods`, `ptol`,
 //! `reuse`, `hold`, `grading`, `ntol` (the `[numerics]` keys), `small`, `finite` (the model),
 //! `full` (small strain time-stepped), `law=MU` (a constant local friction law, `a = 1`) or
-//! `lawcsv=FILE` (the law from rows `p,mu,a`, a finer scale's table). Prints the window's
+//! `lawcsv=FILE` (the law from rows `p,mu,a`, a finer scale's table), `reg=X` (its slip
+//! regularisation). Prints the window's
 //! slopes, the run's statistics and its `mu_hys`, `mu_energy`, `A/A0`.
 use rfx::multiscale::Chain;
 use rfx::scene::Scene;
@@ -98,9 +99,18 @@ fn main() {
                 (column(0), column(1), column(2))
             })
     };
-    let local_law = constant
-        .or_else(table)
-        .map(|(p, mu, area)| std::sync::Arc::new(rfx::solver::LocalLaw::new(p, mu, area).unwrap()));
+    // `reg=X`: the law's slip regularisation (`eps = X v dt`)
+    let reg = a[4..]
+        .iter()
+        .find_map(|k| k.strip_prefix("reg="))
+        .and_then(|x| x.parse::<f64>().ok());
+    let local_law = constant.or_else(table).map(|(p, mu, area)| {
+        let mut law = rfx::solver::LocalLaw::new(p, mu, area).unwrap();
+        if let Some(r) = reg {
+            law.slip_regularisation = r;
+        }
+        std::sync::Arc::new(law)
+    });
     let prob = MicroProblem {
         profile: w.profile.clone(),
         material: scene.material.clone(),

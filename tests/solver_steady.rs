@@ -170,7 +170,7 @@ fn rough_window_mesh_convergence() {
 #[test]
 fn local_law_on_an_elastic_block() {
     let law = LocalLaw::new(vec![1.0e4, 1.0e7], vec![0.3, 0.3], vec![0.5, 0.5]).unwrap();
-    let phi = 1.0 / (1.0 + law.slip_regularisation.powi(2)).sqrt();
+    let phi = rfx::solver::slip_factor(1.0, law.slip_regularisation, law.slip_regularisation).0;
     let mut p = sinusoid_problem(
         elastic(1.0e6),
         0.4,

@@ -26,7 +26,7 @@
 //! `(u, mu)` column already in the pattern, so the sparse structure does not change (faer's LU
 //! factorises the unsymmetric matrix).
 
-use super::law::LocalLaw;
+use super::law::{LocalLaw, slip_factor};
 use super::road::{Projection, Road};
 
 /// Residual and tangent contributions of one contact node.
@@ -286,8 +286,8 @@ pub(crate) fn contact_integral(
 /// `w = (s - s^n) t_x - (x - x^n) . t` (the road moves by `s - s^n` along `+x`). Local
 /// pressure `p = lambda t_x / h`: the node's normal force over its tributary length along the
 /// road, `h sqrt(1 + z'^2)` (`h` the node spacing). The tangential force on the rubber is
-/// `T t` with `T = mu(p) lambda phi(w)`, `phi(w) = w / sqrt(w^2 + eps^2)`,
-/// `eps = slip_regularisation * v * dt` (the regularisation of the slip rate `w / dt` at
+/// `T t` with `T = mu(p) lambda phi(w)`, `phi` the regularised sign [`slip_factor`] with
+/// `eps = slip_regularisation * v * dt` (the regularisation of the slip rate `w / dt` below
 /// `slip_regularisation * v`), so the traction opposes the rubber's slip and equals
 /// `mu(p) p` in sliding. The force row gets `-T t`; its exact derivatives (unsymmetric) use
 /// `dt/dx = c n t^T`, `dn/dx = -c t t^T`, `c = kappa / (1 - kappa g)`:
@@ -312,10 +312,12 @@ pub(crate) struct FrictionTerms {
 
 /// The friction terms of a node with terms `nt` at current position `x`, position `x_n` at the
 /// start of the step, road advance `ds` over the step, regularisation `eps` (m of slip), node
-/// spacing `h`. Zero for an inactive node.
+/// spacing `h`, the law's `mu(p)` times `scale` (the onset ramp of the time-stepped solver, 1
+/// once sliding is under way). Zero for an inactive node.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn friction_terms(
     law: &LocalLaw,
+    scale: f64,
     nt: &NodeTerms,
     x: [f64; 2],
     x_n: [f64; 2],
@@ -333,11 +335,10 @@ pub(crate) fn friction_terms(
     let c = p.kappa / (1.0 - p.kappa * p.g).max(0.1);
     let dxs = [x[0] - x_n[0], x[1] - x_n[1]];
     let w = ds * t[0] - (dxs[0] * t[0] + dxs[1] * t[1]);
-    let root = (w * w + eps * eps).sqrt();
-    let phi = w / root;
-    let dphi = eps * eps / (root * root * root);
+    let (phi, dphi) = slip_factor(w, eps, law.slip_regularisation);
     let pr = lambda * t[0] / h;
     let (mu, dmu) = law.mu(pr);
+    let (mu, dmu) = (scale * mu, scale * dmu);
     let force = mu * lambda * phi;
     let cw = ds * c * n[0] - 1.0 - c * (dxs[0] * n[0] + dxs[1] * n[1]);
     let ct = lambda * phi * dmu * (lambda / h) * c * n[0] + mu * lambda * dphi * cw;
@@ -376,4 +377,99 @@ fn quadratic_root(a: (f64, f64), b: (f64, f64), c: (f64, f64)) -> Option<f64> {
     let r1 = (-qb + sq) / (2.0 * qa);
     let r2 = (-qb - sq) / (2.0 * qa);
     Some(if r1.abs() < r2.abs() { r1 } else { r2 })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::surface::Profile;
+
+    /// The force row of a frictional contact node, `-lambda n - T t`, at node position `x` and
+    /// multiplier `m`.
+    fn force(road: &Road, law: &LocalLaw, x: [f64; 2], m: f64, s: ProbeStep) -> [f64; 2] {
+        let nt = node_terms(road, x[0], x[1], m, s.s, s.e_ref);
+        let f = friction_terms(law, 0.7, &nt, x, s.x_n, s.ds, s.eps, s.h, s.e_ref);
+        [nt.r[0] + f.r[0], nt.r[1] + f.r[1]]
+    }
+
+    #[derive(Clone, Copy)]
+    struct ProbeStep {
+        s: f64,
+        x_n: [f64; 2],
+        ds: f64,
+        eps: f64,
+        h: f64,
+        e_ref: f64,
+    }
+
+    /// The friction terms' tangent (`d r / d x`, `d r / d mu`, with the normal terms') against
+    /// central differences of the force row, on a curved road (a sinusoid of slope 0.6) with a
+    /// pressure-dependent law, in sliding and in the regularised stick.
+    #[test]
+    fn friction_tangent_matches_differences() {
+        let wavelength = 1.0e-3;
+        let road = Road::new(&Profile::sinusoid(1.0e-4, wavelength, 256));
+        let law = LocalLaw::new(vec![1.0e5, 1.0e7], vec![0.4, 0.15], vec![0.2, 0.9]).unwrap();
+        let h = wavelength / 64.0;
+        let e_ref = 1.0e6;
+        for (x0, slip) in [
+            (0.13e-3, 1.0),
+            (0.41e-3, 1.0),
+            (0.13e-3, 0.02),
+            (0.77e-3, -0.05),
+        ] {
+            let s = 2.0e-5;
+            let (z, _, _) = road.eval(x0 - s);
+            // a node 1e-7 m inside the road, which moved by `ds (1 - slip)` over the step
+            let ds = h;
+            let eps = 0.1 * ds;
+            let x = [x0, z - 1.0e-7];
+            let step = ProbeStep {
+                s,
+                x_n: [x0 - ds * (1.0 - slip), z - 1.0e-7],
+                ds,
+                eps,
+                h,
+                e_ref,
+            };
+            // lambda = e_ref m = 15 N/m over h: p = 1 MPa, inside the table
+            let m = 1.5e-5;
+            let nt = node_terms(&road, x[0], x[1], m, s, e_ref);
+            assert!(nt.active);
+            let f = friction_terms(&law, 0.7, &nt, x, step.x_n, ds, eps, h, e_ref);
+            assert!(f.force.abs() > 0.0);
+            let hx = 1.0e-10;
+            for b in 0..2 {
+                let mut xp = x;
+                let mut xm = x;
+                xp[b] += hx;
+                xm[b] -= hx;
+                let (rp, rm) = (
+                    force(&road, &law, xp, m, step),
+                    force(&road, &law, xm, m, step),
+                );
+                for a in 0..2 {
+                    let fd = (rp[a] - rm[a]) / (2.0 * hx);
+                    let an = nt.k_uu[a][b] + f.k_uu[a][b];
+                    assert!(
+                        (fd - an).abs() <= 1e-5 * (fd.abs() + an.abs()) + 1e-3,
+                        "x0 {x0} slip {slip}: d r{a} / d x{b}: analytic {an:.6e}, differences {fd:.6e}"
+                    );
+                }
+            }
+            let hm = 1.0e-13;
+            let (rp, rm) = (
+                force(&road, &law, x, m + hm, step),
+                force(&road, &law, x, m - hm, step),
+            );
+            for a in 0..2 {
+                let fd = (rp[a] - rm[a]) / (2.0 * hm);
+                let an = nt.k_um[a] + f.k_um[a];
+                assert!(
+                    (fd - an).abs() <= 1e-5 * (fd.abs() + an.abs()) + 1e-3,
+                    "x0 {x0} slip {slip}: d r{a} / d mu: analytic {an:.6e}, differences {fd:.6e}"
+                );
+            }
+        }
+    }
 }

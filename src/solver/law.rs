@@ -18,13 +18,33 @@
 //!   law above `p_n`; always clamped to `[0, 1]`.
 //!
 //! The frictional traction the law gives (see [`super::contact`]) is
-//! `t_T = mu(p) p phi(v_slip)`, along the road's motion relative to the rubber, regularised by
-//! `phi(w) = w / sqrt(w^2 + eps^2)` of the slip rate `w` with `eps = slip_regularisation * v`.
+//! `t_T = mu(p) p phi(w)`, along the road's motion relative to the rubber, with the sign of the
+//! slip rate `w` regularised at `eps = slip_regularisation * v` and normalised to 1 at the
+//! sliding rate `v` ([`slip_factor`]).
 
-/// Default `eps / v` of the slip regularisation: friction reaches 99.995 % of its Coulomb value
-/// at the sliding slip rate `v`, and the law acts as a stiff viscous damper
-/// (`mu p / (eps)` per unit slip rate) while the road stands still (compression, hold).
-pub const DEFAULT_SLIP_REGULARISATION: f64 = 1e-2;
+/// Default `eps / v` of the slip regularisation: slip rates well below a tenth of the sliding
+/// speed are a viscous stick (`sqrt(1 + 0.01) mu p / eps` per unit slip rate at rest), the
+/// sliding rate gets the law's friction exactly ([`slip_factor`]).
+///
+/// Why a tenth (it was `1e-2`): the frictional coarse scale of the default scene with the
+/// finite-strain model (`ms_diag` on its scale 4 at 1 MPa, 0.1 mm/s, a constant law 0.2)
+/// failed in its first sliding steps with `1e-2` and `3e-2` (25 to 50 Newton iterations a
+/// step, then a contact set that never settles) and ran to the end with `5e-2` and `1e-1`.
+/// A regularisation that reaches `+-1` exactly at `|w| = eps` (a C1 cubic) failed at `1e-1`:
+/// with no tangential stiffness in sliding the iterates cross between stick and slip.
+pub const DEFAULT_SLIP_REGULARISATION: f64 = 0.1;
+
+/// The regularised sign `phi(w)` of a slip (or slip rate) `w` with regularisation `eps > 0` at
+/// the regularisation ratio `reg = eps / w_s` of the sliding slip `w_s`, and `d phi / d w`:
+/// `phi = sqrt(1 + reg^2) w / sqrt(w^2 + eps^2)`, normalised so that `phi(w_s) = 1`: the
+/// friction at the sliding rate is the law's `mu(p)` exactly (the law is the finer scale's
+/// friction at that speed); slower slip gets less, down to a viscous stick, faster slip up to
+/// `sqrt(1 + reg^2)` times it (0.5 % at the default `reg`). Odd, increasing, smooth.
+pub fn slip_factor(w: f64, eps: f64, reg: f64) -> (f64, f64) {
+    let c = (1.0 + reg * reg).sqrt();
+    let root = (w * w + eps * eps).sqrt();
+    (c * w / root, c * eps * eps / (root * root * root))
+}
 
 /// A tabulated local law `mu(p)`, `a(p)` from the finer scale.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
@@ -35,7 +55,7 @@ pub struct LocalLaw {
     pub mu: Vec<f64>,
     /// Real contact area ratio `A/A0` of the finer scale(s) at each pressure.
     pub area: Vec<f64>,
-    /// `eps / v` of the slip-rate regularisation `phi(w) = w / sqrt(w^2 + eps^2)`.
+    /// `eps / v` of the slip-rate regularisation ([`slip_factor`]).
     pub slip_regularisation: f64,
 }
 

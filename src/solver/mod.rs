@@ -50,7 +50,7 @@ use std::sync::atomic::AtomicBool;
 
 pub use constitutive::MaterialPoint;
 pub use element::element_force_tangent;
-pub use law::LocalLaw;
+pub use law::{LocalLaw, slip_factor};
 pub use numerics::{ElasticSolver, Model, Numerics, Quality};
 pub use problem::{
     CheckLevel, DeformedMesh, LOCAL_PRESSURE_FRACTIONS, MicroProblem, MicroResult, Phase, Progress,

@@ -50,6 +50,7 @@ use num_complex::Complex64 as C64;
 
 use super::contact::{contact_integral, contact_length};
 use super::face_compliance::FaceCompliance;
+use super::law::slip_factor;
 use super::mesh::BlockMesh;
 use super::numerics::{ElasticSolver, Model, Numerics};
 use super::problem::{
@@ -239,9 +240,11 @@ pub fn solve(
     let tol = num.newton_tolerance();
     let not_converged =
         |reason: String| SolverError::face_failure(cancel, Phase::Sliding, 1, 0.0, reason);
-    // friction of a coarser scale: every node slips at v, phi(v) = 1 / sqrt(1 + eps^2)
+    // friction of a coarser scale: every node slips at v, the regularised sign at the rate v
     let law = problem.local_law.as_deref();
-    let phi = law.map_or(0.0, |l| 1.0 / (1.0 + l.slip_regularisation.powi(2)).sqrt());
+    let phi = law.map_or(0.0, |l| {
+        slip_factor(1.0, l.slip_regularisation, l.slip_regularisation).0
+    });
     let branches: Vec<(f64, f64)> = material
         .branches
         .iter()

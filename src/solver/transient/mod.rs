@@ -202,6 +202,33 @@ struct Friction {
     force: Vec<f64>,
     /// Frictional work `sum_i T_i w_i` (J/m) of the current macro step (over its sub-steps).
     step_work: f64,
+    /// Sliding distance (m) over which the law's friction rises from 0 to `mu(p)`: the first
+    /// period ([`Friction::onset`]).
+    ramp: f64,
+    /// The factor of `mu(p)` in the current (sub)step.
+    scale: f64,
+}
+
+impl Friction {
+    /// The factor of the law's `mu(p)` in a (sub)step of `phase` that ends at road shift `s`:
+    /// none while the road stands still (compression and hold are frictionless), then rising
+    /// linearly with the sliding distance to 1 over the first period (`s = ramp`).
+    ///
+    /// Why: switched on at once, the friction of a soft block at a pressure of a few `G` has to
+    /// shear the whole block before the contact slips (the bottom moves with the road by
+    /// `mu p H / G`, millimetres), and the front between sticking and slipping nodes crosses the
+    /// contact with Newton iterations that never settle: on the default scene with the
+    /// finite-strain model the frictional scale's table runs at 0.45, 1.0 and 2.2 MPa failed in
+    /// their first sliding steps (25 to 50 iterations a step, cut back 8 to 14 times). Raised
+    /// over a period the friction stays saturated while the block shears, so every contact node
+    /// slips, and the sliding steps converge in a few iterations. The periodic test compares the
+    /// periods after it (it needs three), so the result is the same steady state.
+    fn onset(&self, phase: Phase, s: f64) -> f64 {
+        match phase {
+            Phase::Sliding => (s / self.ramp).clamp(0.0, 1.0),
+            _ => 0.0,
+        }
+    }
 }
 
 impl<'a> Solver<'a> {
@@ -327,6 +354,8 @@ impl<'a> Solver<'a> {
                 eps: 1.0,
                 force: vec![0.0; nx],
                 step_work: 0.0,
+                ramp: problem.profile.len(),
+                scale: 0.0,
             }),
             edofs,
             mesh,

@@ -97,6 +97,7 @@ impl Solver<'_> {
                 ];
                 let f = friction_terms(
                     &fr.law,
+                    fr.scale,
                     &t,
                     [px, py],
                     xn,
@@ -559,6 +560,7 @@ impl Solver<'_> {
             if let Some(fr) = &mut self.fric {
                 fr.ds = sb - s_start;
                 fr.eps = fr.eps_rate * dt * f;
+                fr.scale = fr.onset(phase, sb);
             }
             let x_start = self.x.clone();
             if self.base.model == crate::solver::numerics::Model::FiniteStrain {
@@ -663,7 +665,17 @@ impl Solver<'_> {
                 i as f64 * h + fr.committed[2 * i],
                 self.y0 + fr.committed[2 * i + 1],
             ];
-            let f = friction_terms(&fr.law, &t, [px, py], xn, fr.ds, fr.eps, h, self.e_ref);
+            let f = friction_terms(
+                &fr.law,
+                fr.scale,
+                &t,
+                [px, py],
+                xn,
+                fr.ds,
+                fr.eps,
+                h,
+                self.e_ref,
+            );
             fr.force[i] = f.force;
             fr.step_work += f.force * f.slip;
         }
