@@ -101,17 +101,28 @@ const MAX_UPDATE: f64 = 0.25;
 
 /// A sliding (sub)step's travelling-wave guess whose largest residual entry exceeds
 /// `SUSPECT_START` times the load scale `p0 h` (or is not finite) is compared with the committed
-/// state as the start, at Newton's first assembly (`Solver::newton`), and the start of the
-/// smaller residual is taken. The comparison costs two more assemblies where it is made, and
-/// nothing where the first residual is below the threshold; the CAPTIF station 1 fine
-/// window at 1 MPa never starts plain (its `mu_hys` the same to 1e-10). Beside a steep flank,
-/// where a node column left the road and the next one did not, the interpolated guess nearly
-/// inverts an element: on the 2 mm .. 0.225 mm band of CAPTIF station 0 at 0.2 m (a 4.2 mm edge
-/// beside a laser drop-out, road slope 21.7), 1 MPa, 1 cm/s, the guess of the first sliding
-/// step starts at `2.8e6 p0 h` (or with an inverted element) and the committed state at
-/// `200 p0 h`; the sliding steps after it take 3 to 7 s each instead of 22 to 40 s (eight
-/// sub-steps of 28 iterations each, walked down by the step limit from the guess's residual).
+/// state as the start, at Newton's first assembly (`Solver::newton`); the committed state is
+/// taken where its residual is at least [`PLAIN_START_GAIN`] times smaller. The comparison costs
+/// two more assemblies where it is made, and nothing where the first residual is below the
+/// threshold; the CAPTIF station 1 fine window at 1 MPa never starts plain (its `mu_hys` the
+/// same to 1e-10). Beside a steep flank, where a node column left the road and the next one did
+/// not, the interpolated guess nearly inverts an element: on the 2 mm .. 0.225 mm band of CAPTIF
+/// station 0 at 0.2 m (a 4.2 mm edge beside a laser drop-out, road slope 21.7), 1 MPa, 1 cm/s,
+/// the guess of the first sliding step starts at `2.8e6 p0 h` (or with an inverted element) and
+/// the committed state at `200 p0 h`; the sliding steps after it take 3 to 7 s each instead of
+/// 22 to 40 s (eight sub-steps of 28 iterations each, walked down by the step limit from the
+/// guess's residual).
 const SUSPECT_START: f64 = 100.0;
+
+/// How many times smaller the committed state's residual must be than the guess's for the
+/// committed state to start the step ([`SUSPECT_START`]). Where the two are of one order the
+/// guess is the far better start although its largest entry is the larger: on the CAPTIF
+/// station 10 fine window at 0.32 MPa, 32 steps per wavelength (half-column shifts), the guess
+/// starts at 120 to 200 `p0 h` and the committed state at 75 to 160, and taking the smaller
+/// (session 25) made the run crawl at one step a second with thousands of cut-backs (over 600 s
+/// against 34 s; that window's whole finite-strain chain took 68 min against 10). At the edge
+/// above the committed state is 1e4 times smaller.
+const PLAIN_START_GAIN: f64 = 100.0;
 
 enum NewtonFail {
     Cancelled,

@@ -231,9 +231,9 @@ impl Solver<'_> {
                 && ninf > SUSPECT_START * self.fref
             {
                 // a suspect travelling-wave guess: the committed state starts instead where its
-                // residual is the smaller (either way the next pass assembles the chosen start)
+                // residual is far smaller (either way the next pass assembles the chosen start)
                 let plain = self.start_residual(&xs, m, s, load);
-                if plain < ninf {
+                if PLAIN_START_GAIN * plain < ninf {
                     x = xs;
                     self.lu_shift = shift;
                     self.p_el = p;
