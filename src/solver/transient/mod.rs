@@ -231,9 +231,10 @@ impl Friction {
     /// contact with Newton iterations that never settle: on the default scene with the
     /// finite-strain model the frictional scale's table runs at 0.45, 1.0 and 2.2 MPa failed in
     /// their first sliding steps (25 to 50 iterations a step, cut back 8 to 14 times). Raised
-    /// over a period the friction stays saturated while the block shears, so every contact node
-    /// slips, and the sliding steps converge in a few iterations. The periodic test compares the
-    /// periods after it (it needs three), so the result is the same steady state.
+    /// over a period the friction stays nearly saturated while the block shears: with a
+    /// constant law 0.2 the three run to the end in 54 to 60 s each, still with 30 to 50
+    /// cut-backs during the ramp, and two iterations a step after it. The periodic test
+    /// compares the periods after it (it needs three), so the result is the same steady state.
     fn onset(&self, phase: Phase, s: f64) -> f64 {
         match phase {
             Phase::Sliding => (s / self.ramp).clamp(0.0, 1.0),
