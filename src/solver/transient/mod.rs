@@ -57,7 +57,8 @@ use std::time::Instant;
 
 use crate::solver::constitutive::{MatStep, NC as NC_STATE};
 use crate::solver::contact::{
-    NodeTerms, contact_integral, contact_length, friction_terms, node_terms, node_terms_linear,
+    FrictionTerms, NodeTerms, contact_integral, contact_length, friction_terms, node_terms,
+    node_terms_linear,
 };
 use crate::solver::element::{
     Geo, element_dissipation, mean_dilatation, residual, residual_tangent, residual_tangent_mixed,
@@ -221,6 +222,27 @@ struct Friction {
 }
 
 impl Friction {
+    /// The friction terms of bottom node `i` (contact terms `nt`, current position `x`) in the
+    /// current (sub)step: its committed position, the step's road advance, regularisation and
+    /// onset factor (node spacing `h`, bottom row at `y0`).
+    fn at_node(
+        &self,
+        i: usize,
+        nt: &NodeTerms,
+        x: [f64; 2],
+        h: f64,
+        y0: f64,
+        e_ref: f64,
+    ) -> FrictionTerms {
+        let xn = [
+            i as f64 * h + self.committed[2 * i],
+            y0 + self.committed[2 * i + 1],
+        ];
+        friction_terms(
+            &self.law, self.scale, nt, x, xn, self.ds, self.eps, h, e_ref,
+        )
+    }
+
     /// The factor of the law's `mu(p)` in a (sub)step of `phase` that ends at road shift `s`:
     /// none while the road stands still (compression and hold are frictionless), then rising
     /// linearly with the sliding distance to 1 over the first period (`s = ramp`).

@@ -91,21 +91,7 @@ impl Solver<'_> {
             let (px, py) = self.node_pos(x, i);
             let (_, mut t) = self.contact_terms(x, i, s);
             if let Some(fr) = &self.fric {
-                let xn = [
-                    i as f64 * self.mesh.h() + fr.committed[2 * i],
-                    self.y0 + fr.committed[2 * i + 1],
-                ];
-                let f = friction_terms(
-                    &fr.law,
-                    fr.scale,
-                    &t,
-                    [px, py],
-                    xn,
-                    fr.ds,
-                    fr.eps,
-                    self.mesh.h(),
-                    self.e_ref,
-                );
+                let f = fr.at_node(i, &t, [px, py], self.mesh.h(), self.y0, self.e_ref);
                 for a in 0..2 {
                     t.r[a] += f.r[a];
                     t.k_um[a] += f.k_um[a];
@@ -661,21 +647,7 @@ impl Solver<'_> {
         for i in 0..self.mesh.nx {
             let (px, py) = self.node_pos(&self.x, i);
             let t = node_terms(&self.road, px, py, self.x[c0 + i], s, self.e_ref);
-            let xn = [
-                i as f64 * h + fr.committed[2 * i],
-                self.y0 + fr.committed[2 * i + 1],
-            ];
-            let f = friction_terms(
-                &fr.law,
-                fr.scale,
-                &t,
-                [px, py],
-                xn,
-                fr.ds,
-                fr.eps,
-                h,
-                self.e_ref,
-            );
+            let f = fr.at_node(i, &t, [px, py], h, self.y0, self.e_ref);
             fr.force[i] = f.force;
             fr.step_work += f.force * f.slip;
         }
