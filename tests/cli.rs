@@ -181,6 +181,7 @@ fn progress_names_the_scene_scale() {
         phase: rfx::solver::Phase::Sliding,
         step: 3,
         fraction: 0.25,
+        least_fraction: 1.0,
         time: 0.0,
         sliding_distance: 0.0,
         mu: 0.0,

@@ -43,6 +43,80 @@ fn two_sinusoids_as_two_scales_match_the_exact_sum() {
         assert_eq!(r.scales.len(), 2);
         // the micro table is a power law 1/p in full contact: three points suffice
         assert!(r.scales[1].runs <= 5);
+        // the table ran with finite strain, within its time budget
+        assert!(
+            !r.diagnostics
+                .warnings
+                .iter()
+                .any(|w| w.contains("table_time_budget")),
+            "{:?}",
+            r.diagnostics.warnings
+        );
+    }
+}
+
+/// A finite-strain table over `numerics.table_time_budget` (0 here: at once) is solved by the
+/// small-strain steady solver instead, and the result says so: its table points are exactly
+/// the steady runs of the small-strain scene's window at the same pressures, the chain still
+/// matches the exact sum (the problem is linear), and the warning names the scale and the key.
+#[test]
+fn table_over_its_time_budget_is_solved_steady_and_says_so() {
+    let mut scene = Scene::load(Path::new("assets/scenes/two_sinusoids.toml")).unwrap();
+    assert!(!rfx::solver::steady::solves(&scene.numerics));
+    scene.numerics.table_time_budget = Some(0.0);
+    let mut small = scene.clone();
+    small.numerics.model = rfx::solver::Model::SmallStrain;
+    let chain = Chain::new(&scene).unwrap();
+    let small_chain = Chain::new(&small).unwrap();
+    let theory = theory_points(&scene).unwrap();
+    let cancel = AtomicBool::new(false);
+    let t = &theory[0];
+    let exact = t.mu_exact.expect("the scene is in full contact");
+    let r = chain
+        .solve_velocity_sync(t.velocity, &|_, _| {}, &cancel)
+        .unwrap();
+    common::print_scales(&r);
+    let d = &r.diagnostics;
+    println!("{:?}", d.warnings);
+    let note = d
+        .warnings
+        .iter()
+        .find(|w| w.contains("table_time_budget"))
+        .expect("the fallback is reported");
+    assert!(
+        note.starts_with("scale 1: solved with the small-strain model"),
+        "{note}"
+    );
+    assert_ne!(d.status.as_str(), "not_converged");
+    let err = r.mu_hys / exact - 1.0;
+    assert!(
+        err.abs() < 0.02,
+        "mu {} against the exact {exact}",
+        r.mu_hys
+    );
+    // every table point is the small-strain window's steady run at its pressure
+    let w = &small_chain.windows[1];
+    assert!(rfx::solver::steady::solves(&w.numerics));
+    assert!(!r.scales[1].table.is_empty());
+    for p in &r.scales[1].table {
+        let problem = rfx::solver::MicroProblem {
+            profile: w.profile.clone(),
+            material: scene.material.clone(),
+            temperature: scene.conditions.temperature,
+            pressure: p.pressure,
+            velocity: t.velocity,
+            shortest_wavelength: w.shortest_wavelength,
+            numerics: w.numerics.clone(),
+            local_law: None,
+        };
+        let direct = rfx::solver::solve(&problem, &mut |_| {}, &cancel).unwrap();
+        assert!(
+            (p.mu_hys / direct.mu_hys - 1.0).abs() < 1e-9,
+            "p = {}: table {} against the steady run {}",
+            p.pressure,
+            p.mu_hys,
+            direct.mu_hys
+        );
     }
 }
 

@@ -19,6 +19,8 @@
 //!   where the runs' errors partly cancel.
 //! * `energy_gap`: the point's own, `mu_energy / mu_hys - 1` of the coarsest scale (whose
 //!   `mu_energy` holds the finer scales' dissipation as the local law's work).
+//! * A table over its time budget (`numerics.table_time_budget`), solved with the small-strain
+//!   steady solver instead: a warning with the figures, and that model's limits on the scale.
 //! * The small-strain model's limits (`solver::limits::small_strain_limits`) per scale: the
 //!   window's rms slope and the largest spread `p_98 - p_2` of the local contact pressures of
 //!   the scale's runs over `|G*|` at the band's shortest wavelength.
@@ -50,6 +52,7 @@ impl Chain<'_> {
         self.scale_limits(
             &mut d,
             0,
+            self.windows[0].numerics.model,
             velocity,
             limits::pressure_spread(coarsest),
             &prefix(self.number(0)),
@@ -94,7 +97,15 @@ impl Chain<'_> {
                 .iter()
                 .map(|p| p.local_pressure_quantiles[3] - p.local_pressure_quantiles[1])
                 .fold(0.0, f64::max);
-            self.scale_limits(&mut d, index, velocity, local, &prefix(number));
+            if let Some(why) = &t.fallback {
+                d.warn(why.clone());
+            }
+            let model = if t.fallback.is_some() {
+                solver::Model::SmallStrain
+            } else {
+                self.windows[index].numerics.model
+            };
+            self.scale_limits(&mut d, index, model, velocity, local, &prefix(number));
             for (_, reason) in &t.failures {
                 d.not_converged(format!(
                     "{reason} (the table goes on without this point; the coarser scale's law \
@@ -128,12 +139,14 @@ impl Chain<'_> {
         d
     }
 
-    /// The small-strain limits of window `index` whose runs' local pressures spread over
-    /// `local` (Pa).
+    /// The small-strain limits of window `index`, solved with `model`, whose runs' local
+    /// pressures spread over `local` (Pa).
+    #[allow(clippy::too_many_arguments)]
     fn scale_limits(
         &self,
         d: &mut Diagnostics,
         index: usize,
+        model: solver::Model,
         velocity: f64,
         local: f64,
         prefix: &str,
@@ -144,12 +157,9 @@ impl Chain<'_> {
         let g = m
             .complex_shear_modulus(omega, self.scene.conditions.temperature)
             .norm();
-        for msg in solver::limits::small_strain_limits(
-            w.numerics.model,
-            limits::rms_slope(&w.profile),
-            local,
-            g,
-        ) {
+        for msg in
+            solver::limits::small_strain_limits(model, limits::rms_slope(&w.profile), local, g)
+        {
             d.warn(format!("{prefix}{msg}"));
         }
     }

@@ -42,7 +42,9 @@
 //!    chase). Each interval of the final table stands with the check at its own or its
 //!    parent's midpoint (an upper bound for a smooth curve); the largest is the table's error
 //!    (`table_check_error`, and the point's `diagnostics.table_error`, with a warning where it
-//!    is above the tolerance). The points of a round run in parallel (rayon).
+//!    is above the tolerance). The points of a round run in parallel (rayon). A time-stepped
+//!    table runs under `numerics.table_time_budget`: past it the scale is solved by the
+//!    small-strain steady solver instead, with a warning (`table::Watch`, `Chain::build_table`).
 //! 3. The coarsest scale runs at `p0` with the law: its `mu_hys = int F_x dt / int F_z dt`
 //!    holds the hysteresis of all scales, its `mu_energy` the bulk plus frictional
 //!    dissipation, and its fine contact area `(1/L) int a(p(x)) dx` is `A/A0` at the finest

@@ -2,13 +2,15 @@
 //! adaptive refinement by the log-log interpolation error, and the table as the coarser scale's
 //! local friction law (see the module doc of [`super`], "One velocity point", step 2).
 
-use std::sync::Arc;
-use std::sync::atomic::AtomicBool;
+use std::collections::HashMap;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex};
+use std::time::Instant;
 
 use rayon::prelude::*;
 use serde::Serialize;
 
-use crate::solver::{self, LocalLaw, MicroResult, Progress};
+use crate::solver::{self, LocalLaw, MicroResult, Phase, Progress};
 
 use super::{Chain, ChainError, ScaleResult, ScaleWindow, context};
 
@@ -62,12 +64,14 @@ impl TablePoint {
 }
 
 impl Chain<'_> {
-    /// One table point: window `index` at nominal pressure `p`, with the finer scales' `law`
+    /// One table point: window `w` (of scale `index`) at nominal pressure `p`, with the finer
+    /// scales' `law`
     /// and their check-level `check_law`.
     #[allow(clippy::too_many_arguments)]
     fn table_point(
         &self,
         index: usize,
+        w: &ScaleWindow,
         p: f64,
         velocity: f64,
         law: &Option<Arc<LocalLaw>>,
@@ -76,7 +80,7 @@ impl Chain<'_> {
         cancel: &AtomicBool,
     ) -> Result<TablePoint, ChainError> {
         let number = self.number(index);
-        let mut problem = self.problem(index, p, velocity, law.clone());
+        let mut problem = self.window_problem(w, p, velocity, law.clone());
         problem.numerics.check_law = check_law.clone();
         let r: MicroResult = solver::solve(
             &problem,
@@ -104,7 +108,9 @@ impl Chain<'_> {
 
     /// The adaptive table of window `index` over the local pressures `range`, refined until
     /// its checked interpolation error meets `tolerance` or [`MAX_TABLE_POINTS`] are spent
-    /// (see the module doc).
+    /// (see the module doc). A time-stepped table runs under `numerics.table_time_budget`
+    /// ([`Watch`]); past it the table is solved by the small-strain steady solver instead
+    /// ([`ScaleWindow::small_strain`]) and says so ([`Table::fallback`]).
     #[allow(clippy::too_many_arguments)]
     pub(super) fn build_table(
         &self,
@@ -113,6 +119,71 @@ impl Chain<'_> {
         range: [f64; 2],
         law: Option<Arc<LocalLaw>>,
         check_law: Option<Arc<LocalLaw>>,
+        tolerance: f64,
+        on_progress: &(dyn Fn(usize, &Progress) + Sync),
+        cancel: &AtomicBool,
+    ) -> Result<Table, ChainError> {
+        let w = &self.windows[index];
+        let table = |w: &ScaleWindow,
+                     on_progress: &(dyn Fn(usize, &Progress) + Sync),
+                     cancel: &AtomicBool| {
+            self.refine_table(
+                index,
+                w,
+                velocity,
+                range,
+                &law,
+                &check_law,
+                tolerance,
+                on_progress,
+                cancel,
+            )
+        };
+        if solver::steady::solves(&w.numerics) {
+            return table(w, on_progress, cancel);
+        }
+        let budget = self.scene.numerics.table_time_budget();
+        let number = self.number(index);
+        let fallback = |reason: &str| -> Result<Table, ChainError> {
+            let mut t = table(&w.small_strain(self.scene), on_progress, cancel)?;
+            t.fallback = Some(format!(
+                "scale {number}: solved with the small-strain model (its steady solver) instead \
+                 of finite strain{reason}"
+            ));
+            Ok(t)
+        };
+        if budget == 0.0 {
+            return fallback(" (numerics.table_time_budget = 0)");
+        }
+        let watch = Watch::new(budget, cancel);
+        let watched = |k: usize, p: &Progress| {
+            watch.observe(p);
+            on_progress(k, p);
+        };
+        match table(w, &watched, &watch.stop) {
+            Err(ChainError::Cancelled) if !cancel.load(Ordering::Relaxed) => {
+                let Some(reason) = watch.reason() else {
+                    return Err(ChainError::Cancelled);
+                };
+                fallback(&format!(
+                    ", because its time-stepped table would exceed numerics.table_time_budget = \
+                     {budget} s: {reason}; raise the budget to run it with finite strain"
+                ))
+            }
+            r => r,
+        }
+    }
+
+    /// [`Chain::build_table`] on window `w`, its runs stopped by `cancel`.
+    #[allow(clippy::too_many_arguments)]
+    fn refine_table(
+        &self,
+        index: usize,
+        w: &ScaleWindow,
+        velocity: f64,
+        range: [f64; 2],
+        law: &Option<Arc<LocalLaw>>,
+        check_law: &Option<Arc<LocalLaw>>,
         tolerance: f64,
         on_progress: &(dyn Fn(usize, &Progress) + Sync),
         cancel: &AtomicBool,
@@ -130,7 +201,7 @@ impl Chain<'_> {
             let out: Vec<Result<TablePoint, ChainError>> = ps
                 .par_iter()
                 .map(|&p| {
-                    self.table_point(index, p, velocity, &law, &check_law, on_progress, cancel)
+                    self.table_point(index, w, p, velocity, law, check_law, on_progress, cancel)
                 })
                 .collect();
             let mut kept = Vec::with_capacity(out.len());
@@ -247,6 +318,7 @@ impl Chain<'_> {
             error,
             tolerance,
             spent,
+            fallback: None,
         })
     }
 }
@@ -273,6 +345,100 @@ pub(super) struct Table {
     pub(super) spent: bool,
     /// FE runs that failed (pressure, the solver's reason): the table has no point there.
     pub(super) failures: Vec<(f64, String)>,
+    /// Why the table was solved with the small-strain steady solver instead of the scene's
+    /// time-stepped model (its time budget; the point's warning).
+    pub(super) fallback: Option<String>,
+}
+
+/// Sliding steps of a run before its pace counts for [`Watch`].
+const PACE_STEPS: usize = 8;
+
+/// The wall-time budget of a time-stepped table (`numerics.table_time_budget`), fed by its runs'
+/// progress reports: it stops the runs (`stop`, their cancel flag, also set by the caller's
+/// `cancel`) once the table has run past the budget, or once a run, at the pace of its sliding
+/// steps so far, cannot reach its earliest end ([`Progress::least_fraction`]) within twice the
+/// budget. (Twice: the first sliding period, where a frictional scale's friction ramps up, is
+/// the slowest of a run, so its pace overstates the rest.)
+struct Watch<'c> {
+    start: Instant,
+    budget: f64,
+    cancel: &'c AtomicBool,
+    stop: AtomicBool,
+    reason: Mutex<Option<String>>,
+    /// Per run: its first sliding report (seconds after the start, fraction, step).
+    paces: Mutex<HashMap<u64, (f64, f64, usize)>>,
+}
+
+impl<'c> Watch<'c> {
+    fn new(budget: f64, cancel: &'c AtomicBool) -> Self {
+        Watch {
+            start: Instant::now(),
+            budget,
+            cancel,
+            stop: AtomicBool::new(false),
+            reason: Mutex::new(None),
+            paces: Mutex::new(HashMap::new()),
+        }
+    }
+
+    /// Why the runs were stopped (`None`: not by the budget).
+    fn reason(&self) -> Option<String> {
+        self.reason.lock().ok().and_then(|r| r.clone())
+    }
+
+    fn trip(&self, why: String) {
+        if let Ok(mut r) = self.reason.lock()
+            && r.is_none()
+        {
+            *r = Some(why);
+        }
+        self.stop.store(true, Ordering::Relaxed);
+    }
+
+    fn observe(&self, p: &Progress) {
+        self.observe_at(p, self.start.elapsed().as_secs_f64());
+    }
+
+    /// [`Watch::observe`] of report `p` at `t` seconds after the table started.
+    fn observe_at(&self, p: &Progress, t: f64) {
+        if self.cancel.load(Ordering::Relaxed) {
+            self.stop.store(true, Ordering::Relaxed);
+            return;
+        }
+        if t > self.budget {
+            self.trip(format!(
+                "the table ran {t:.0} s (its run at p = {:.3e} Pa was {:.0} % through its \
+                 planned steps)",
+                p.pressure,
+                100.0 * p.fraction
+            ));
+            return;
+        }
+        if p.phase != Phase::Sliding || p.least_fraction >= 1.0 || p.finished {
+            return;
+        }
+        let Ok(mut paces) = self.paces.lock() else {
+            return;
+        };
+        let (t0, f0, s0) = *paces.entry(p.run).or_insert((t, p.fraction, p.step));
+        let df = p.fraction - f0;
+        if p.step < s0 + PACE_STEPS || df <= 0.0 {
+            return;
+        }
+        let pace = (t - t0) / df;
+        let least = t + (p.least_fraction - p.fraction).max(0.0) * pace;
+        if least > 2.0 * self.budget {
+            let steps = p.step - s0;
+            drop(paces);
+            self.trip(format!(
+                "its run at p = {:.3e} Pa took {:.1} s per sliding step ({steps} steps), so it \
+                 could end {least:.0} s after the table started at the earliest (three \
+                 sliding periods)",
+                p.pressure,
+                (t - t0) / steps as f64
+            ));
+        }
+    }
 }
 
 impl Table {
@@ -442,4 +608,67 @@ fn interpolate(points: &[TablePoint], p: f64) -> (f64, f64) {
 fn rel(interp: f64, actual: f64, points: &[TablePoint], f: impl Fn(&TablePoint) -> f64) -> f64 {
     let floor = 1e-3 * points.iter().map(|t| f(t).abs()).fold(0.0, f64::max);
     (interp - actual).abs() / actual.abs().max(floor).max(1e-300)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A sliding report of run `run` at `step`, `fraction` of its planned steps, its earliest
+    /// end at `least`.
+    fn sliding(run: u64, step: usize, fraction: f64, least: f64) -> Progress {
+        Progress {
+            phase: Phase::Sliding,
+            step,
+            fraction,
+            least_fraction: least,
+            time: 0.0,
+            sliding_distance: 0.0,
+            mu: 0.0,
+            area: 0.0,
+            run,
+            pressure: 2.0e5,
+            finished: false,
+        }
+    }
+
+    /// The budget's lower bound: a run whose pace would end it past twice the budget stops the
+    /// table, with its figures; one that ends within it does not; nor does a pace from fewer
+    /// than [`PACE_STEPS`] sliding steps.
+    #[test]
+    fn watch_stops_a_run_that_cannot_end_within_twice_the_budget() {
+        let cancel = AtomicBool::new(false);
+        // 1 % of the planned steps per 10 s, earliest end at 30 %: 300 s from the first report
+        let w = Watch::new(600.0, &cancel);
+        w.observe_at(&sliding(1, 1, 0.10, 0.30), 100.0);
+        w.observe_at(&sliding(1, 1 + PACE_STEPS - 1, 0.11, 0.30), 110.0);
+        assert!(!w.stop.load(Ordering::Relaxed));
+        w.observe_at(&sliding(1, 1 + PACE_STEPS, 0.12, 0.30), 120.0);
+        assert!(!w.stop.load(Ordering::Relaxed), "ends at 300 s");
+        // another run at 1 % per 100 s: its earliest end is 2100 s > 1200 s
+        w.observe_at(&sliding(2, 1, 0.10, 0.30), 100.0);
+        w.observe_at(&sliding(2, 1 + PACE_STEPS, 0.11, 0.30), 200.0);
+        assert!(w.stop.load(Ordering::Relaxed));
+        let why = w.reason().unwrap();
+        assert!(
+            why.contains("p = 2.000e5 Pa") && why.contains("2100 s"),
+            "{why}"
+        );
+    }
+
+    /// Past the budget the table stops whatever its pace; the caller's cancel stops it without
+    /// a reason (a cancellation, not a fallback).
+    #[test]
+    fn watch_stops_past_the_budget_and_passes_a_cancel_on() {
+        let cancel = AtomicBool::new(false);
+        let w = Watch::new(600.0, &cancel);
+        w.observe_at(&sliding(1, 1, 0.5, 0.3), 599.0);
+        assert!(!w.stop.load(Ordering::Relaxed));
+        w.observe_at(&sliding(1, 2, 0.5, 0.3), 601.0);
+        assert!(w.reason().unwrap().starts_with("the table ran 601 s"));
+        let cancel = AtomicBool::new(true);
+        let w = Watch::new(600.0, &cancel);
+        w.observe_at(&sliding(1, 1, 0.1, 0.3), 1.0);
+        assert!(w.stop.load(Ordering::Relaxed) && w.reason().is_none());
+    }
 }

@@ -63,6 +63,23 @@ pub struct ScaleWindow {
     pub continued: bool,
 }
 
+impl ScaleWindow {
+    /// This window with the small-strain model solved for its steady state: the scene's
+    /// numerics with the model (and solver) replaced, the window's sampling cap kept. The
+    /// fallback of a time-stepped table over its time budget (`Chain::build_table`).
+    pub(super) fn small_strain(&self, scene: &Scene) -> ScaleWindow {
+        let mut n = scene.numerics.clone();
+        n.model = crate::solver::Model::SmallStrain;
+        n.small_strain_solver = None;
+        let mut n = rough_numerics(&n);
+        n.sample_spacing = self.numerics.sample_spacing;
+        ScaleWindow {
+            numerics: n,
+            ..self.clone()
+        }
+    }
+}
+
 /// Samples per shortest wavelength of a window cut from a profile (trigonometric
 /// interpolation of the band: exact), at least 64 samples.
 fn window_points(waves: f64) -> usize {

@@ -120,6 +120,7 @@ pub fn solve(
             phase: Phase::Compression,
             step: k,
             fraction: k as f64 / n_ramp as f64,
+            least_fraction: 1.0,
             time,
             sliding_distance: 0.0,
             mu: 0.0,

@@ -216,6 +216,15 @@ pub struct Numerics {
     /// Default 0.02.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub table_tolerance: Option<f64>,
+    /// Wall-time budget (s) of each finer scale's time-stepped table (finite strain, or
+    /// `small_strain_solver = "full"`). Its runs are stopped once the table has run this long,
+    /// or once one of them, at its own pace, cannot end within twice the budget (the least
+    /// steps a run takes: its compression, hold and three sliding periods); the scale's table is
+    /// then solved with the small-strain model's steady solver, and every result says so in a
+    /// warning with the figures. 0 solves every finer scale that way at once (finite strain on
+    /// the coarsest scale alone). Default 600.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub table_time_budget: Option<f64>,
 }
 
 impl Numerics {
@@ -309,6 +318,11 @@ impl Numerics {
         self.table_tolerance.unwrap_or(0.02)
     }
 
+    /// Wall-time budget (s) of a finer scale's time-stepped table.
+    pub fn table_time_budget(&self) -> f64 {
+        self.table_time_budget.unwrap_or(600.0)
+    }
+
     /// Solver of an elastic small-strain frictionless scene.
     pub fn small_strain_solver(&self) -> ElasticSolver {
         self.small_strain_solver.unwrap_or_default()
@@ -354,6 +368,7 @@ impl Numerics {
         int_range("max_newton_iterations", self.max_newton_iterations, 2, 1000)?;
         int_range("max_cutbacks", self.max_cutbacks, 0, 30)?;
         real_range("table_tolerance", self.table_tolerance, 1e-4, 0.5)?;
+        real_range("table_time_budget", self.table_time_budget, 0.0, 1e9)?;
         Ok(())
     }
 }

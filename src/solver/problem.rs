@@ -141,6 +141,12 @@ pub struct Progress {
     pub step: usize,
     /// Fraction of the run done (0..1, an estimate while sliding).
     pub fraction: f64,
+    /// The fraction at which the run can end at the earliest: the compression, the hold and
+    /// the three sliding periods the periodic test needs, over the same planned total as
+    /// [`Progress::fraction`] (whose denominator holds every allowed period); 1 where the run's
+    /// length is fixed. With `fraction` and the run's own pace it bounds the run's time from
+    /// below (`multiscale`'s table budget).
+    pub least_fraction: f64,
     /// Time (s).
     pub time: f64,
     /// Sliding distance (m).

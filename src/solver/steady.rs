@@ -442,6 +442,7 @@ pub fn solve(
             phase: Phase::Sliding,
             step: o + 1,
             fraction: (o + 1) as f64 / OFFSETS as f64,
+            least_fraction: 1.0,
             time: s / v,
             sliding_distance: s,
             mu,

@@ -435,6 +435,8 @@ pub(crate) fn solve(
     let max_periods = if slides { num.sliding_periods() } else { 0 };
     let comp_steps = n_ramp + hold_steps.len();
     let total_steps = comp_steps + max_periods * per_period;
+    // the periodic test needs three periods (`homogenise::PeriodicTest::push`)
+    let least_fraction = (comp_steps + max_periods.min(3) * per_period) as f64 / total_steps as f64;
     let fz_target = problem.pressure * l;
     let run = next_run();
     let mut last_report: Option<Progress> = None;
@@ -456,6 +458,7 @@ pub(crate) fn solve(
                 phase,
                 step,
                 fraction: (done_steps as f64 / total_steps as f64).min(1.0),
+                least_fraction,
                 time: sv.time,
                 sliding_distance: sv.s,
                 mu,
