@@ -141,7 +141,6 @@ impl Chain<'_> {
 
     /// The small-strain limits of window `index`, solved with `model`, whose runs' local
     /// pressures spread over `local` (Pa).
-    #[allow(clippy::too_many_arguments)]
     fn scale_limits(
         &self,
         d: &mut Diagnostics,

@@ -350,23 +350,37 @@ pub(super) struct Table {
     pub(super) fallback: Option<String>,
 }
 
-/// Sliding steps of a run before its pace counts for [`Watch`].
-const PACE_STEPS: usize = 8;
+/// Steps of a run in one phase group (compression and hold; sliding) before their pace counts
+/// for [`Watch`], and the margin over the budget at which that pace stops the table.
+/// Compression steps, where the contact set forms, can be several times slower than sliding
+/// ones (on two CAPTIF fine windows 0.7 and 8 times); the first sliding period of a frictional
+/// scale, where its friction ramps up, is its slowest too.
+const PACE: [(usize, f64); 2] = [(3, 4.0), (8, 2.0)];
 
 /// The wall-time budget of a time-stepped table (`numerics.table_time_budget`), fed by its runs'
 /// progress reports: it stops the runs (`stop`, their cancel flag, also set by the caller's
-/// `cancel`) once the table has run past the budget, or once a run, at the pace of its sliding
-/// steps so far, cannot reach its earliest end ([`Progress::least_fraction`]) within twice the
-/// budget. (Twice: the first sliding period, where a frictional scale's friction ramps up, is
-/// the slowest of a run, so its pace overstates the rest.)
+/// `cancel`) once the table has run past the budget, or once a run, at the pace of its steps
+/// so far, cannot reach its earliest end ([`Progress::least_fraction`]) within a margin over the
+/// budget ([`PACE`]: four times at the pace of its compression and hold, twice at that of its
+/// sliding steps).
 struct Watch<'c> {
     start: Instant,
     budget: f64,
     cancel: &'c AtomicBool,
     stop: AtomicBool,
     reason: Mutex<Option<String>>,
-    /// Per run: its first sliding report (seconds after the start, fraction, step).
-    paces: Mutex<HashMap<u64, (f64, f64, usize)>>,
+    /// Per run: its first report of the current phase group (sliding or not; seconds after
+    /// the start, fraction) and the reports since.
+    paces: Mutex<HashMap<u64, Pace>>,
+}
+
+/// See [`Watch::paces`].
+#[derive(Clone, Copy)]
+struct Pace {
+    sliding: bool,
+    t0: f64,
+    f0: f64,
+    steps: usize,
 }
 
 impl<'c> Watch<'c> {
@@ -414,28 +428,43 @@ impl<'c> Watch<'c> {
             ));
             return;
         }
-        if p.phase != Phase::Sliding || p.least_fraction >= 1.0 || p.finished {
+        if p.least_fraction >= 1.0 || p.finished {
             return;
         }
+        let sliding = p.phase == Phase::Sliding;
         let Ok(mut paces) = self.paces.lock() else {
             return;
         };
-        let (t0, f0, s0) = *paces.entry(p.run).or_insert((t, p.fraction, p.step));
-        let df = p.fraction - f0;
-        if p.step < s0 + PACE_STEPS || df <= 0.0 {
+        let fresh = Pace {
+            sliding,
+            t0: t,
+            f0: p.fraction,
+            steps: 0,
+        };
+        let pace = paces.entry(p.run).or_insert(fresh);
+        if pace.sliding != sliding {
+            *pace = fresh;
             return;
         }
-        let pace = (t - t0) / df;
-        let least = t + (p.least_fraction - p.fraction).max(0.0) * pace;
-        if least > 2.0 * self.budget {
-            let steps = p.step - s0;
-            drop(paces);
+        if t > pace.t0 {
+            pace.steps += 1;
+        }
+        let Pace { t0, f0, steps, .. } = *pace;
+        drop(paces);
+        let (need, margin) = PACE[usize::from(sliding)];
+        let df = p.fraction - f0;
+        if steps < need || df <= 0.0 {
+            return;
+        }
+        let least = t + (p.least_fraction - p.fraction).max(0.0) * (t - t0) / df;
+        if least > margin * self.budget {
             self.trip(format!(
-                "its run at p = {:.3e} Pa took {:.1} s per sliding step ({steps} steps), so it \
-                 could end {least:.0} s after the table started at the earliest (three \
-                 sliding periods)",
+                "its run at p = {:.3e} Pa took {:.1} s per {} step ({steps} steps), so at that \
+                 pace it would end {least:.0} s after the table started at the earliest \
+                 (compression, hold and three sliding periods)",
                 p.pressure,
-                (t - t0) / steps as f64
+                (t - t0) / steps as f64,
+                if sliding { "sliding" } else { "compression" },
             ));
         }
     }
@@ -632,26 +661,54 @@ mod tests {
         }
     }
 
-    /// The budget's lower bound: a run whose pace would end it past twice the budget stops the
-    /// table, with its figures; one that ends within it does not; nor does a pace from fewer
-    /// than [`PACE_STEPS`] sliding steps.
+    /// The budget's lower bound: a run whose sliding pace would end it past twice the budget
+    /// stops the table, with its figures; one that ends within it does not; nor does a pace
+    /// from fewer than 8 sliding steps; a compression pace stops it past four times the budget.
     #[test]
-    fn watch_stops_a_run_that_cannot_end_within_twice_the_budget() {
+    fn watch_stops_a_run_that_cannot_end_within_a_margin_of_the_budget() {
         let cancel = AtomicBool::new(false);
-        // 1 % of the planned steps per 10 s, earliest end at 30 %: 300 s from the first report
+        // 1 % of the planned steps per 10 s, earliest end at 30 %: 300 s
         let w = Watch::new(600.0, &cancel);
-        w.observe_at(&sliding(1, 1, 0.10, 0.30), 100.0);
-        w.observe_at(&sliding(1, 1 + PACE_STEPS - 1, 0.11, 0.30), 110.0);
-        assert!(!w.stop.load(Ordering::Relaxed));
-        w.observe_at(&sliding(1, 1 + PACE_STEPS, 0.12, 0.30), 120.0);
+        for k in 0..=8 {
+            let f = 0.10 + 0.0025 * k as f64;
+            w.observe_at(&sliding(1, 1 + k, f, 0.30), 100.0 + 2.5 * k as f64);
+        }
         assert!(!w.stop.load(Ordering::Relaxed), "ends at 300 s");
-        // another run at 1 % per 100 s: its earliest end is 2100 s > 1200 s
-        w.observe_at(&sliding(2, 1, 0.10, 0.30), 100.0);
-        w.observe_at(&sliding(2, 1 + PACE_STEPS, 0.11, 0.30), 200.0);
+        // another run at 1 % per 100 s: its earliest end is 2100 s > 1200 s, after 8 steps
+        for k in 0..8 {
+            let f = 0.10 + 0.01 * k as f64 / 8.0;
+            w.observe_at(&sliding(2, 1 + k, f, 0.30), 100.0 + 100.0 * k as f64 / 8.0);
+        }
+        assert!(!w.stop.load(Ordering::Relaxed), "7 steps are not a pace");
+        w.observe_at(&sliding(2, 9, 0.11, 0.30), 200.0);
         assert!(w.stop.load(Ordering::Relaxed));
         let why = w.reason().unwrap();
         assert!(
-            why.contains("p = 2.000e5 Pa") && why.contains("2100 s"),
+            why.contains("p = 2.000e5 Pa") && why.contains("2100 s") && why.contains("sliding"),
+            "{why}"
+        );
+        // compression at the same pace: 2100 s < 4 x 600 s goes on; at half of it, 4100 s stops
+        let compressing = |run: u64, f: f64| Progress {
+            phase: Phase::Compression,
+            ..sliding(run, 1, f, 0.30)
+        };
+        let w = Watch::new(600.0, &cancel);
+        for k in 0..=3 {
+            w.observe_at(
+                &compressing(3, 0.10 + 0.0025 * k as f64),
+                100.0 + 25.0 * k as f64,
+            );
+        }
+        assert!(!w.stop.load(Ordering::Relaxed), "2100 s within 2400 s");
+        for k in 0..=3 {
+            w.observe_at(
+                &compressing(4, 0.10 + 0.00125 * k as f64),
+                100.0 + 25.0 * k as f64,
+            );
+        }
+        let why = w.reason().unwrap();
+        assert!(
+            why.contains("compression step") && why.contains("4100 s"),
             "{why}"
         );
     }

@@ -218,8 +218,9 @@ pub struct Numerics {
     pub table_tolerance: Option<f64>,
     /// Wall-time budget (s) of each finer scale's time-stepped table (finite strain, or
     /// `small_strain_solver = "full"`). Its runs are stopped once the table has run this long,
-    /// or once one of them, at its own pace, cannot end within twice the budget (the least
-    /// steps a run takes: its compression, hold and three sliding periods); the scale's table is
+    /// or once one of them, at its own pace, cannot end within four times the budget (the pace
+    /// of its compression and hold) or twice (of its sliding steps), counting the least steps a
+    /// run takes: its compression, hold and three sliding periods; the scale's table is
     /// then solved with the small-strain model's steady solver, and every result says so in a
     /// warning with the figures. 0 solves every finer scale that way at once (finite strain on
     /// the coarsest scale alone). Default 600.
