@@ -88,6 +88,8 @@ fn table_over_its_time_budget_is_solved_steady_and_says_so() {
         "{note}"
     );
     assert_ne!(d.status.as_str(), "not_converged");
+    assert_eq!(r.scales[0].model, rfx::solver::Model::FiniteStrain);
+    assert_eq!(r.scales[1].model, rfx::solver::Model::SmallStrain);
     let err = r.mu_hys / exact - 1.0;
     assert!(
         err.abs() < 0.02,

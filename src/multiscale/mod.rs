@@ -103,6 +103,10 @@ pub struct ScaleResult {
     pub window_length: f64,
     /// A continued band (random phases of the fitted PSD below the measured range).
     pub continued: bool,
+    /// The rubber model the scale was solved with: the window's, or `small_strain` where a
+    /// finer scale's time-stepped table ran past `numerics.table_time_budget` (the point's
+    /// warning says so).
+    pub model: solver::Model,
     /// Nominal pressure the values below are for (Pa): `p0` on the coarsest scale; on a finer
     /// one the mean contact pressure of the next coarser scale, `p_(k+1) / (A/A0)_(k+1)`.
     pub pressure: f64,
@@ -400,6 +404,7 @@ impl<'a> Chain<'a> {
             shortest_wavelength: w.shortest_wavelength,
             window_length: w.profile.len(),
             continued: w.continued,
+            model: w.numerics.model,
             pressure: p0,
             mu_hys: r.mu_hys,
             mu_energy: r.mu_energy,
@@ -485,6 +490,7 @@ impl<'a> Chain<'a> {
             shortest_wavelength: w.shortest_wavelength,
             window_length: w.profile.len(),
             continued: w.continued,
+            model: w.numerics.model,
             pressure: p0,
             mu_hys: r.mu_hys,
             mu_energy: r.mu_energy,

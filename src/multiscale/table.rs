@@ -562,6 +562,11 @@ impl Table {
             shortest_wavelength: w.shortest_wavelength,
             window_length: w.profile.len(),
             continued: w.continued,
+            model: if self.fallback.is_some() {
+                solver::Model::SmallStrain
+            } else {
+                w.numerics.model
+            },
             pressure: p,
             mu_hys: at(&|t| t.mu_hys),
             mu_energy: at(&|t| t.mu_energy),

@@ -186,6 +186,7 @@ pub fn synthetic_point(
             longest_wavelength: 1e-3,
             shortest_wavelength: 1e-4,
             window_length: 1e-3,
+            model: rfx::solver::Model::SmallStrain,
             pressure: 2e5,
             mu_hys,
             mu_energy: mu_hys,
