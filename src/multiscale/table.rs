@@ -160,7 +160,22 @@ impl Chain<'_> {
             watch.observe(p);
             on_progress(k, p);
         };
-        match table(w, &watched, &watch.stop) {
+        // the deadline holds between reports too: a run's single step can take minutes (a
+        // fine window of 1400 columns: 70 s a compression step), and Newton checks `stop` at
+        // every iteration
+        let done = AtomicBool::new(false);
+        let result = std::thread::scope(|scope| {
+            scope.spawn(|| {
+                while !done.load(Ordering::Relaxed) && !watch.stop.load(Ordering::Relaxed) {
+                    std::thread::sleep(std::time::Duration::from_millis(100));
+                    watch.tick();
+                }
+            });
+            let r = table(w, &watched, &watch.stop);
+            done.store(true, Ordering::Relaxed);
+            r
+        });
+        match result {
             Err(ChainError::Cancelled) if !cancel.load(Ordering::Relaxed) => {
                 let Some(reason) = watch.reason() else {
                     return Err(ChainError::Cancelled);
@@ -407,6 +422,18 @@ impl<'c> Watch<'c> {
             *r = Some(why);
         }
         self.stop.store(true, Ordering::Relaxed);
+    }
+
+    /// The deadline and the caller's cancel, without a report.
+    fn tick(&self) {
+        if self.cancel.load(Ordering::Relaxed) {
+            self.stop.store(true, Ordering::Relaxed);
+            return;
+        }
+        let t = self.start.elapsed().as_secs_f64();
+        if t > self.budget {
+            self.trip(format!("the table had run {t:.0} s without finishing"));
+        }
     }
 
     fn observe(&self, p: &Progress) {
@@ -728,6 +755,17 @@ mod tests {
         assert!(!w.stop.load(Ordering::Relaxed));
         w.observe_at(&sliding(1, 2, 0.5, 0.3), 601.0);
         assert!(w.reason().unwrap().starts_with("the table ran 601 s"));
+        // the deadline between reports (the timer's tick)
+        let w = Watch::new(0.05, &cancel);
+        w.tick();
+        assert!(!w.stop.load(Ordering::Relaxed));
+        std::thread::sleep(std::time::Duration::from_millis(60));
+        w.tick();
+        assert!(
+            w.reason()
+                .unwrap()
+                .starts_with("the table had run 0 s without finishing")
+        );
         let cancel = AtomicBool::new(true);
         let w = Watch::new(600.0, &cancel);
         w.observe_at(&sliding(1, 1, 0.1, 0.3), 1.0);
