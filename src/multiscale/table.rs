@@ -144,11 +144,18 @@ impl Chain<'_> {
         }
         let budget = self.scene.numerics.table_time_budget();
         let number = self.number(index);
+        // what the scale was to be solved with (time-stepped: finite strain, or the full
+        // small-strain system)
+        let model = if w.numerics.model == solver::Model::FiniteStrain {
+            "finite strain"
+        } else {
+            "the time-stepped full system"
+        };
         let fallback = |reason: &str| -> Result<Table, ChainError> {
             let mut t = table(&w.small_strain(self.scene), on_progress, cancel)?;
             t.fallback = Some(format!(
                 "scale {number}: solved with the small-strain model (its steady solver) instead \
-                 of finite strain{reason}"
+                 of {model}{reason}"
             ));
             Ok(t)
         };
@@ -182,7 +189,7 @@ impl Chain<'_> {
                 };
                 fallback(&format!(
                     ", because its time-stepped table would exceed numerics.table_time_budget = \
-                     {budget} s: {reason}; raise the budget to run it with finite strain"
+                     {budget} s: {reason}; raise the budget to run it with {model}"
                 ))
             }
             r => r,
