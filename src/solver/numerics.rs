@@ -223,7 +223,7 @@ pub struct Numerics {
     /// run takes: its compression, hold and three sliding periods; the scale's table is
     /// then solved with the small-strain model's steady solver, and every result says so in a
     /// warning with the figures. 0 solves every finer scale that way at once (finite strain on
-    /// the coarsest scale alone). Default 600.
+    /// the coarsest scale alone). Default 900.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub table_time_budget: Option<f64>,
 }
@@ -321,7 +321,7 @@ impl Numerics {
 
     /// Wall-time budget (s) of a finer scale's time-stepped table.
     pub fn table_time_budget(&self) -> f64 {
-        self.table_time_budget.unwrap_or(600.0)
+        self.table_time_budget.unwrap_or(900.0)
     }
 
     /// Solver of an elastic small-strain frictionless scene.
