@@ -178,9 +178,9 @@ impl Chain<'_> {
                     watch.tick();
                 }
             });
-            let r = table(w, &watched, &watch.stop);
-            done.store(true, Ordering::Relaxed);
-            r
+            // set on the way out, a panic's too (the scope joins the timer before it goes on)
+            let _done = SetOnDrop(&done);
+            table(w, &watched, &watch.stop)
         });
         match result {
             Err(ChainError::Cancelled) if !cancel.load(Ordering::Relaxed) => {
@@ -394,6 +394,15 @@ struct Watch<'c> {
     /// Per run: its first report of the current phase group (sliding or not; seconds after
     /// the start, fraction) and the reports since.
     paces: Mutex<HashMap<u64, Pace>>,
+}
+
+/// Sets its flag when dropped.
+struct SetOnDrop<'a>(&'a AtomicBool);
+
+impl Drop for SetOnDrop<'_> {
+    fn drop(&mut self) {
+        self.0.store(true, Ordering::Relaxed);
+    }
 }
 
 /// See [`Watch::paces`].
