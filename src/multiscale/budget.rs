@@ -100,11 +100,7 @@ impl Chain<'_> {
             if let Some(why) = &t.fallback {
                 d.warn(why.clone());
             }
-            let model = if t.fallback.is_some() {
-                solver::Model::SmallStrain
-            } else {
-                self.windows[index].numerics.model
-            };
+            let model = t.model(&self.windows[index]);
             self.scale_limits(&mut d, index, model, velocity, local, &prefix(number));
             for (_, reason) in &t.failures {
                 d.not_converged(format!(

@@ -440,16 +440,26 @@ impl<'c> Watch<'c> {
         self.stop.store(true, Ordering::Relaxed);
     }
 
-    /// The deadline and the caller's cancel, without a report.
-    fn tick(&self) {
+    /// The caller's cancel and the deadline at `t` s (`why`: the reason past it); whether
+    /// either stopped the table.
+    fn stopped_at(&self, t: f64, why: impl FnOnce() -> String) -> bool {
         if self.cancel.load(Ordering::Relaxed) {
             self.stop.store(true, Ordering::Relaxed);
-            return;
+            return true;
         }
-        let t = self.start.elapsed().as_secs_f64();
         if t > self.budget {
-            self.trip(format!("the table had run {t:.0} s without finishing"));
+            self.trip(why());
+            return true;
         }
+        false
+    }
+
+    /// The cancel and the deadline without a report.
+    fn tick(&self) {
+        let t = self.start.elapsed().as_secs_f64();
+        self.stopped_at(t, || {
+            format!("the table had run {t:.0} s without finishing")
+        });
     }
 
     fn observe(&self, p: &Progress) {
@@ -458,20 +468,15 @@ impl<'c> Watch<'c> {
 
     /// [`Watch::observe`] of report `p` at `t` seconds after the table started.
     fn observe_at(&self, p: &Progress, t: f64) {
-        if self.cancel.load(Ordering::Relaxed) {
-            self.stop.store(true, Ordering::Relaxed);
-            return;
-        }
-        if t > self.budget {
-            self.trip(format!(
+        let past = || {
+            format!(
                 "the table ran {t:.0} s (its run at p = {:.3e} Pa was {:.0} % through its \
                  planned steps)",
                 p.pressure,
                 100.0 * p.fraction
-            ));
-            return;
-        }
-        if p.least_fraction >= 1.0 || p.finished {
+            )
+        };
+        if self.stopped_at(t, past) || p.least_fraction >= 1.0 || p.finished {
             return;
         }
         let sliding = p.phase == Phase::Sliding;
@@ -577,6 +582,16 @@ impl Table {
         .ok()
     }
 
+    /// The rubber model the table of window `w` was solved with: the window's, or small strain
+    /// after its time budget ([`Table::fallback`]).
+    pub(super) fn model(&self, w: &ScaleWindow) -> solver::Model {
+        if self.fallback.is_some() {
+            solver::Model::SmallStrain
+        } else {
+            w.numerics.model
+        }
+    }
+
     /// The table's points, sorted by pressure.
     pub(super) fn points(&self) -> &[TablePoint] {
         &self.points
@@ -605,11 +620,7 @@ impl Table {
             shortest_wavelength: w.shortest_wavelength,
             window_length: w.profile.len(),
             continued: w.continued,
-            model: if self.fallback.is_some() {
-                solver::Model::SmallStrain
-            } else {
-                w.numerics.model
-            },
+            model: self.model(w),
             pressure: p,
             mu_hys: at(&|t| t.mu_hys),
             mu_energy: at(&|t| t.mu_energy),

@@ -68,10 +68,7 @@ impl ScaleWindow {
     /// numerics with the model (and solver) replaced, the window's sampling cap kept. The
     /// fallback of a time-stepped table over its time budget (`Chain::build_table`).
     pub(super) fn small_strain(&self, scene: &Scene) -> ScaleWindow {
-        let mut n = scene.numerics.clone();
-        n.model = crate::solver::Model::SmallStrain;
-        n.small_strain_solver = None;
-        let mut n = rough_numerics(&n);
+        let mut n = steady_numerics(&scene.numerics);
         n.sample_spacing = self.numerics.sample_spacing;
         ScaleWindow {
             numerics: n,
@@ -97,13 +94,21 @@ fn window_points(waves: f64) -> usize {
 /// elements move `A/A0` by +0.6 % to +2.7 % and `mu_hys` by 0.1 %: well inside the spread
 /// between phase realisations (`extend_realisations`).
 fn continued_numerics(n: &Numerics) -> Numerics {
-    let mut n = n.clone();
-    n.model = crate::solver::Model::SmallStrain;
-    n.small_strain_solver = None;
+    let mut n = steady_numerics(n);
     if n.elements_per_wavelength.is_none() {
         n.elements_per_wavelength = Some((n.elements_per_wavelength() / 2).max(16));
     }
-    rough_numerics(&n)
+    n
+}
+
+/// `n` with the small-strain model solved for its steady state (`solver::steady`): no time
+/// step, so none of [`rough_numerics`]' step and mesh defaults apply.
+fn steady_numerics(n: &Numerics) -> Numerics {
+    let mut n = n.clone();
+    n.model = crate::solver::Model::SmallStrain;
+    n.small_strain_solver = None;
+    debug_assert!(crate::solver::steady::solves(&n));
+    n
 }
 
 /// The scene's numerics for a rough window: unset mesh and step keys take the rough defaults
