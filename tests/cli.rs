@@ -189,9 +189,20 @@ fn progress_names_the_scene_scale() {
         run: 1,
         pressure: 1.0,
         finished: false,
+        repeated_at: None,
     };
     let line = rfx::sweep::progress_line(1.0, 1e-2, 2, &p);
     assert!(line.contains("scale 2: sliding 25 %"), "{line}");
+    // a repetition of the energy-gap refinement is named as one
+    let repeated = rfx::solver::Progress {
+        repeated_at: Some(32),
+        ..p
+    };
+    let line = rfx::sweep::progress_line(1.0, 1e-2, 2, &repeated);
+    assert!(
+        line.contains("scale 2, repeated at 32 steps per wavelength (energy gap): sliding 25 %"),
+        "{line}"
+    );
 }
 
 /// A time-stepped run that does not converge (an SLS sinusoid at 4 elements and 4 steps per

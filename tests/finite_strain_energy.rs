@@ -119,7 +119,16 @@ fn a_default_step_is_refined_where_the_gap_asks() {
     let cancel = AtomicBool::new(false);
     let coarse = solve(&problem(12, 2.0e5, false), &mut |_| {}, &cancel).expect("12 steps");
     let direct = solve(&problem(24, 2.0e5, false), &mut |_| {}, &cancel).expect("24 steps");
-    let refined = solve(&problem(12, 2.0e5, true), &mut |_| {}, &cancel).expect("refined");
+    let mut repeated_at = Vec::new();
+    let refined = solve(
+        &problem(12, 2.0e5, true),
+        &mut |p| repeated_at.push(p.repeated_at),
+        &cancel,
+    )
+    .expect("refined");
+    // the repetition's progress reports say that they are one, with its step
+    assert!(repeated_at.contains(&None) && repeated_at.contains(&Some(24)));
+    assert!(repeated_at.iter().all(|r| matches!(r, None | Some(24))));
     let gap = |r: &rfx::solver::MicroResult| r.mu_energy / r.mu_hys - 1.0;
     println!(
         "12 steps: mu_hys {:.5e} gap {:+.3e}; 24 steps: {:.5e} gap {:+.3e}; refined: {:.5e} gap {:+.3e}, {} steps, {:.2} s",
@@ -149,4 +158,37 @@ fn a_default_step_is_refined_where_the_gap_asks() {
     // a gap within 5 % is left alone
     let fine = solve(&problem(24, 2.0e5, true), &mut |_| {}, &cancel).expect("24, refinable");
     assert_eq!(fine.stats.steps, direct.stats.steps);
+}
+
+/// A repetition of the refinement that runs past its time limit (`Numerics::repetition_time`
+/// times the run it repeats; here 0, so it is stopped at once) is stopped: the 12-step run is the
+/// result, with a warning that names the repetition and the figures, and its wall time counts
+/// the stopped repetition.
+#[test]
+fn a_repetition_over_its_time_is_stopped_and_the_run_it_repeats_stands() {
+    let cancel = AtomicBool::new(false);
+    let coarse = solve(&problem(12, 2.0e5, false), &mut |_| {}, &cancel).expect("12 steps");
+    let mut p = problem(12, 2.0e5, true);
+    p.numerics.repetition_time = Some(0.0);
+    let r = solve(&p, &mut |_| {}, &cancel).expect("the 12-step run stands");
+    assert_eq!(r.mu_hys, coarse.mu_hys);
+    assert_eq!(r.mu_energy, coarse.mu_energy);
+    assert_eq!(r.stats.steps, coarse.stats.steps);
+    let w = r
+        .diagnostics
+        .warnings
+        .iter()
+        .find(|w| w.contains("its repetition at 24 steps was stopped"))
+        .unwrap_or_else(|| panic!("no warning of the stopped repetition: {:?}", r.diagnostics));
+    assert!(
+        w.contains("steps_per_wavelength = 24") && w.contains("run at 12 steps"),
+        "{w}"
+    );
+    assert_eq!(r.diagnostics.status, rfx::results::Status::Warning);
+    // a cancel is not a time limit: the run is cancelled
+    let cancelled = AtomicBool::new(true);
+    assert!(matches!(
+        solve(&p, &mut |_| {}, &cancelled),
+        Err(rfx::solver::SolverError::Cancelled)
+    ));
 }

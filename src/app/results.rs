@@ -1691,6 +1691,7 @@ mod tests {
                 run,
                 pressure: 1e5 * run as f64,
                 finished,
+                repeated_at: None,
             },
         }
     }
@@ -1733,6 +1734,7 @@ mod tests {
             run: 1,
             pressure: 1e5,
             finished: false,
+            repeated_at: None,
         };
         assert_eq!(phase_text(&p, true), "steady state, offset 2 of 4");
         assert_eq!(phase_text(&p, false), "sliding 50 %");

@@ -152,9 +152,19 @@ impl Chain<'_> {
         let g = m
             .complex_shear_modulus(omega, self.scene.conditions.temperature)
             .norm();
-        for msg in
-            solver::limits::small_strain_limits(model, limits::rms_slope(&w.profile), local, g)
-        {
+        // a scale the scene meant to solve with finite strain (its table over the time budget)
+        let remedy = if model == w.numerics.model {
+            solver::limits::FINITE_STRAIN_REMEDY
+        } else {
+            solver::limits::TABLE_BUDGET_REMEDY
+        };
+        for msg in solver::limits::small_strain_limits(
+            model,
+            limits::rms_slope(&w.profile),
+            local,
+            g,
+            remedy,
+        ) {
             d.warn(format!("{prefix}{msg}"));
         }
     }

@@ -179,7 +179,7 @@ impl Chain<'_> {
                 }
             });
             // set on the way out, a panic's too (the scope joins the timer before it goes on)
-            let _done = SetOnDrop(&done);
+            let _done = crate::solver::problem::SetOnDrop(&done);
             table(w, &watched, &watch.stop)
         });
         match result {
@@ -394,15 +394,6 @@ struct Watch<'c> {
     /// Per run: its first report of the current phase group (sliding or not; seconds after
     /// the start, fraction) and the reports since.
     paces: Mutex<HashMap<u64, Pace>>,
-}
-
-/// Sets its flag when dropped.
-struct SetOnDrop<'a>(&'a AtomicBool);
-
-impl Drop for SetOnDrop<'_> {
-    fn drop(&mut self) {
-        self.0.store(true, Ordering::Relaxed);
-    }
 }
 
 /// See [`Watch::paces`].
@@ -717,6 +708,7 @@ mod tests {
             run,
             pressure: 2.0e5,
             finished: false,
+            repeated_at: None,
         }
     }
 

@@ -128,6 +128,7 @@ pub fn solve(
             run,
             pressure: problem.pressure,
             finished: false,
+            repeated_at: None,
         };
         observer(&p);
         report = Some(p);

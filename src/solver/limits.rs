@@ -61,6 +61,17 @@ pub const ENERGY_GAP_LIMIT: f64 = 0.2;
 /// 16 steps per shortest wavelength to 32 and 64.
 pub const STEP_REFINEMENTS: usize = 2;
 
+/// Wall time a repetition of the energy-gap refinement may take, in units of the run it
+/// repeats ([`STEP_REFINEMENTS`]): twice the steps take about twice the time, so 4 leaves a
+/// factor 2 for the machine's load and the harder Newton of the finer step. Beyond it the
+/// repetition is stopped and the coarser run stands, with a warning. Measured (README, "The
+/// default shortest wavelength with finite strain"): CAPTIF station 10 at 0.6 m, cut-off 3 mm,
+/// 0.1 MPa, whose coarse scale slides under a local friction of 2.2 (its fine table's): the run
+/// at 16 steps took 84 s with an energy gap of -6.2 %, its repetition at 32 steps was 7 %
+/// through after 300 s (contact nodes on a flank of slope 0.75 flipping their status for 100
+/// Newton iterations a step) and would have taken over an hour.
+pub const REPETITION_TIME: f64 = 4.0;
+
 /// Whether a time-stepped run's energy gap asks for a finer time step: beyond
 /// [`ENERGY_GAP_WARNING`] (or not finite) where the two friction values differ by more than
 /// [`MU_FLOOR`].
@@ -213,12 +224,14 @@ pub fn energy_gap(mu_hys: f64, mu_energy: f64) -> Option<f64> {
 /// The small-strain model's limits met by a window (see the module doc): warnings naming the
 /// figures, empty for the finite-strain model or within the limits. `rms_slope` of the window;
 /// `spread` the local contact pressures' `p_98 - p_2` (Pa) over the scale's runs;
-/// `shear_modulus` `|G*|` at the window's shortest wavelength's sliding frequency (Pa).
+/// `shear_modulus` `|G*|` at the window's shortest wavelength's sliding frequency (Pa);
+/// `remedy` ends each warning ([`FINITE_STRAIN_REMEDY`] where the scene chose small strain).
 pub fn small_strain_limits(
     model: Model,
     rms_slope: f64,
     spread: f64,
     shear_modulus: f64,
+    remedy: &str,
 ) -> Vec<String> {
     let mut out = Vec::new();
     if model != Model::SmallStrain {
@@ -227,8 +240,7 @@ pub fn small_strain_limits(
     if rms_slope > RMS_SLOPE_LIMIT {
         out.push(format!(
             "small-strain model on a window of rms slope {rms_slope:.2} (limit \
-             {RMS_SLOPE_LIMIT}): the finite-strain model may differ by 5 % or more; use \
-             numerics.model = \"finite_strain\" to know"
+             {RMS_SLOPE_LIMIT}): the finite-strain model may differ by 5 % or more; {remedy}"
         ));
     }
     let strain = spread / shear_modulus;
@@ -236,12 +248,19 @@ pub fn small_strain_limits(
         out.push(format!(
             "small-strain model at local contact pressures spread over {strain:.2} |G*| \
              (p_98 - p_2, limit {LOCAL_STRAIN_LIMIT}): large local strains, the finite-strain \
-             model may differ by several per cent; use numerics.model = \"finite_strain\" to \
-             know"
+             model may differ by several per cent; {remedy}"
         ));
     }
     out
 }
+
+/// The end of a small-strain limit's warning where the scene chose the small-strain model.
+pub const FINITE_STRAIN_REMEDY: &str = "use numerics.model = \"finite_strain\" to know";
+
+/// The end of a small-strain limit's warning on a finer scale that the scene meant to solve
+/// with finite strain, solved with small strain because its table ran past its time budget.
+pub const TABLE_BUDGET_REMEDY: &str = "the scene's model is finite strain, and a larger \
+     numerics.table_time_budget lets this scale's finite-strain table run";
 
 /// The spread `p_98 - p_2` of a run's local contact pressures (Pa).
 pub fn pressure_spread(result: &MicroResult) -> f64 {
@@ -278,11 +297,19 @@ mod tests {
 
     #[test]
     fn small_strain_limits_name_their_figures() {
-        assert!(small_strain_limits(Model::FiniteStrain, 2.0, 10.0, 1.0).is_empty());
-        assert!(small_strain_limits(Model::SmallStrain, 0.4, 2.0, 1.0).is_empty());
-        let w = small_strain_limits(Model::SmallStrain, 0.6, 4.0, 1.0);
+        assert!(
+            small_strain_limits(Model::FiniteStrain, 2.0, 10.0, 1.0, FINITE_STRAIN_REMEDY)
+                .is_empty()
+        );
+        assert!(
+            small_strain_limits(Model::SmallStrain, 0.4, 2.0, 1.0, FINITE_STRAIN_REMEDY).is_empty()
+        );
+        let w = small_strain_limits(Model::SmallStrain, 0.6, 4.0, 1.0, FINITE_STRAIN_REMEDY);
         assert_eq!(w.len(), 2);
         assert!(w[0].contains("0.60") && w[1].contains("4.00"), "{w:?}");
+        assert!(w.iter().all(|w| w.ends_with(FINITE_STRAIN_REMEDY)), "{w:?}");
+        let w = small_strain_limits(Model::SmallStrain, 0.6, 4.0, 1.0, TABLE_BUDGET_REMEDY);
+        assert!(w.iter().all(|w| w.ends_with(TABLE_BUDGET_REMEDY)), "{w:?}");
     }
 
     #[test]

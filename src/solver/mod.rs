@@ -100,6 +100,11 @@ pub fn solve(
 /// fine window at 0.27 MPa and 1e-4 m/s: 0.00945 against 0.00701 at 32 steps, gaps -34 % and
 /// -0.4 %). The finest run is the result, its wall time the sum of all; a refinement that fails
 /// leaves the last result with a warning naming the failure.
+///
+/// A repetition may take at most `limits::REPETITION_TIME` (`Numerics::repetition_time`)
+/// times the wall time of the run it repeats (twice the steps take about twice the time); one that would take longer is stopped
+/// ([`repeat_within`]) and the last result stands, with a warning naming the figures. Its
+/// progress reports carry [`Progress::repeated_at`].
 fn refined_in_time(
     problem: &MicroProblem,
     observer: &mut dyn FnMut(&Progress),
@@ -110,6 +115,7 @@ fn refined_in_time(
         return Ok(r);
     }
     let mut finer = problem.clone();
+    let mut last_wall = r.stats.wall_seconds;
     for _ in 0..limits::STEP_REFINEMENTS {
         if !limits::gap_asks_for_steps(r.mu_hys, r.mu_energy) {
             break;
@@ -117,16 +123,47 @@ fn refined_in_time(
         let coarse = finer.numerics.steps_per_wavelength();
         let steps = 2 * coarse;
         finer.numerics.steps_per_wavelength = Some(steps);
-        match transient::solve(&finer, observer, cancel) {
-            Ok(mut next) => {
+        let factor = problem
+            .numerics
+            .repetition_time
+            .unwrap_or(limits::REPETITION_TIME);
+        let limit = factor * last_wall;
+        let mut tagged = |p: &Progress| {
+            let mut p = p.clone();
+            p.repeated_at = Some(steps);
+            observer(&p);
+        };
+        let gap = || {
+            limits::energy_gap(r.mu_hys, r.mu_energy)
+                .map_or("not finite".to_string(), |g| format!("{g:+.3e}"))
+        };
+        match repeat_within(&finer, &mut tagged, cancel, limit) {
+            Ok(Repeat::Done(mut next)) => {
+                last_wall = next.stats.wall_seconds;
                 next.stats.wall_seconds += r.stats.wall_seconds;
                 r = next;
+            }
+            Ok(Repeat::OverTime { fraction }) => {
+                r.diagnostics.warn(format!(
+                    "the run at {coarse} steps per wavelength has an energy gap of {}, beyond \
+                     +-{}; its repetition at {steps} steps was stopped at {limit:.0} s ({} times \
+                     the {last_wall:.1} s of the run it repeats), {:.0} % through its planned \
+                     steps: the result is the run at {coarse} steps (set \
+                     numerics.steps_per_wavelength = {steps} to run it anyway)",
+                    gap(),
+                    limits::ENERGY_GAP_WARNING,
+                    factor,
+                    100.0 * fraction
+                ));
+                r.stats.wall_seconds += limit;
+                break;
             }
             Err(SolverError::Cancelled) => return Err(SolverError::Cancelled),
             Err(e) => {
                 r.diagnostics.warn(format!(
-                    "the run at {coarse} steps per wavelength has an energy gap beyond \
+                    "the run at {coarse} steps per wavelength has an energy gap of {}, beyond \
                      +-{}; its repetition at {steps} steps failed: {e}",
+                    gap(),
                     limits::ENERGY_GAP_WARNING
                 ));
                 break;
@@ -134,4 +171,62 @@ fn refined_in_time(
         }
     }
     Ok(r)
+}
+
+/// How a repetition of [`refined_in_time`] ended.
+enum Repeat {
+    Done(MicroResult),
+    /// Stopped at its time limit, `fraction` of its planned steps done.
+    OverTime {
+        fraction: f64,
+    },
+}
+
+/// `transient::solve` of `problem` stopped once it has run `limit` seconds: a timer thread sets
+/// the run's own stop flag at the limit or when `cancel` is set (Newton checks the flag at
+/// every iteration, so a step that crawls is stopped within it).
+fn repeat_within(
+    problem: &MicroProblem,
+    observer: &mut dyn FnMut(&Progress),
+    cancel: &AtomicBool,
+    limit: f64,
+) -> Result<Repeat, SolverError> {
+    use std::sync::atomic::Ordering;
+    let start = std::time::Instant::now();
+    let stop = AtomicBool::new(false);
+    let done = AtomicBool::new(false);
+    let over = AtomicBool::new(false);
+    let mut fraction = 0.0;
+    let result = std::thread::scope(|s| {
+        s.spawn(|| {
+            while !done.load(Ordering::Relaxed) {
+                if cancel.load(Ordering::Relaxed) {
+                    stop.store(true, Ordering::Relaxed);
+                    break;
+                }
+                if start.elapsed().as_secs_f64() > limit {
+                    over.store(true, Ordering::Relaxed);
+                    stop.store(true, Ordering::Relaxed);
+                    break;
+                }
+                std::thread::sleep(std::time::Duration::from_millis(50));
+            }
+        });
+        // the timer ends with the run, also when the run panics
+        let _end = problem::SetOnDrop(&done);
+        let mut watched = |p: &Progress| {
+            fraction = p.fraction;
+            observer(p);
+        };
+        transient::solve(problem, &mut watched, &stop)
+    });
+    match result {
+        Err(SolverError::Cancelled)
+            if over.load(Ordering::Relaxed) && !cancel.load(Ordering::Relaxed) =>
+        {
+            Ok(Repeat::OverTime { fraction })
+        }
+        Ok(r) => Ok(Repeat::Done(r)),
+        Err(e) => Err(e),
+    }
 }

@@ -151,6 +151,11 @@ pub struct Numerics {
     /// `multiscale::rough_numerics` where `steps_per_wavelength` is unset; not a scene key.
     #[serde(skip)]
     pub refine_steps: bool,
+    /// The wall time a repetition of that refinement may take, in units of the run it repeats
+    /// (default `limits::REPETITION_TIME`); not a scene key (a scene that wants the finer step
+    /// whatever it costs sets `steps_per_wavelength`).
+    #[serde(skip)]
+    pub repetition_time: Option<f64>,
     /// Block depth as a multiple of the window length, `H = depth_factor * L` (>= 1).
     /// Default 1: the deformation of a wavelength `lambda <= L` decays like `exp(-2 pi y / lambda)`,
     /// so at `y = L` it is below 0.2 % of its surface value.

@@ -162,6 +162,19 @@ pub struct Progress {
     pub pressure: f64,
     /// The run's last report (sent once, after its last step).
     pub finished: bool,
+    /// A repetition of a time-stepped run by the energy-gap refinement: its steps per shortest
+    /// wavelength (`None` for a first run).
+    pub repeated_at: Option<usize>,
+}
+
+/// Sets its flag when dropped (the end of a run watched by a timer thread, also when the run
+/// panics, so that the thread's scope can end).
+pub(crate) struct SetOnDrop<'a>(pub &'a std::sync::atomic::AtomicBool);
+
+impl Drop for SetOnDrop<'_> {
+    fn drop(&mut self) {
+        self.0.store(true, std::sync::atomic::Ordering::Relaxed);
+    }
 }
 
 /// Source of [`Progress::run`].

@@ -450,6 +450,7 @@ pub fn solve(
             run,
             pressure: problem.pressure,
             finished: o + 1 == OFFSETS,
+            repeated_at: None,
         });
         points.push(Offset {
             s,

@@ -10,9 +10,13 @@ use crate::solver::Progress;
 
 /// The progress line of one FE run: `scale` is the PHYSICS.md number the chain reports (1 =
 /// finest), printed as it is (the scene's own numbering).
+/// A repetition of the energy-gap refinement says so, with its steps per wavelength.
 pub fn progress_line(t: f64, velocity: f64, scale: usize, p: &Progress) -> String {
+    let repeated = p.repeated_at.map_or(String::new(), |n| {
+        format!(", repeated at {n} steps per wavelength (energy gap)")
+    });
     format!(
-        "rfx: [{t:7.1} s] v = {velocity:.3e} m/s, scale {scale}: {} {:.0} %",
+        "rfx: [{t:7.1} s] v = {velocity:.3e} m/s, scale {scale}{repeated}: {} {:.0} %",
         p.phase,
         100.0 * p.fraction
     )

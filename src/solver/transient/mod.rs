@@ -466,6 +466,7 @@ pub(crate) fn solve(
                 run,
                 pressure: problem.pressure,
                 finished: false,
+                repeated_at: None,
             };
             observer(&report);
             last_report = Some(report);

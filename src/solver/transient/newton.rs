@@ -523,6 +523,13 @@ impl Solver<'_> {
         load1: f64,
     ) -> Result<Vec<f64>, SolverError> {
         let (t0, s0) = (self.time, self.s);
+        let traced = std::env::var_os("RFX_TRACE").map(|_| {
+            (
+                std::time::Instant::now(),
+                self.stats.newton_iterations,
+                self.stats.cutbacks,
+            )
+        });
         let mut done = 0.0f64;
         // the first load step starts from a block touching the road at one node: it is taken
         // in sub-steps that start at 1/64 and double after each success (the contact zone grows
@@ -611,6 +618,9 @@ impl Solver<'_> {
                 }
                 Err(NewtonFail::Cancelled) => return Err(SolverError::Cancelled),
                 Err(NewtonFail::Failed(reason)) => {
+                    if traced.is_some() {
+                        eprintln!("transient: {phase:?} step {step} at {f:.3e}: {reason}");
+                    }
                     self.x = x_start;
                     // the factorisation may belong to the abandoned (shifted) iterate
                     self.lu_active = None;
@@ -633,6 +643,14 @@ impl Solver<'_> {
             }
         }
         self.stats.steps += 1;
+        if let Some((t, it, cut)) = traced {
+            eprintln!(
+                "transient: {phase:?} step {step}: {:.3} s, {} iterations, {} cut-backs",
+                t.elapsed().as_secs_f64(),
+                self.stats.newton_iterations - it,
+                self.stats.cutbacks - cut
+            );
+        }
         Ok(trace)
     }
 
