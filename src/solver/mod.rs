@@ -138,7 +138,8 @@ fn refined_in_time(
                 .map_or("not finite".to_string(), |g| format!("{g:+.3e}"))
         };
         match repeat_within(&finer, &mut tagged, cancel, limit) {
-            Ok(Repeat::Done(mut next)) => {
+            Ok(Repeat::Done(next)) => {
+                let mut next = *next;
                 last_wall = next.stats.wall_seconds;
                 next.stats.wall_seconds += r.stats.wall_seconds;
                 r = next;
@@ -175,7 +176,7 @@ fn refined_in_time(
 
 /// How a repetition of [`refined_in_time`] ended.
 enum Repeat {
-    Done(MicroResult),
+    Done(Box<MicroResult>),
     /// Stopped at its time limit, `fraction` of its planned steps done.
     OverTime {
         fraction: f64,
@@ -226,7 +227,7 @@ fn repeat_within(
         {
             Ok(Repeat::OverTime { fraction })
         }
-        Ok(r) => Ok(Repeat::Done(r)),
+        Ok(r) => Ok(Repeat::Done(Box::new(r))),
         Err(e) => Err(e),
     }
 }
