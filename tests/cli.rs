@@ -191,18 +191,54 @@ fn progress_names_the_scene_scale() {
         finished: false,
         repeated_at: None,
     };
-    let line = rfx::sweep::progress_line(1.0, 1e-2, 2, &p);
+    let line = rfx::sweep::progress_line(1.0, 1e-2, 2, &p, None);
     assert!(line.contains("scale 2: sliding 25 %"), "{line}");
+    assert!(!line.contains("earliest end"), "{line}");
     // a repetition of the energy-gap refinement is named as one
     let repeated = rfx::solver::Progress {
         repeated_at: Some(32),
         ..p
     };
-    let line = rfx::sweep::progress_line(1.0, 1e-2, 2, &repeated);
+    let line = rfx::sweep::progress_line(1.0, 1e-2, 2, &repeated, None);
     assert!(
         line.contains("scale 2, repeated at 32 steps per wavelength (energy gap): sliding 25 %"),
         "{line}"
     );
+}
+
+/// A progress line says how far away a run's earliest end is at its pace so far (a crawling
+/// run is seen as one): 5 % of the planned steps in 100 s, its earliest end at 65 %, so 1000 s
+/// on; nothing for a run that ends within a minute, before any progress, or past its earliest
+/// end.
+#[test]
+fn progress_projects_the_earliest_end() {
+    let p = |fraction: f64| rfx::solver::Progress {
+        phase: rfx::solver::Phase::Sliding,
+        step: 3,
+        fraction,
+        least_fraction: 0.65,
+        time: 0.0,
+        sliding_distance: 0.0,
+        mu: 0.0,
+        area: 0.0,
+        run: 1,
+        pressure: 1.0,
+        finished: false,
+        repeated_at: None,
+    };
+    let end = rfx::sweep::earliest_end(10.0, 0.1, 110.0, &p(0.15)).expect("a projection");
+    assert!((end - 1000.0).abs() < 1e-9, "{end}");
+    let line = rfx::sweep::progress_line(110.0, 1e-2, 2, &p(0.15), Some(end));
+    assert!(
+        line.ends_with("sliding 15 % (at this pace its earliest end is 17 min away)"),
+        "{line}"
+    );
+    let line = rfx::sweep::progress_line(110.0, 1e-2, 2, &p(0.15), Some(4.0 * 3600.0));
+    assert!(line.ends_with("earliest end is 4.0 h away)"), "{line}");
+    // fast, no progress yet, past the earliest end
+    assert_eq!(rfx::sweep::earliest_end(10.0, 0.1, 11.0, &p(0.6)), None);
+    assert_eq!(rfx::sweep::earliest_end(10.0, 0.1, 110.0, &p(0.1)), None);
+    assert_eq!(rfx::sweep::earliest_end(10.0, 0.1, 110.0, &p(0.7)), None);
 }
 
 /// A time-stepped run that does not converge (an SLS sinusoid at 4 elements and 4 steps per

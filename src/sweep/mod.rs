@@ -24,7 +24,7 @@ mod shard;
 pub use output::{
     DIAGNOSTICS_COLUMNS, MU_V_COLUMNS, merge_dirs, theory_points, write_run, write_theory,
 };
-pub use progress::{StderrProgress, progress_line};
+pub use progress::{StderrProgress, earliest_end, progress_line};
 pub use shard::Shard;
 
 use std::sync::atomic::AtomicBool;

@@ -1,5 +1,6 @@
 //! Progress lines on stderr for `rfx run`.
 
+use std::collections::HashMap;
 use std::io::Write;
 use std::path::Path;
 use std::sync::Mutex;
@@ -10,16 +11,50 @@ use crate::solver::Progress;
 
 /// The progress line of one FE run: `scale` is the PHYSICS.md number the chain reports (1 =
 /// finest), printed as it is (the scene's own numbering).
-/// A repetition of the energy-gap refinement says so, with its steps per wavelength.
-pub fn progress_line(t: f64, velocity: f64, scale: usize, p: &Progress) -> String {
+/// A repetition of the energy-gap refinement says so, with its steps per wavelength;
+/// `earliest_end` (s from now, [`earliest_end`]) is printed where known.
+pub fn progress_line(
+    t: f64,
+    velocity: f64,
+    scale: usize,
+    p: &Progress,
+    earliest_end: Option<f64>,
+) -> String {
     let repeated = p.repeated_at.map_or(String::new(), |n| {
         format!(", repeated at {n} steps per wavelength (energy gap)")
     });
+    let end = earliest_end.map_or(String::new(), |s| {
+        format!(" (at this pace its earliest end is {} away)", duration(s))
+    });
     format!(
-        "rfx: [{t:7.1} s] v = {velocity:.3e} m/s, scale {scale}{repeated}: {} {:.0} %",
+        "rfx: [{t:7.1} s] v = {velocity:.3e} m/s, scale {scale}{repeated}: {} {:.0} %{end}",
         p.phase,
         100.0 * p.fraction
     )
+}
+
+/// Seconds from now to a run's earliest end ([`Progress::least_fraction`]: compression, hold
+/// and the three sliding periods the periodic test needs) at the pace it has kept since its
+/// first report, at `(t0, f0)` (s, fraction), to the report `p` at `t`; `None` before any
+/// progress, past the earliest end, or for a run shorter than a minute at this pace (not worth
+/// a word).
+pub fn earliest_end(t0: f64, f0: f64, t: f64, p: &Progress) -> Option<f64> {
+    let df = p.fraction - f0;
+    let left = p.least_fraction - p.fraction;
+    if !(df > 0.0 && t > t0 && left > 0.0) || p.finished {
+        return None;
+    }
+    let s = left * (t - t0) / df;
+    (s >= 60.0).then_some(s)
+}
+
+/// `s` seconds as minutes or hours.
+fn duration(s: f64) -> String {
+    if s < 5400.0 {
+        format!("{:.0} min", s / 60.0)
+    } else {
+        format!("{:.1} h", s / 3600.0)
+    }
 }
 
 /// Prints a line per finished point, and at most one progress line per second.
@@ -27,6 +62,8 @@ pub struct StderrProgress {
     quiet: bool,
     start: Instant,
     last: Mutex<(f64, usize, usize)>,
+    /// Each run's first report (s, fraction), for [`earliest_end`].
+    first: Mutex<HashMap<u64, (f64, f64)>>,
 }
 
 impl StderrProgress {
@@ -35,6 +72,7 @@ impl StderrProgress {
             quiet,
             start: Instant::now(),
             last: Mutex::new((-1.0, 0, 0)),
+            first: Mutex::new(HashMap::new()),
         }
     }
 
@@ -57,12 +95,20 @@ impl StderrProgress {
                 progress,
                 ..
             } => {
+                let end = self.first.lock().ok().and_then(|mut first| {
+                    if progress.finished {
+                        first.remove(&progress.run);
+                        return None;
+                    }
+                    let (t0, f0) = *first.entry(progress.run).or_insert((t, progress.fraction));
+                    earliest_end(t0, f0, t, progress)
+                });
                 if t - last.0 >= 1.0 {
                     last.0 = t;
                     let _ = writeln!(
                         std::io::stderr(),
                         "{}",
-                        progress_line(t, *velocity, *scale, progress)
+                        progress_line(t, *velocity, *scale, progress, end)
                     );
                 }
             }
