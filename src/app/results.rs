@@ -238,9 +238,10 @@ struct RunView<'a> {
 
 /// Words for what the solver reports: "steady state, offset 2 of 4" for a steady solve (nothing
 /// slides there: the road is placed at a few offsets of a node spacing), "sliding 40 %" for a
-/// time-stepped one, "compression step 3" while loading.
+/// time-stepped one, "compression step 3" while loading; a repetition of the energy-gap
+/// refinement adds ", repeated at 32 steps per wavelength".
 pub fn phase_text(p: &Progress, steady: bool) -> String {
-    match p.phase {
+    let text = match p.phase {
         Phase::Sliding if steady => {
             let total = if p.fraction > 0.0 {
                 (p.step as f64 / p.fraction).round() as usize
@@ -252,6 +253,10 @@ pub fn phase_text(p: &Progress, steady: bool) -> String {
         Phase::Sliding => format!("sliding {:.0} %", 100.0 * p.fraction.clamp(0.0, 1.0)),
         Phase::Hold => format!("hold {:.0} %", 100.0 * p.fraction.clamp(0.0, 1.0)),
         Phase::Compression => format!("compression step {}", p.step),
+    };
+    match p.repeated_at {
+        Some(n) => format!("{text}, repeated at {n} steps per wavelength"),
+        None => text,
     }
 }
 
@@ -1738,5 +1743,13 @@ mod tests {
         };
         assert_eq!(phase_text(&p, true), "steady state, offset 2 of 4");
         assert_eq!(phase_text(&p, false), "sliding 50 %");
+        let repeated = Progress {
+            repeated_at: Some(32),
+            ..p
+        };
+        assert_eq!(
+            phase_text(&repeated, false),
+            "sliding 50 %, repeated at 32 steps per wavelength"
+        );
     }
 }
