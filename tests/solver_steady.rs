@@ -517,3 +517,58 @@ fn interface_layer_in_series() {
     );
     assert!(bad.is_err());
 }
+
+/// The same law on a steep sinusoid (slope amplitude 0.6, `k h0 = 0.6`): the small-strain
+/// model's time-stepped run is the linear theory of the steady solver, friction included
+/// (horizontal, at the vertical contact force, the gap vertical at the reference position;
+/// `contact::node_terms_linear`). Until session 28 a frictional time-stepped small-strain run
+/// took the normal gap at the current position and the friction along the road's tangent, a mix
+/// of the two models: on CAPTIF station 0's coarse window at 0.5 m (rms slope 0.68) it gave
+/// `mu_hys` 0.178 without friction where the steady solver gives 0.093.
+#[test]
+fn local_law_on_a_steep_window_matches_time_stepping() {
+    let law = Arc::new(
+        LocalLaw::new(
+            vec![1.0e3, 1.0e5, 1.0e7],
+            vec![0.4, 0.2, 0.05],
+            vec![0.05, 0.2, 0.9],
+        )
+        .unwrap(),
+    );
+    let lambda = 1.0e-3;
+    let h0 = 0.6 * lambda / (2.0 * PI);
+    let material = common::sls();
+    let ps = PI * material.plane_strain_modulus(0.0, 20.0).re * h0 / lambda;
+    let v = 1.0e-3 / (2.0 * PI * 1.0e-3);
+    let mut results = Vec::new();
+    for (solver, spw) in [
+        (ElasticSolver::Condensed, None),
+        (ElasticSolver::Full, Some(64)),
+    ] {
+        let p = MicroProblem {
+            profile: Profile::sinusoid(h0, lambda, 128),
+            material: material.clone(),
+            temperature: 20.0,
+            pressure: 0.4 * ps,
+            velocity: v,
+            shortest_wavelength: lambda,
+            numerics: small(solver, 32, spw),
+            local_law: Some(law.clone()),
+        };
+        let r = run(&p);
+        println!(
+            "{solver:?}: mu_hys {:.5e} mu_energy {:.5e} (friction {:.5e}) A/A0 {:.4} in {:.2} s",
+            r.mu_hys, r.mu_energy, r.mu_energy_friction, r.contact_area_ratio, r.stats.wall_seconds
+        );
+        results.push(r);
+    }
+    let (s, t) = (&results[0], &results[1]);
+    assert!(s.mu_energy_friction > 0.2 * s.mu_hys, "the law must matter");
+    assert!(
+        (t.mu_hys / s.mu_hys - 1.0).abs() < 0.01,
+        "time-stepped {} against steady {}",
+        t.mu_hys,
+        s.mu_hys
+    );
+    assert!((t.contact_area_ratio / s.contact_area_ratio - 1.0).abs() < 0.02);
+}

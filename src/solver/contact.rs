@@ -83,13 +83,16 @@ pub(crate) fn node_terms(road: &Road, x: f64, y: f64, mu: f64, s: f64, e_ref: f6
 }
 
 /// The small-slope (linearised) terms of a node at reference abscissa `x` with current height
-/// `y`, the contact of the small-strain model on a frictionless scale: the vertical gap
-/// `g = y - z(x - s)` at the reference position, the force `lambda e_y` on the rubber (vertical),
-/// no curvature term. `proj.n` holds the linearised normal `(-z', 1)` for the force sums:
-/// `F_z = sum lambda`, `F_x = -sum lambda z'`, which is the road's work rate over `v` (the gaps
-/// of the contact nodes stay closed while the road moves, `dg/dt = z' v`), so the friction from
-/// the forces and from the dissipated energy agree in periodic steady state, as in the linear
-/// theory of the exact solutions (PHYSICS.md section 7).
+/// `y`, the contact of the small-strain model: the vertical gap `g = y - z(x - s)` at the
+/// reference position, the force `lambda e_y` on the rubber (vertical), no curvature term.
+/// `proj.n` holds the linearised normal `(-z', 1)` for the force sums: `F_z = sum lambda`,
+/// `F_x = -sum lambda z'`, which is the road's work rate over `v` (the gaps of the contact nodes
+/// stay closed while the road moves, `dg/dt = z' v`), so the friction from the forces and from
+/// the dissipated energy agree in periodic steady state, as in the linear theory of the exact
+/// solutions (PHYSICS.md section 7). `proj.t = (1, 0)`: a local friction law's traction is
+/// horizontal, at the local pressure `lambda / h` ([`friction_terms`] with `kappa = 0`), as in
+/// the steady small-strain solver (`steady`): the linear theory's friction, `F_x = sum (lambda
+/// z' + T)`, `F_z = sum lambda`.
 pub(crate) fn node_terms_linear(
     road: &Road,
     x: f64,
@@ -119,7 +122,7 @@ pub(crate) fn node_terms_linear(
         proj: Projection {
             g,
             n: [-dz, 1.0],
-            t: [1.0, dz],
+            t: [1.0, 0.0],
             kappa: 0.0,
         },
     }

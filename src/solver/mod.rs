@@ -123,11 +123,13 @@ fn refined_in_time(
         let coarse = finer.numerics.steps_per_wavelength();
         let steps = 2 * coarse;
         finer.numerics.steps_per_wavelength = Some(steps);
-        let factor = problem
-            .numerics
-            .repetition_time
-            .unwrap_or(limits::REPETITION_TIME);
-        let limit = factor * last_wall;
+        let (factor, limit) = match problem.numerics.repetition_time {
+            Some(f) => (f, f * last_wall),
+            None => (
+                limits::REPETITION_TIME,
+                (limits::REPETITION_TIME * last_wall).max(limits::REPETITION_FLOOR),
+            ),
+        };
         let mut tagged = |p: &Progress| {
             let mut p = p.clone();
             p.repeated_at = Some(steps);
@@ -144,19 +146,35 @@ fn refined_in_time(
                 next.stats.wall_seconds += r.stats.wall_seconds;
                 r = next;
             }
-            Ok(Repeat::OverTime { fraction }) => {
+            Ok(Repeat::OverTime {
+                fraction,
+                elapsed,
+                projected,
+            }) => {
+                let why = match projected {
+                    Some(end) => format!(
+                        "at its pace it would have ended {end:.0} s after its start at the \
+                         earliest, past"
+                    ),
+                    None => "it ran past".to_string(),
+                };
+                let floor = if problem.numerics.repetition_time.is_some() {
+                    0.0
+                } else {
+                    limits::REPETITION_FLOOR
+                };
                 r.diagnostics.warn(format!(
                     "the run at {coarse} steps per wavelength has an energy gap of {}, beyond \
-                     +-{}; its repetition at {steps} steps was stopped at {limit:.0} s ({} times \
-                     the {last_wall:.1} s of the run it repeats), {:.0} % through its planned \
-                     steps: the result is the run at {coarse} steps (set \
+                     +-{}; its repetition at {steps} steps was stopped after {elapsed:.0} s, \
+                     {:.0} % through its planned steps, because {why} its limit of {limit:.0} s \
+                     ({factor} times the {last_wall:.1} s of the run it repeats, at least \
+                     {floor} s): the result is the run at {coarse} steps (set \
                      numerics.steps_per_wavelength = {steps} to run it anyway)",
                     gap(),
                     limits::ENERGY_GAP_WARNING,
-                    factor,
-                    100.0 * fraction
+                    100.0 * fraction,
                 ));
-                r.stats.wall_seconds += limit;
+                r.stats.wall_seconds += elapsed;
                 break;
             }
             Err(SolverError::Cancelled) => return Err(SolverError::Cancelled),
@@ -177,15 +195,20 @@ fn refined_in_time(
 /// How a repetition of [`refined_in_time`] ended.
 enum Repeat {
     Done(Box<MicroResult>),
-    /// Stopped at its time limit, `fraction` of its planned steps done.
+    /// Stopped at its time limit, or once its pace projected its earliest end past it
+    /// (`projected`, s after its start), `fraction` of its planned steps done after `elapsed` s.
     OverTime {
         fraction: f64,
+        elapsed: f64,
+        projected: Option<f64>,
     },
 }
 
-/// `transient::solve` of `problem` stopped once it has run `limit` seconds: a timer thread sets
-/// the run's own stop flag at the limit or when `cancel` is set (Newton checks the flag at
-/// every iteration, so a step that crawls is stopped within it).
+/// `transient::solve` of `problem` stopped once it has run `limit` seconds, or once the pace of
+/// its sliding steps (after `limits::REPETITION_PACE_STEPS` of them) puts its earliest end
+/// ([`Progress::least_fraction`]) past that: a timer thread sets the run's own stop flag at the
+/// limit or when `cancel` is set (Newton checks the flag at every iteration, so a step that
+/// crawls is stopped within it).
 fn repeat_within(
     problem: &MicroProblem,
     observer: &mut dyn FnMut(&Progress),
@@ -198,6 +221,7 @@ fn repeat_within(
     let done = AtomicBool::new(false);
     let over = AtomicBool::new(false);
     let mut fraction = 0.0;
+    let mut projected = None;
     let result = std::thread::scope(|s| {
         s.spawn(|| {
             while !done.load(Ordering::Relaxed) {
@@ -215,9 +239,26 @@ fn repeat_within(
         });
         // the timer ends with the run, also when the run panics
         let _end = problem::SetOnDrop(&done);
+        // the pace of the sliding steps: (time, fraction) of the first, the count since
+        let mut pace: Option<(f64, f64, usize)> = None;
         let mut watched = |p: &Progress| {
             fraction = p.fraction;
             observer(p);
+            if p.phase != Phase::Sliding || p.finished {
+                return;
+            }
+            let t = start.elapsed().as_secs_f64();
+            let (t0, f0, n) = pace.get_or_insert((t, p.fraction, 0));
+            *n += 1;
+            let df = p.fraction - *f0;
+            if *n > limits::REPETITION_PACE_STEPS && df > 0.0 {
+                let end = t + (p.least_fraction - p.fraction).max(0.0) * (t - *t0) / df;
+                if end > limit {
+                    projected = Some(end);
+                    over.store(true, Ordering::Relaxed);
+                    stop.store(true, Ordering::Relaxed);
+                }
+            }
         };
         transient::solve(problem, &mut watched, &stop)
     });
@@ -225,7 +266,11 @@ fn repeat_within(
         Err(SolverError::Cancelled)
             if over.load(Ordering::Relaxed) && !cancel.load(Ordering::Relaxed) =>
         {
-            Ok(Repeat::OverTime { fraction })
+            Ok(Repeat::OverTime {
+                fraction,
+                elapsed: start.elapsed().as_secs_f64(),
+                projected,
+            })
         }
         Ok(r) => Ok(Repeat::Done(Box::new(r))),
         Err(e) => Err(e),

@@ -152,8 +152,9 @@ pub struct Numerics {
     #[serde(skip)]
     pub refine_steps: bool,
     /// The wall time a repetition of that refinement may take, in units of the run it repeats
-    /// (default `limits::REPETITION_TIME`); not a scene key (a scene that wants the finer step
-    /// whatever it costs sets `steps_per_wavelength`).
+    /// (default `limits::REPETITION_TIME`, and at least `limits::REPETITION_FLOOR` s; set, no
+    /// floor); not a scene key (a scene that wants the finer step whatever it costs sets
+    /// `steps_per_wavelength`).
     #[serde(skip)]
     pub repetition_time: Option<f64>,
     /// Block depth as a multiple of the window length, `H = depth_factor * L` (>= 1).

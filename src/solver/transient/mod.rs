@@ -186,10 +186,19 @@ struct Solver<'a> {
     plain_start: Option<(Vec<f64>, usize, Option<Vec<f64>>)>,
     r: Vec<f64>,
     vals: Vec<f64>,
-    /// Small-strain model on a frictionless scale: the contact is linearised with it (vertical
-    /// gap at the reference node position, vertical force; [`node_terms_linear`]), so the whole
-    /// model is the linear theory of the exact solutions. Otherwise the normal gap to the road at
-    /// the current position ([`node_terms`]).
+    /// Small-strain model: the contact is linearised with it (vertical gap at the reference
+    /// node position, vertical force, a local law's friction horizontal; [`node_terms_linear`]),
+    /// so the whole model is the linear theory of the exact solutions and of the steady solver.
+    /// Finite strain: the normal gap to the road at the current position ([`node_terms`]).
+    ///
+    /// Why also with friction (until session 28 a frictional scale took the normal gap at the
+    /// current position with the small-strain bulk): that mix is neither model. On CAPTIF
+    /// station 0's 25 mm coarse window at 0.5 m (4 mm cut-off, rms slope 0.68, 0.4 MPa, 1 cm/s)
+    /// it gave `mu_hys` 0.178 with a constant law 0 where both models give 0.093 (the steady
+    /// solver 0.0934, the finite strain 0.0929), and 0.357 with the fine table's law where the
+    /// steady solver gives 0.198 and the time-stepped run now 0.188 (`ms_diag SCENE 0 4e5 1e-2
+    /// full=1 law=0.0` or `lawcsv=TABLE`); on a steep sinusoid `tests/solver_steady.rs`
+    /// (`local_law_on_a_steep_window_matches_time_stepping`: +2.7 % before, -0.6 % now).
     linear_contact: bool,
     /// Finite strain: the element pressures (Pa) of the mixed Newton (`residual_tangent_mixed`),
     /// started from the committed state of each (sub)step and updated linearly by each Newton
@@ -378,8 +387,7 @@ impl<'a> Solver<'a> {
             r: vec![0.0; n],
             vals: Vec::with_capacity(pairs.len()),
             p_el: None,
-            linear_contact: num.model == crate::solver::numerics::Model::SmallStrain
-                && problem.local_law.is_none(),
+            linear_contact: num.model == crate::solver::numerics::Model::SmallStrain,
             fric: problem.local_law.as_ref().map(|law| Friction {
                 law: law.clone(),
                 eps_rate: law.slip_regularisation * problem.velocity,

@@ -660,11 +660,10 @@ impl Solver<'_> {
         let Some(mut fr) = self.fric.take() else {
             return;
         };
-        let c0 = self.mesh.first_multiplier();
         let h = self.mesh.h();
         for i in 0..self.mesh.nx {
             let (px, py) = self.node_pos(&self.x, i);
-            let t = node_terms(&self.road, px, py, self.x[c0 + i], s, self.e_ref);
+            let (_, t) = self.contact_terms(&self.x, i, s);
             let f = fr.at_node(i, &t, [px, py], h, self.y0, self.e_ref);
             fr.force[i] = f.force;
             fr.step_work += f.force * f.slip;
