@@ -206,7 +206,7 @@ fn progress_names_the_scene_scale() {
     );
 }
 
-/// A progress line says how far away a run's earliest end is at its pace so far (a crawling
+/// A progress line says how far away a run's earliest end is at its recent pace (a crawling
 /// run is seen as one): 5 % of the planned steps in 100 s, its earliest end at 65 %, so 1000 s
 /// on; nothing for a run that ends within a minute, before any progress, or past its earliest
 /// end.

@@ -34,8 +34,8 @@ pub fn progress_line(
 }
 
 /// Seconds from now to a run's earliest end ([`Progress::least_fraction`]: compression, hold
-/// and the three sliding periods the periodic test needs) at the pace it has kept since its
-/// first report, at `(t0, f0)` (s, fraction), to the report `p` at `t`; `None` before any
+/// and the three sliding periods the periodic test needs) at the pace it has kept since an
+/// earlier report, at `(t0, f0)` (s, fraction), to the report `p` at `t`; `None` before any
 /// progress, past the earliest end, or for a run shorter than a minute at this pace (not worth
 /// a word).
 pub fn earliest_end(t0: f64, f0: f64, t: f64, p: &Progress) -> Option<f64> {
@@ -57,13 +57,17 @@ fn duration(s: f64) -> String {
     }
 }
 
+/// Seconds over which a progress line's pace is taken (between one and two of them).
+const PACE_WINDOW: f64 = 60.0;
+
 /// Prints a line per finished point, and at most one progress line per second.
 pub struct StderrProgress {
     quiet: bool,
     start: Instant,
     last: Mutex<(f64, usize, usize)>,
-    /// Each run's first report (s, fraction), for [`earliest_end`].
-    first: Mutex<HashMap<u64, (f64, f64)>>,
+    /// Per run: two earlier reports (s, fraction), at most [`PACE_WINDOW`] apart, the older
+    /// the start of the pace for [`earliest_end`].
+    first: Mutex<HashMap<u64, [(f64, f64); 2]>>,
 }
 
 impl StderrProgress {
@@ -100,7 +104,14 @@ impl StderrProgress {
                         first.remove(&progress.run);
                         return None;
                     }
-                    let (t0, f0) = *first.entry(progress.run).or_insert((t, progress.fraction));
+                    let here = (t, progress.fraction);
+                    let anchors = first.entry(progress.run).or_insert([here, here]);
+                    // the pace of the last one to two minutes, so that a run that starts to
+                    // crawl is seen as one within a minute or two
+                    if t - anchors[1].0 >= PACE_WINDOW {
+                        *anchors = [anchors[1], here];
+                    }
+                    let (t0, f0) = anchors[0];
                     earliest_end(t0, f0, t, progress)
                 });
                 if t - last.0 >= 1.0 {
