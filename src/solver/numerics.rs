@@ -33,9 +33,9 @@ pub enum ElasticSolver {
     /// mode's sliding frequency (`solver::steady`): no time step, no transient.
     #[default]
     Condensed,
-    /// The full FE system with the normal gap to the road at the current node positions (the
-    /// linearised gap on frictionless scales), time-stepped through compression, hold and
-    /// sliding like every finite-strain scene.
+    /// The full FE system with the linear theory's contact (the vertical gap at the reference
+    /// node positions, a local law's friction horizontal, as the steady solver), time-stepped
+    /// through compression, hold and sliding like every finite-strain scene.
     Full,
 }
 
