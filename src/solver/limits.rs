@@ -62,19 +62,21 @@ pub const ENERGY_GAP_LIMIT: f64 = 0.2;
 pub const STEP_REFINEMENTS: usize = 2;
 
 /// Wall time a repetition of the energy-gap refinement may take, in units of the run it
-/// repeats ([`STEP_REFINEMENTS`]), and at least [`REPETITION_FLOOR`]; a repetition whose
-/// sliding steps' pace puts its earliest end past that (after [`REPETITION_PACE_STEPS`] of
-/// them) is stopped then. Beyond it the coarser run stands, with a warning. Twice the steps take
-/// about twice the time, and more where the finer step shifts the mesh by half a node column:
-/// the travelling-wave predictor then cannot reuse the factorisation, and every step factorises
+/// repeats ([`STEP_REFINEMENTS`]), and at least [`REPETITION_FLOOR`]; a repetition whose recent
+/// pace of sliding steps puts its earliest end past [`REPETITION_PACE_MARGIN`] times that is
+/// stopped then. Beyond it the coarser run stands, with a warning. Twice the steps take about
+/// twice the time, and far more where the finer step shifts the mesh by half a node column: the
+/// travelling-wave predictor then cannot reuse the factorisation, and every step factorises
 /// afresh (CAPTIF station 0's coarse window at 0.5 m, small strain time-stepped: 27
-/// factorisations at 16 steps, 624 at 32); 8 leaves room for that and the machine's load.
-/// Measured (README, "The default shortest wavelength with finite strain"): CAPTIF station 10
-/// at 0.6 m, cut-off 3 mm, 0.1 MPa, whose coarse scale slides under a local friction of 2.2
-/// (its fine table's): the run at 16 steps took 84 s with an energy gap of -6.2 %, its
-/// repetition at 32 steps was 7 % through after 300 s (contact nodes on a flank of slope 0.75
-/// flipping their status for 100 Newton iterations a step) and would have taken over an hour.
-pub const REPETITION_TIME: f64 = 8.0;
+/// factorisations at 16 steps, 624 at 32). On the fine asphalt's fine window with finite strain
+/// (`bench_multiscale assets/scenes/fine_asphalt_two_scale.toml finite=1 v=1e-2`) the 32-step
+/// repetitions of 9 s runs take about 70 s: 8 times, which a limit of 8 cut. Measured (README,
+/// "The default shortest wavelength with finite strain"): CAPTIF station 10 at 0.6 m, cut-off
+/// 3 mm, 0.1 MPa, whose coarse scale slides under a local friction of 2.2 (its fine table's):
+/// the run at 16 steps took 70 to 85 s with an energy gap of -6.2 %, its repetition at 32 steps
+/// was 7 % through after 300 s (a contact node on a flank of slope 0.75 flipping its status for
+/// 100 Newton iterations a step) and would have taken over an hour.
+pub const REPETITION_TIME: f64 = 16.0;
 
 /// The least time limit of a repetition (s), so that a repetition of a short run is never cut
 /// by the overhead of its set-up or by the machine's load ([`REPETITION_TIME`]).
@@ -82,6 +84,14 @@ pub const REPETITION_FLOOR: f64 = 60.0;
 
 /// Sliding steps of a repetition before its pace is judged ([`REPETITION_TIME`]).
 pub const REPETITION_PACE_STEPS: usize = 8;
+
+/// How far past its time limit a repetition's projected earliest end must be, at its recent
+/// pace, to stop it before the limit ([`REPETITION_TIME`]): a pace that crawls, not one that
+/// fluctuates.
+pub const REPETITION_PACE_MARGIN: f64 = 2.0;
+
+/// The window (s) of a repetition's recent pace (between one and two of them).
+pub const REPETITION_PACE_WINDOW: f64 = 30.0;
 
 /// Whether a time-stepped run's energy gap asks for a finer time step: beyond
 /// [`ENERGY_GAP_WARNING`] (or not finite) where the two friction values differ by more than

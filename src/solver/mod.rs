@@ -153,8 +153,9 @@ fn refined_in_time(
             }) => {
                 let why = match projected {
                     Some(end) => format!(
-                        "at its pace it would have ended {end:.0} s after its start at the \
-                         earliest, past"
+                        "at its recent pace it would have ended {end:.0} s after its start at \
+                         the earliest, past {} times",
+                        limits::REPETITION_PACE_MARGIN
                     ),
                     None => "it ran past".to_string(),
                 };
@@ -204,9 +205,9 @@ enum Repeat {
     },
 }
 
-/// `transient::solve` of `problem` stopped once it has run `limit` seconds, or once the pace of
-/// its sliding steps (after `limits::REPETITION_PACE_STEPS` of them) puts its earliest end
-/// ([`Progress::least_fraction`]) past that: a timer thread sets the run's own stop flag at the
+/// `transient::solve` of `problem` stopped once it has run `limit` seconds, or once the recent
+/// pace of its sliding steps (after `limits::REPETITION_PACE_STEPS` of them) puts its earliest
+/// end ([`Progress::least_fraction`]) past `limits::REPETITION_PACE_MARGIN` times that: a timer thread sets the run's own stop flag at the
 /// limit or when `cancel` is set (Newton checks the flag at every iteration, so a step that
 /// crawls is stopped within it).
 fn repeat_within(
@@ -239,8 +240,9 @@ fn repeat_within(
         });
         // the timer ends with the run, also when the run panics
         let _end = problem::SetOnDrop(&done);
-        // the pace of the sliding steps: (time, fraction) of the first, the count since
-        let mut pace: Option<(f64, f64, usize)> = None;
+        // the pace of the recent sliding steps: two earlier reports (time, fraction), at most
+        // `limits::REPETITION_PACE_WINDOW` apart, and the count of sliding reports
+        let mut pace: Option<([(f64, f64); 2], usize)> = None;
         let mut watched = |p: &Progress| {
             fraction = p.fraction;
             observer(p);
@@ -248,12 +250,17 @@ fn repeat_within(
                 return;
             }
             let t = start.elapsed().as_secs_f64();
-            let (t0, f0, n) = pace.get_or_insert((t, p.fraction, 0));
+            let here = (t, p.fraction);
+            let (anchors, n) = pace.get_or_insert(([here, here], 0));
             *n += 1;
-            let df = p.fraction - *f0;
+            if t - anchors[1].0 >= limits::REPETITION_PACE_WINDOW {
+                *anchors = [anchors[1], here];
+            }
+            let (t0, f0) = anchors[0];
+            let df = p.fraction - f0;
             if *n > limits::REPETITION_PACE_STEPS && df > 0.0 {
-                let end = t + (p.least_fraction - p.fraction).max(0.0) * (t - *t0) / df;
-                if end > limit {
+                let end = t + (p.least_fraction - p.fraction).max(0.0) * (t - t0) / df;
+                if end > limits::REPETITION_PACE_MARGIN * limit {
                     projected = Some(end);
                     over.store(true, Ordering::Relaxed);
                     stop.store(true, Ordering::Relaxed);
