@@ -102,9 +102,10 @@ pub fn solve(
 /// leaves the last result with a warning naming the failure.
 ///
 /// A repetition may take at most `limits::REPETITION_TIME` (`Numerics::repetition_time`)
-/// times the wall time of the run it repeats (twice the steps take about twice the time); one that would take longer is stopped
-/// ([`repeat_within`]) and the last result stands, with a warning naming the figures. Its
-/// progress reports carry [`Progress::repeated_at`].
+/// times the wall time of the run it repeats, and at least `limits::REPETITION_FLOOR`; one
+/// that runs past that, or whose recent pace says it would, is stopped ([`repeat_within`]) and
+/// the last result stands, with a warning naming the figures. Its progress reports carry
+/// [`Progress::repeated_at`].
 fn refined_in_time(
     problem: &MicroProblem,
     observer: &mut dyn FnMut(&Progress),
@@ -207,9 +208,9 @@ enum Repeat {
 
 /// `transient::solve` of `problem` stopped once it has run `limit` seconds, or once the recent
 /// pace of its sliding steps (after `limits::REPETITION_PACE_STEPS` of them) puts its earliest
-/// end ([`Progress::least_fraction`]) past `limits::REPETITION_PACE_MARGIN` times that: a timer thread sets the run's own stop flag at the
-/// limit or when `cancel` is set (Newton checks the flag at every iteration, so a step that
-/// crawls is stopped within it).
+/// end ([`Progress::least_fraction`]) past `limits::REPETITION_PACE_MARGIN` times that. A
+/// timer thread sets the run's own stop flag at the limit or when `cancel` is set (Newton
+/// checks the flag at every iteration, so a step that crawls is stopped within it).
 fn repeat_within(
     problem: &MicroProblem,
     observer: &mut dyn FnMut(&Progress),
