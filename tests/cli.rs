@@ -173,15 +173,14 @@ fn closed_stdout_ends_quietly() {
     assert_eq!(out.status.code(), Some(0), "stderr: {err}");
 }
 
-/// Progress lines name the scale as the chain numbers it (1 = finest, the scene's count at
-/// most): a two-scale scene's coarsest scale is "scale 2" (it was printed as "scale 3").
-#[test]
-fn progress_names_the_scene_scale() {
-    let p = rfx::solver::Progress {
+/// A sliding report at `fraction` of its run's planned steps, whose earliest end is at
+/// `least_fraction`.
+fn sliding_report(fraction: f64, least_fraction: f64) -> rfx::solver::Progress {
+    rfx::solver::Progress {
         phase: rfx::solver::Phase::Sliding,
         step: 3,
-        fraction: 0.25,
-        least_fraction: 1.0,
+        fraction,
+        least_fraction,
         time: 0.0,
         sliding_distance: 0.0,
         mu: 0.0,
@@ -190,7 +189,14 @@ fn progress_names_the_scene_scale() {
         pressure: 1.0,
         finished: false,
         repeated_at: None,
-    };
+    }
+}
+
+/// Progress lines name the scale as the chain numbers it (1 = finest, the scene's count at
+/// most): a two-scale scene's coarsest scale is "scale 2" (it was printed as "scale 3").
+#[test]
+fn progress_names_the_scene_scale() {
+    let p = sliding_report(0.25, 1.0);
     let line = rfx::sweep::progress_line(1.0, 1e-2, 2, &p, None);
     assert!(line.contains("scale 2: sliding 25 %"), "{line}");
     assert!(!line.contains("earliest end"), "{line}");
@@ -212,20 +218,7 @@ fn progress_names_the_scene_scale() {
 /// end.
 #[test]
 fn progress_projects_the_earliest_end() {
-    let p = |fraction: f64| rfx::solver::Progress {
-        phase: rfx::solver::Phase::Sliding,
-        step: 3,
-        fraction,
-        least_fraction: 0.65,
-        time: 0.0,
-        sliding_distance: 0.0,
-        mu: 0.0,
-        area: 0.0,
-        run: 1,
-        pressure: 1.0,
-        finished: false,
-        repeated_at: None,
-    };
+    let p = |fraction: f64| sliding_report(fraction, 0.65);
     let end = rfx::sweep::earliest_end(10.0, 0.1, 110.0, &p(0.15)).expect("a projection");
     assert!((end - 1000.0).abs() < 1e-9, "{end}");
     let line = rfx::sweep::progress_line(110.0, 1e-2, 2, &p(0.15), Some(end));

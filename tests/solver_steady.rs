@@ -35,8 +35,19 @@ fn run(problem: &MicroProblem) -> MicroResult {
 /// A small-slope sinusoid (`k h0 = 0.0628`) of wavelength 1 mm at `p_ratio` times Westergaard's
 /// full-contact pressure `p*` of the relaxed rubber.
 fn sinusoid_problem(material: Material, p_ratio: f64, v: f64, numerics: Numerics) -> MicroProblem {
+    sloped_sinusoid_problem(0.0628, material, p_ratio, v, numerics)
+}
+
+/// [`sinusoid_problem`] with the slope amplitude `k h0 = slope`.
+fn sloped_sinusoid_problem(
+    slope: f64,
+    material: Material,
+    p_ratio: f64,
+    v: f64,
+    numerics: Numerics,
+) -> MicroProblem {
     let lambda = 1.0e-3;
-    let h0 = 0.0628 * lambda / (2.0 * PI);
+    let h0 = slope * lambda / (2.0 * PI);
     let ps = PI * material.plane_strain_modulus(0.0, 20.0).re * h0 / lambda;
     MicroProblem {
         profile: Profile::sinusoid(h0, lambda, 128),
@@ -197,18 +208,23 @@ fn local_law_on_an_elastic_block() {
     assert!((fine / (0.5 * r.contact_area_ratio) - 1.0).abs() < 1e-9);
 }
 
-/// A viscoelastic block with a pressure-dependent local law: steady and transient (fine time
-/// step) agree, the law's share of the friction included.
-#[test]
-fn local_law_on_a_viscoelastic_block_matches_time_stepping() {
-    let law = Arc::new(
+/// A pressure-dependent local law: friction 0.4 at 1 kPa to 0.05 at 10 MPa, area 0.05 to 0.9.
+fn pressure_law() -> Arc<LocalLaw> {
+    Arc::new(
         LocalLaw::new(
             vec![1.0e3, 1.0e5, 1.0e7],
             vec![0.4, 0.2, 0.05],
             vec![0.05, 0.2, 0.9],
         )
         .unwrap(),
-    );
+    )
+}
+
+/// A viscoelastic block with a pressure-dependent local law: steady and transient (fine time
+/// step) agree, the law's share of the friction included.
+#[test]
+fn local_law_on_a_viscoelastic_block_matches_time_stepping() {
+    let law = pressure_law();
     let v = 1.0e-3 / (2.0 * PI * 1.0e-3);
     let mut results = Vec::new();
     for (solver, spw) in [
@@ -527,34 +543,15 @@ fn interface_layer_in_series() {
 /// `mu_hys` 0.178 without friction where the steady solver gives 0.093.
 #[test]
 fn local_law_on_a_steep_window_matches_time_stepping() {
-    let law = Arc::new(
-        LocalLaw::new(
-            vec![1.0e3, 1.0e5, 1.0e7],
-            vec![0.4, 0.2, 0.05],
-            vec![0.05, 0.2, 0.9],
-        )
-        .unwrap(),
-    );
-    let lambda = 1.0e-3;
-    let h0 = 0.6 * lambda / (2.0 * PI);
-    let material = common::sls();
-    let ps = PI * material.plane_strain_modulus(0.0, 20.0).re * h0 / lambda;
+    let law = pressure_law();
     let v = 1.0e-3 / (2.0 * PI * 1.0e-3);
     let mut results = Vec::new();
     for (solver, spw) in [
         (ElasticSolver::Condensed, None),
         (ElasticSolver::Full, Some(64)),
     ] {
-        let p = MicroProblem {
-            profile: Profile::sinusoid(h0, lambda, 128),
-            material: material.clone(),
-            temperature: 20.0,
-            pressure: 0.4 * ps,
-            velocity: v,
-            shortest_wavelength: lambda,
-            numerics: small(solver, 32, spw),
-            local_law: Some(law.clone()),
-        };
+        let mut p = sloped_sinusoid_problem(0.6, common::sls(), 0.4, v, small(solver, 32, spw));
+        p.local_law = Some(law.clone());
         let r = run(&p);
         println!(
             "{solver:?}: mu_hys {:.5e} mu_energy {:.5e} (friction {:.5e}) A/A0 {:.4} in {:.2} s",

@@ -124,13 +124,11 @@ fn refined_in_time(
         let coarse = finer.numerics.steps_per_wavelength();
         let steps = 2 * coarse;
         finer.numerics.steps_per_wavelength = Some(steps);
-        let (factor, limit) = match problem.numerics.repetition_time {
-            Some(f) => (f, f * last_wall),
-            None => (
-                limits::REPETITION_TIME,
-                (limits::REPETITION_TIME * last_wall).max(limits::REPETITION_FLOOR),
-            ),
+        let (factor, floor) = match problem.numerics.repetition_time {
+            Some(f) => (f, 0.0),
+            None => (limits::REPETITION_TIME, limits::REPETITION_FLOOR),
         };
+        let limit = (factor * last_wall).max(floor);
         let mut tagged = |p: &Progress| {
             let mut p = p.clone();
             p.repeated_at = Some(steps);
@@ -159,11 +157,6 @@ fn refined_in_time(
                         limits::REPETITION_PACE_MARGIN
                     ),
                     None => "it ran past".to_string(),
-                };
-                let floor = if problem.numerics.repetition_time.is_some() {
-                    0.0
-                } else {
-                    limits::REPETITION_FLOOR
                 };
                 r.diagnostics.warn(format!(
                     "the run at {coarse} steps per wavelength has an energy gap of {}, beyond \
@@ -241,9 +234,8 @@ fn repeat_within(
         });
         // the timer ends with the run, also when the run panics
         let _end = problem::SetOnDrop(&done);
-        // the pace of the recent sliding steps: two earlier reports (time, fraction), at most
-        // `limits::REPETITION_PACE_WINDOW` apart, and the count of sliding reports
-        let mut pace: Option<([(f64, f64); 2], usize)> = None;
+        // the recent pace of the sliding steps, and the count of sliding reports
+        let mut pace: Option<(problem::RecentPace, usize)> = None;
         let mut watched = |p: &Progress| {
             fraction = p.fraction;
             observer(p);
@@ -251,21 +243,21 @@ fn repeat_within(
                 return;
             }
             let t = start.elapsed().as_secs_f64();
-            let here = (t, p.fraction);
-            let (anchors, n) = pace.get_or_insert(([here, here], 0));
+            let (pace, n) = pace.get_or_insert_with(|| {
+                (
+                    problem::RecentPace::new(limits::REPETITION_PACE_WINDOW, t, p),
+                    0,
+                )
+            });
             *n += 1;
-            if t - anchors[1].0 >= limits::REPETITION_PACE_WINDOW {
-                *anchors = [anchors[1], here];
-            }
-            let (t0, f0) = anchors[0];
-            let df = p.fraction - f0;
-            if *n > limits::REPETITION_PACE_STEPS && df > 0.0 {
-                let end = t + (p.least_fraction - p.fraction).max(0.0) * (t - t0) / df;
-                if end > limits::REPETITION_PACE_MARGIN * limit {
-                    projected = Some(end);
-                    over.store(true, Ordering::Relaxed);
-                    stop.store(true, Ordering::Relaxed);
-                }
+            let left = pace.observe(t, p);
+            if let Some(left) = left
+                && *n > limits::REPETITION_PACE_STEPS
+                && t + left > limits::REPETITION_PACE_MARGIN * limit
+            {
+                projected = Some(t + left);
+                over.store(true, Ordering::Relaxed);
+                stop.store(true, Ordering::Relaxed);
             }
         };
         transient::solve(problem, &mut watched, &stop)

@@ -167,6 +167,46 @@ pub struct Progress {
     pub repeated_at: Option<usize>,
 }
 
+impl Progress {
+    /// Seconds from `t` to the run's earliest end ([`Progress::least_fraction`]) at the pace it
+    /// has kept since an earlier report at `(t0, f0)` (s, fraction); `None` without progress
+    /// since then, or past the earliest end.
+    pub fn to_earliest_end(&self, t0: f64, f0: f64, t: f64) -> Option<f64> {
+        let df = self.fraction - f0;
+        let left = self.least_fraction - self.fraction;
+        (df > 0.0 && t > t0 && left > 0.0).then(|| left * (t - t0) / df)
+    }
+}
+
+/// A run's recent pace: two of its earlier reports (s, fraction), at most `window` s apart, the
+/// older of which starts the pace, so that the pace is that of the last `window` to `2 window`
+/// seconds (a run that starts to crawl is seen as one within that time).
+#[derive(Debug, Clone, Copy)]
+pub struct RecentPace {
+    anchors: [(f64, f64); 2],
+    window: f64,
+}
+
+impl RecentPace {
+    /// The pace of a run whose first report taken is `p`, at `t` s.
+    pub fn new(window: f64, t: f64, p: &Progress) -> Self {
+        RecentPace {
+            anchors: [(t, p.fraction); 2],
+            window,
+        }
+    }
+
+    /// Takes report `p` at `t` s: the seconds from `t` to the run's earliest end at its recent
+    /// pace ([`Progress::to_earliest_end`]).
+    pub fn observe(&mut self, t: f64, p: &Progress) -> Option<f64> {
+        if t - self.anchors[1].0 >= self.window {
+            self.anchors = [self.anchors[1], (t, p.fraction)];
+        }
+        let (t0, f0) = self.anchors[0];
+        p.to_earliest_end(t0, f0, t)
+    }
+}
+
 /// Sets its flag when dropped (the end of a run watched by a timer thread, also when the run
 /// panics, so that the thread's scope can end).
 pub(crate) struct SetOnDrop<'a>(pub &'a std::sync::atomic::AtomicBool);

@@ -8,6 +8,7 @@ use std::time::Instant;
 
 use super::SweepEvent;
 use crate::solver::Progress;
+use crate::solver::problem::RecentPace;
 
 /// The progress line of one FE run: `scale` is the PHYSICS.md number the chain reports (1 =
 /// finest), printed as it is (the scene's own numbering).
@@ -39,13 +40,12 @@ pub fn progress_line(
 /// progress, past the earliest end, or for a run shorter than a minute at this pace (not worth
 /// a word).
 pub fn earliest_end(t0: f64, f0: f64, t: f64, p: &Progress) -> Option<f64> {
-    let df = p.fraction - f0;
-    let left = p.least_fraction - p.fraction;
-    if !(df > 0.0 && t > t0 && left > 0.0) || p.finished {
-        return None;
-    }
-    let s = left * (t - t0) / df;
-    (s >= 60.0).then_some(s)
+    worth_a_word(p, p.to_earliest_end(t0, f0, t))
+}
+
+/// A projection `s` (s) to print for report `p`: none for a finished run or within a minute.
+fn worth_a_word(p: &Progress, s: Option<f64>) -> Option<f64> {
+    s.filter(|s| !p.finished && *s >= 60.0)
 }
 
 /// `s` seconds as minutes or hours.
@@ -65,9 +65,9 @@ pub struct StderrProgress {
     quiet: bool,
     start: Instant,
     last: Mutex<(f64, usize, usize)>,
-    /// Per run: two earlier reports (s, fraction), at most [`PACE_WINDOW`] apart, the older
-    /// the start of the pace for [`earliest_end`].
-    first: Mutex<HashMap<u64, [(f64, f64); 2]>>,
+    /// Per run: its pace over the last [`PACE_WINDOW`] to twice that, for the projection of
+    /// [`earliest_end`].
+    first: Mutex<HashMap<u64, RecentPace>>,
 }
 
 impl StderrProgress {
@@ -104,15 +104,10 @@ impl StderrProgress {
                         first.remove(&progress.run);
                         return None;
                     }
-                    let here = (t, progress.fraction);
-                    let anchors = first.entry(progress.run).or_insert([here, here]);
-                    // the pace of the last one to two minutes, so that a run that starts to
-                    // crawl is seen as one within a minute or two
-                    if t - anchors[1].0 >= PACE_WINDOW {
-                        *anchors = [anchors[1], here];
-                    }
-                    let (t0, f0) = anchors[0];
-                    earliest_end(t0, f0, t, progress)
+                    let pace = first
+                        .entry(progress.run)
+                        .or_insert_with(|| RecentPace::new(PACE_WINDOW, t, progress));
+                    worth_a_word(progress, pace.observe(t, progress))
                 });
                 if t - last.0 >= 1.0 {
                     last.0 = t;
